@@ -1,0 +1,215 @@
+"""The `sam` command line: parse, load the spec, run one experiment, print.
+
+numba, h5py and the experiments are imported inside the commands, so that
+`sam --help` and `sam --version` answer at once.
+"""
+
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Annotated, List, Optional
+
+import typer
+
+from sam_cli import __version__
+from sam_cli.errors import UserError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Experiment runner for the Scalar Arching Model (SAM) of granular silos.",
+)
+
+ConfigOpt = Annotated[Path, typer.Option("--config", "-c", help="Experiment spec (TOML).")]
+OutOpt = Annotated[Optional[Path], typer.Option("--out", "-o", help="Results file; overrides output.path.")]
+SeedOpt = Annotated[Optional[int], typer.Option("--seed", help="Seed; overrides the spec's seed.")]
+ThreadsOpt = Annotated[Optional[int], typer.Option("--threads", "-t", help="Numba threads (default: all cores).")]
+SetOpt = Annotated[
+    Optional[List[str]], typer.Option("--set", "-s", help="Override a spec field: key.path=value (repeatable).")
+]
+ForceOpt = Annotated[bool, typer.Option("--force", "-f", help="Overwrite an existing results file.")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary table.")]
+
+
+def _version(value: bool):
+    if value:
+        typer.echo(f"sam {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")
+    ] = False,
+):
+    """Experiment runner for the Scalar Arching Model (SAM) of granular silos."""
+
+
+def fail(error):
+    """Report an expected error in one line on stderr and exit with code 2."""
+    typer.echo(f"error: {error.line()}", err=True)
+    raise typer.Exit(2)
+
+
+class Interrupted(Exception):
+    """SIGTERM, turned into an exception so that cleanup runs."""
+
+
+def _on_sigterm(signum, frame):
+    raise Interrupted()
+
+
+def _set_threads(threads):
+    import numba
+
+    if threads is None:
+        return numba.get_num_threads()
+    if not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
+        raise UserError("--threads", "", f"must be between 1 and {numba.config.NUMBA_NUM_THREADS}")
+    numba.set_num_threads(threads)
+    return threads
+
+
+def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, experiment, report):
+    """Shared driver of the run commands: spec -> run -> atomic results file."""
+    from sam_cli import spec as specs
+    from sam_cli import store
+
+    spec = specs.resolve(specs.load_spec(config, overrides or (), kind=kind), seed=seed, out=out)
+    path = Path(spec.output.path)
+    store.check_output_path(path, force)
+    n_threads = _set_threads(threads)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        start = time.perf_counter()
+        result = _with_progress(experiment, spec, quiet)
+        wall = time.perf_counter() - start
+        attrs = store.provenance(kind, spec, specs.spec_toml(spec), specs.spec_id(spec), wall, n_threads)
+        store.write_results(path, result, attrs)
+    except (KeyboardInterrupt, Interrupted):
+        typer.echo(f"interrupted: nothing written to {path}", err=True)
+        raise typer.Exit(130)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    if not quiet:
+        report(result, spec, path, wall, n_threads)
+    else:
+        typer.echo(str(path))
+
+
+def _with_progress(experiment, spec, quiet):
+    if quiet:
+        return experiment(spec)
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    columns = (TextColumn(f"[bold]{spec.kind}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, transient=True) as bar:
+        task = bar.add_task(spec.kind, total=None)
+        return experiment(spec, progress=lambda done, total: bar.update(task, completed=done, total=total))
+
+
+def _summary_table(title, rows):
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("± error", justify="right")
+    for name, value, err in rows:
+        table.add_row(name, _fmt(value), _fmt(err) if err is not None else "")
+    Console().print(table)
+
+
+def _fmt(value):
+    if isinstance(value, str):
+        return value
+    return f"{value:.6g}"
+
+
+def _report_silo(result, spec, path, wall, threads):
+    s = result.summary
+    rows = [
+        ("silos", s["n_silos"], None),
+        ("W (apparent weight)", s["W_mean"], s["W_mean_err"]),
+        ("std of W", s["W_std"], s["W_std_err"]),
+        ("relative std of W", s["W_relstd"], s["W_relstd_err"]),
+        ("wall load", s["absorbed_mean"], None),
+        ("grains (w_g each)", s["n_grains"], None),
+        ("max mass-balance error", s["mass_balance_max_relerr"], None),
+    ]
+    if "W_sat" in s:
+        rows += [("W_sat (Janssen)", s["W_sat"], s["W_sat_err"]), ("lambda (Janssen)", s["lambda"], s["lambda_err"])]
+        if s["janssen_fit"] != "ok":
+            rows.append(("Janssen fit", s["janssen_fit"], None))
+    if "w_bottom_tail_exponent" in s:
+        rows.append(("tail exponent of w/<w>", s["w_bottom_tail_exponent"], s["w_bottom_tail_exponent_err"]))
+    _summary_table(f"sam silo: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
+
+
+@app.command()
+def silo(
+    config: ConfigOpt,
+    out: OutOpt = None,
+    seed: SeedOpt = None,
+    threads: ThreadsOpt = None,
+    set_: SetOpt = None,
+    force: ForceOpt = False,
+    quiet: QuietOpt = False,
+):
+    """Run an ensemble of silos (SPEC section 4) and write an HDF5 results file."""
+    try:
+        from sam_cli.experiments.silo import run_silo
+
+        run_experiment("silo", config, out, seed, threads, set_, force, quiet, run_silo, _report_silo)
+    except UserError as error:
+        fail(error)
+
+
+@app.command("validate")
+def validate_cmd(
+    file: Annotated[Path, typer.Argument(help="Experiment spec (TOML).")],
+    set_: SetOpt = None,
+):
+    """Check a spec without running it; print the resolved spec."""
+    from sam_cli import spec as specs
+
+    try:
+        spec = specs.load_spec(file, set_ or ())
+    except UserError as error:
+        fail(error)
+    typer.echo(f"{file}: valid {spec.kind} spec")
+    typer.echo(specs.spec_toml(spec).rstrip())
+
+
+@app.command()
+def info(file: Annotated[Path, typer.Argument(help="A sam results file (HDF5).")]):
+    """Print the provenance and the summary of a results file."""
+    from sam_cli import store
+
+    try:
+        root, summary, datasets = store.read_info(file)
+    except UserError as error:
+        fail(error)
+    typer.echo(f"{file}")
+    for key in store.PROVENANCE_KEYS:
+        if key in root:
+            typer.echo(f"  {key:20} {root[key]}")
+    typer.echo("summary")
+    for key, value in summary.items():
+        typer.echo(f"  {key:28} {_fmt(value)}")
+    typer.echo("datasets")
+    for name, shape in datasets:
+        typer.echo(f"  /{name:27} {shape}")
+    typer.echo("spec (resolved)")
+    typer.echo("  " + str(root.get("spec_toml", "")).rstrip().replace("\n", "\n  "))
+
+
+def main():
+    app()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,175 @@
+"""The silo ensemble (SPEC section 4): spec -> Result."""
+
+import numpy as np
+
+from sam_cli import rng
+from sam_cli.experiments import Dataset, Result
+from sam_cli.lattice import grains_in_row, n_columns, on_lattice, total_grains
+from sam_cli.observables import (
+    Counts,
+    Moments,
+    fit_janssen,
+    fit_power_tail,
+    histogram_edges,
+    jackknife,
+    weight_statistics,
+)
+
+LAWS = {"uniform": 0, "band": 1, "beta": 2, "fixed": 3}
+JACKKNIFE_GROUPS = 16
+
+
+def kernel_arguments(spec):
+    """The effect arguments of the silo kernel for a spec (SPEC 1 to 3)."""
+    lattice, grains, arching = spec.lattice, spec.grains, spec.arching
+    w_g = grains.weight
+    # R_c >= 1 with w_g > 0 can never slip (|w+ - w-| < w): compile no slip logic.
+    slips = arching.enabled and (arching.R_c < 1.0 or w_g == 0.0)
+    delta = grains.q_delta
+    return dict(
+        L=lattice.L,
+        H=lattice.depth,
+        periodic=lattice.boundary == "periodic",
+        law=LAWS[grains.q_law],
+        q_lo=0.5 - delta,
+        q_span=2.0 * delta,
+        beta_a=grains.q_beta_a,
+        arching=slips,
+        R_c=arching.R_c if slips else 0.0,
+        weighted=w_g != 0.0,
+        w_g=w_g,
+    )
+
+
+def chunk_size(H, ncols):
+    """Silos per kernel call: a function of the lattice only (never of the
+    thread count), so that merged statistics are identical for any threads."""
+    return int(np.clip(2**22 // (H + 1 + ncols), 64, 16384))
+
+
+def run_chunk(spec, args, first, count, profile, bottom, fields_w=None, fields_q=None):
+    """Run silos first .. first+count-1; returns W, absorbed, row sums, bottom rows."""
+    from sam_cli.kernels.silo import silo_chunk
+
+    ncols = n_columns(args["L"], args["periodic"])
+    W = np.zeros(count)
+    absorbed = np.zeros(count)
+    row_sums = np.zeros((count, args["H"] + 1) if profile else (1, 1))
+    bottom_rows = np.zeros((count, ncols) if bottom else (1, 1))
+    fields = fields_w is not None
+    if not fields:
+        fields_w = fields_q = np.zeros((1, 1, 1))
+    silo_chunk(
+        rng.silo_keys(spec.seed, first, count), first,
+        args["L"], args["H"], args["periodic"], args["law"], args["q_lo"], args["q_span"],
+        args["beta_a"], args["arching"], args["R_c"], args["weighted"], args["w_g"],
+        W, absorbed, profile, row_sums, bottom, bottom_rows, fields, fields_w, fields_q,
+    )
+    return W, absorbed, row_sums, bottom_rows
+
+
+def run_silo(spec, progress=None):
+    """Simulate the ensemble of a resolved silo spec and measure what it asks for.
+
+    `progress(done, total)` is called after each chunk of silos.
+    """
+    args = kernel_arguments(spec)
+    L, H, periodic = args["L"], args["H"], args["periodic"]
+    obs = spec.observables
+    N = spec.ensemble.n_silos
+    ncols = n_columns(L, periodic)
+    chunk = chunk_size(H, ncols)
+    groups = min(JACKKNIFE_GROUPS, N)
+    group_start = [g * N // groups for g in range(groups + 1)]
+    group_moments = [Moments.empty(H + 1) for _ in range(groups)]
+    bottom_mask = on_lattice(L, H, periodic)
+    n_bottom = int(bottom_mask.sum())
+    w_edges = histogram_edges(spec.histograms.w_bottom)
+    w_counts = Counts(np.zeros(w_edges.size - 1, dtype=np.int64))
+    W = np.zeros(N)
+    absorbed = np.zeros(N)
+    fields_w = fields_q = None
+    if obs.fields:
+        fields_w = np.zeros((obs.fields, H + 1, ncols))
+        fields_q = np.zeros((obs.fields, H + 1, ncols))
+
+    for first in range(0, N, chunk):
+        count = min(chunk, N - first)
+        W_c, abs_c, row_sums, bottom_rows = run_chunk(
+            spec, args, first, count, obs.profile, obs.hist_w_bottom, fields_w, fields_q
+        )
+        W[first : first + count] = W_c
+        absorbed[first : first + count] = abs_c
+        if obs.profile:
+            for g in range(groups):
+                lo = max(group_start[g], first) - first
+                hi = min(group_start[g + 1], first + count) - first
+                if hi > lo:
+                    group_moments[g] = group_moments[g].merge(Moments.of(row_sums[lo:hi]))
+        if obs.hist_w_bottom:
+            v = bottom_rows[:, bottom_mask] / (W_c[:, None] / n_bottom)
+            w_counts = w_counts.merge(Counts.of(v, w_edges))
+        if progress is not None:
+            progress(first + count, N)
+
+    grains = total_grains(L, H, periodic)
+    mass = spec.grains.weight * grains
+    summary = weight_statistics(W)
+    summary.update(
+        n_silos=N,
+        n_grains=grains,
+        absorbed_mean=float(absorbed.mean()),
+        mass_balance_max_relerr=float(np.max(np.abs(W + absorbed - mass)) / mass) if mass else 0.0,
+    )
+    datasets = {}
+    if obs.per_silo:
+        datasets["silo/W"] = Dataset(W, "w_g", "apparent weight W = sum_i w(i, H) of each silo")
+        datasets["silo/absorbed"] = Dataset(absorbed, "w_g", "load absorbed by the walls, per silo")
+    if obs.profile:
+        _profile(datasets, summary, group_moments, group_start, L, H, periodic)
+    if obs.hist_W:
+        edges = histogram_edges(spec.histograms.W)
+        counts = Counts.of(W / summary["W_mean"], edges)
+        _histogram(datasets, "W", counts, edges, "W / <W>", "<W>: ensemble mean of W")
+    if obs.hist_w_bottom:
+        _histogram(
+            datasets, "w_bottom", w_counts, w_edges, "w(i, H) / <w>",
+            "<w>: mean of w(i, H) over the bottom row of the same silo",
+        )
+        gamma, err, lo, hi = fit_power_tail(w_counts.counts, w_edges, spec.histograms.tail_min)
+        summary.update(w_bottom_tail_exponent=gamma, w_bottom_tail_exponent_err=err,
+                       w_bottom_tail_fit_min=lo, w_bottom_tail_fit_max=hi)
+    if obs.fields:
+        datasets["fields/w"] = Dataset(fields_w, "w_g", "w(i, n) of the first silos, (silo, n, i + L); 0 off the lattice")
+        datasets["fields/q"] = Dataset(fields_q, "1", "q+(i, n) after the slip rule, (silo, n, i + L); 0 off the lattice")
+    return Result("silo", datasets, summary)
+
+
+def _profile(datasets, summary, group_moments, group_start, L, H, periodic):
+    """Mean profile W(n), its variance, and the Janssen fit with jackknife errors."""
+    total = Moments.empty(H + 1)
+    for m in group_moments:
+        total = total.merge(m)
+    datasets["silo/profile_mean"] = Dataset(total.mean, "w_g", "ensemble mean of W(n) = sum_i w(i, n), n = 0..H")
+    datasets["silo/profile_var"] = Dataset(total.var, "w_g^2", "ensemble variance of W(n)")
+    datasets["silo/grains_per_row"] = Dataset(grains_in_row(L, np.arange(H + 1), periodic), "1", "grains in row n")
+    w_sat, lam, status = fit_janssen(total.mean)
+    leave_out = []
+    N = total.count
+    for g, m in enumerate(group_moments):
+        rest = N - m.count
+        if rest > 0 and m.count > 0:
+            leave_out.append(fit_janssen((total.mean * N - m.mean * m.count) / rest)[:2])
+    leave_out = np.array(leave_out).reshape(-1, 2)
+    summary.update(
+        W_sat=w_sat,
+        W_sat_err=jackknife(leave_out[:, 0], w_sat),
+        **{"lambda": lam, "lambda_err": jackknife(leave_out[:, 1], lam)},
+        janssen_fit=status,
+    )
+
+
+def _histogram(datasets, name, counts, edges, quantity, mean_note):
+    attrs = dict(underflow=counts.underflow, overflow=counts.overflow, quantity=quantity, normalised_by=mean_note)
+    datasets[f"hist/{name}/counts"] = Dataset(counts.counts, "1", f"counts of {quantity} per bin", attrs)
+    datasets[f"hist/{name}/edges"] = Dataset(edges, "1", f"bin edges of {quantity}")

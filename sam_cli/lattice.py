@@ -1,0 +1,46 @@
+"""Geometry of the 45-degree lattice (SPEC section 1).
+
+Column c = i + L runs over 0 .. 2L with absorbing walls and 0 .. 2L+1 with
+periodic ones (an even number of columns, 2L+2, so that the checkerboard
+closes). Site (c, n) exists iff c + n is even.
+"""
+
+import numpy as np
+
+
+def n_columns(L, periodic):
+    """Number of columns of the lattice."""
+    return 2 * L + 2 if periodic else 2 * L + 1
+
+
+def grains_in_row(L, n, periodic):
+    """Grains in row n: L+1 on even rows, L on odd rows (L+1 if periodic)."""
+    n = np.asarray(n)
+    return np.where((n % 2 == 0) | periodic, L + 1, L)
+
+
+def total_grains(L, H, periodic):
+    """Grains in rows 0 .. H."""
+    return int(grains_in_row(L, np.arange(H + 1), periodic).sum())
+
+
+def on_lattice(L, n, periodic):
+    """Boolean mask of the columns of row n that hold a grain."""
+    return (np.arange(n_columns(L, periodic)) + n) % 2 == 0
+
+
+def mean_field_profile(L, H, periodic, w_g=1.0):
+    """w(c, n) with q = 1/2 everywhere and no arching: the ensemble mean of
+    the pure q-model for any symmetric law (SPEC section 7). Shape (H+1, ncols)."""
+    ncols = n_columns(L, periodic)
+    w = np.zeros((H + 1, ncols))
+    w[0, on_lattice(L, 0, periodic)] = w_g
+    for n in range(1, H + 1):
+        half = 0.5 * w[n - 1]
+        from_left = np.roll(half, 1)
+        from_right = np.roll(half, -1)
+        if not periodic:
+            from_left[0] = 0.0
+            from_right[-1] = 0.0
+        w[n] = np.where(on_lattice(L, n, periodic), w_g + from_left + from_right, 0.0)
+    return w

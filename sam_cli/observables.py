@@ -1,0 +1,195 @@
+"""Mergeable moments and histograms, and the fits of SPEC section 4.
+
+Everything here is plain NumPy on finished arrays: statistics are sums that
+merge in a fixed order, so a run gives the same numbers whatever its thread
+count.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Moments:
+    """Count, mean and sum of squared deviations (elementwise), mergeable."""
+
+    count: int
+    mean: np.ndarray
+    m2: np.ndarray
+
+    @classmethod
+    def of(cls, samples):
+        """Moments of samples along axis 0."""
+        samples = np.asarray(samples, dtype=np.float64)
+        mean = samples.mean(axis=0)
+        return cls(samples.shape[0], mean, ((samples - mean) ** 2).sum(axis=0))
+
+    @classmethod
+    def empty(cls, shape):
+        return cls(0, np.zeros(shape), np.zeros(shape))
+
+    def merge(self, other):
+        """Chan et al.'s pairwise update: the moments of both sample sets."""
+        if other.count == 0:
+            return self
+        if self.count == 0:
+            return other
+        n = self.count + other.count
+        delta = other.mean - self.mean
+        mean = self.mean + delta * (other.count / n)
+        m2 = self.m2 + other.m2 + delta**2 * (self.count * other.count / n)
+        return Moments(n, mean, m2)
+
+    @property
+    def var(self):
+        """Unbiased sample variance (NaN with fewer than two samples)."""
+        if self.count < 2:
+            return np.full(np.shape(self.mean), np.nan)
+        return self.m2 / (self.count - 1)
+
+
+def weight_statistics(W):
+    """Mean, standard deviation and relative standard deviation of the
+    apparent weights W, each with its standard error (delta method with the
+    sample's third and fourth central moments)."""
+    W = np.asarray(W, dtype=np.float64)
+    n = W.size
+    mean = W.mean()
+    dev = W - mean
+    var = dev @ dev / (n - 1) if n > 1 else np.nan
+    std = np.sqrt(var)
+    mu3 = np.mean(dev**3)
+    mu4 = np.mean(dev**4)
+    var_of_var = max(mu4 - var**2, 0.0) / n
+    if n < 2:
+        std_err = relstd_err = np.nan
+    elif std == 0.0:
+        std_err = relstd_err = 0.0
+    else:
+        std_err = np.sqrt(var_of_var) / (2 * std)
+        # r = sqrt(v) / m:  dr/dv = 1 / (2 s m), dr/dm = -s / m^2.
+        dr_dv, dr_dm = 1 / (2 * std * mean), -std / mean**2
+        relstd_var = dr_dv**2 * var_of_var + dr_dm**2 * var / n + 2 * dr_dv * dr_dm * mu3 / n
+        relstd_err = np.sqrt(max(relstd_var, 0.0))
+    return dict(
+        W_mean=mean,
+        W_mean_err=std / np.sqrt(n) if n > 1 else np.nan,
+        W_std=std,
+        W_std_err=std_err,
+        W_relstd=std / mean if mean != 0 else np.nan,
+        W_relstd_err=relstd_err,
+    )
+
+
+def _golden_minimum(f, lo, hi, tol=1e-10):
+    """Minimum of a unimodal f on [lo, hi] by golden-section search."""
+    g = (np.sqrt(5) - 1) / 2
+    a, b = lo, hi
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = f(c), f(d)
+    while b - a > tol * (1 + abs(a) + abs(b)):
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = f(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = f(d)
+    return (a + b) / 2
+
+
+def _grid_then_golden(f, lo, hi, points=200):
+    """Locate the global minimum on a grid, then refine between neighbours."""
+    grid = np.linspace(lo, hi, points)
+    values = np.array([f(x) for x in grid])
+    k = int(np.argmin(values))
+    x = _golden_minimum(f, grid[max(k - 1, 0)], grid[min(k + 1, points - 1)])
+    return x, k in (0, points - 1)
+
+
+def fit_janssen(profile):
+    """Least-squares fit of W(n) = W_sat (1 - exp(-(n+1)/lambda)), n = 0..H.
+
+    Returns (W_sat, lambda, status). For fixed lambda the best W_sat is
+    linear; lambda is searched over log(lambda) in [log 0.05, log 1e4 (H+1)].
+    A profile that does not saturate inside the silo (periodic walls, or a
+    screening length far beyond H) gives NaN and says why.
+    """
+    y = np.asarray(profile, dtype=np.float64)
+    n1 = np.arange(1, y.size + 1, dtype=np.float64)
+
+    def best(log_lam):
+        f = -np.expm1(-n1 / np.exp(log_lam))
+        w_sat = f @ y / (f @ f)
+        return w_sat, np.sum((y - w_sat * f) ** 2)
+
+    log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], np.log(0.05), np.log(1e4 * y.size))
+    if at_edge:
+        return np.nan, np.nan, "no saturation inside the silo"
+    return best(log_lam)[0], float(np.exp(log_lam)), "ok"
+
+
+def jackknife(estimates, full):
+    """Jackknife standard error from leave-one-group-out estimates."""
+    estimates = np.asarray(estimates, dtype=np.float64)
+    g = estimates.size
+    if g < 2 or not np.all(np.isfinite(estimates)) or not np.isfinite(full):
+        return np.nan
+    return float(np.sqrt((g - 1) / g * np.sum((estimates - estimates.mean()) ** 2)))
+
+
+def histogram_edges(hist):
+    """Bin edges of a Histogram spec section."""
+    if hist.scale == "log":
+        return np.geomspace(hist.min, hist.max, hist.bins + 1)
+    return np.linspace(hist.min, hist.max, hist.bins + 1)
+
+
+@dataclass
+class Counts:
+    """Histogram counts with what fell outside the edges (nothing is lost)."""
+
+    counts: np.ndarray
+    underflow: int = 0
+    overflow: int = 0
+
+    @classmethod
+    def of(cls, values, edges):
+        values = np.asarray(values).ravel()
+        counts, _ = np.histogram(values, bins=edges)
+        return cls(counts.astype(np.int64), int(np.sum(values < edges[0])), int(np.sum(values > edges[-1])))
+
+    def merge(self, other):
+        return Counts(self.counts + other.counts, self.underflow + other.underflow, self.overflow + other.overflow)
+
+
+def fit_power_tail(counts, edges, v_min):
+    """Exponent gamma of a density p(v) ~ v^-gamma on the bins whose lower
+    edge is >= v_min, by maximum likelihood on the binned counts (truncated
+    power law on the fitted range); error from the likelihood's curvature.
+    Returns (gamma, gamma_err, fit_lo, fit_hi); NaNs when fewer than 3
+    bins or 20 counts are in range."""
+    counts = np.asarray(counts, dtype=np.float64)
+    first = int(np.searchsorted(edges[:-1], v_min))
+    nonzero = np.nonzero(counts[first:])[0]
+    if nonzero.size < 3 or counts[first:].sum() < 20:
+        return np.nan, np.nan, np.nan, np.nan
+    last = first + nonzero[-1] + 1
+    k, e = counts[first:last], edges[first : last + 1]
+    x = np.log(e / e[0])
+
+    def negloglike(gamma):
+        # Integral of v^-gamma over each bin, relative to e[0]^(1-gamma).
+        s = 1.0 - gamma
+        mass = np.diff(np.expm1(s * x) / s) if abs(s) > 1e-12 else np.diff(x)
+        return -np.sum(k * np.log(mass / mass.sum()))
+
+    gamma, at_edge = _grid_then_golden(negloglike, -5.0, 20.0, points=251)
+    if at_edge:
+        return np.nan, np.nan, float(e[0]), float(e[-1])
+    h = 1e-4
+    curvature = (negloglike(gamma + h) - 2 * negloglike(gamma) + negloglike(gamma - h)) / h**2
+    err = 1 / np.sqrt(curvature) if curvature > 0 else np.nan
+    return float(gamma), float(err), float(e[0]), float(e[-1])

@@ -1,0 +1,253 @@
+"""Experiment specs: pydantic models of every spec kind, TOML loading, --set.
+
+A spec is a TOML file with a `kind`. The sections (`[lattice]`, `[grains]`,
+`[arching]`, `[output]`, ...) are shared between kinds. Unknown keys are
+errors. `resolve` fills in every default, the seed and both of `H` and `b`,
+so that the resolved spec stored in a results file reruns the same numbers.
+"""
+
+import hashlib
+import json
+import secrets
+import tomllib
+from pathlib import Path
+from typing import Literal, Optional
+
+import tomli_w
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from sam_cli.errors import SpecError
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class Lattice(Section):
+    L: int = Field(description="Half-width: columns -L <= i <= L (SPEC 1).", ge=1, le=100_000)
+    H: Optional[int] = Field(None, description="Depth: rows 0 <= n <= H.", ge=1, le=10_000_000)
+    b: Optional[float] = Field(
+        None, description="Aspect ratio H / (2L); gives H = round(b 2L) when H is absent.", gt=0
+    )
+    boundary: Literal["absorbing", "periodic"] = Field(
+        "absorbing",
+        description="absorbing walls (the silo) or periodic (the pure q-model, 2L+2 columns).",
+    )
+
+    @model_validator(mode="after")
+    def _height(self):
+        if self.H is None and self.b is None:
+            raise ValueError("give H or b")
+        if self.b is not None:
+            from_b = round(self.b * 2 * self.L)
+            if self.H is not None and self.H != from_b:
+                raise ValueError(f"H = {self.H} and b = {self.b} disagree (b gives H = {from_b})")
+            if from_b < 1:
+                raise ValueError(f"b = {self.b} gives H = {from_b} < 1")
+        return self
+
+    @property
+    def depth(self):
+        """The resolved H."""
+        return self.H if self.H is not None else round(self.b * 2 * self.L)
+
+
+class Grains(Section):
+    weight: float = Field(1.0, description="Weight w_g of one grain (units of w_g).", ge=0)
+    q_law: Literal["uniform", "band", "beta", "fixed"] = Field(
+        "uniform",
+        description="Law of q+: uniform on [0,1], band = uniform on [1/2-delta, 1/2+delta], "
+        "beta(a, a), or fixed = 1/2.",
+    )
+    q_delta: float = Field(0.25, description="Half-width delta of the band law.", gt=0, le=0.5)
+    q_beta_a: float = Field(2.0, description="Parameter a of the beta(a, a) law.", gt=0, le=1e6)
+
+
+class Arching(Section):
+    enabled: bool = Field(True, description="Apply the local slip rule (SPEC 3).")
+    R_c: Optional[float] = Field(None, description="Slip threshold R_c >= 0.", ge=0)
+
+    @model_validator(mode="after")
+    def _threshold(self):
+        if self.enabled and self.R_c is None:
+            raise ValueError("R_c is required when arching is enabled")
+        return self
+
+
+class Ensemble(Section):
+    n_silos: int = Field(1000, description="Number of independent silos.", ge=1, le=10**10)
+
+
+class Observables(Section):
+    per_silo: bool = Field(True, description="Store W and the wall load of every silo.")
+    profile: bool = Field(True, description="Mean profile W(n) and its Janssen fit.")
+    hist_W: bool = Field(True, description="Histogram of W / <W>.")
+    hist_w_bottom: bool = Field(
+        True, description="Histogram of w(i, H) / <w> (<w>: that silo's bottom-row mean)."
+    )
+    fields: int = Field(
+        0, description="Store the fields w(i, n) and q+(i, n) of the first k silos.", ge=0, le=1000
+    )
+
+
+class Histogram(Section):
+    bins: int = Field(description="Number of bins.", ge=1, le=100_000)
+    scale: Literal["linear", "log"] = Field(description="Linear or logarithmic bins.")
+    min: float = Field(description="Lower edge, in units of the mean.", ge=0)
+    max: float = Field(description="Upper edge, in units of the mean.", gt=0)
+
+    @model_validator(mode="after")
+    def _range(self):
+        if self.max <= self.min:
+            raise ValueError("max must be larger than min")
+        if self.scale == "log" and self.min <= 0:
+            raise ValueError("log bins need min > 0")
+        return self
+
+
+class Histograms(Section):
+    W: Histogram = Field(
+        Histogram(bins=60, scale="linear", min=0.0, max=3.0),
+        description="Bins of W / <W>; values outside go to underflow/overflow.",
+    )
+    w_bottom: Histogram = Field(
+        Histogram(bins=60, scale="log", min=1e-3, max=1e3),
+        description="Bins of w(i, H) / <w>; values outside go to underflow/overflow.",
+    )
+    tail_min: float = Field(
+        2.0, description="Fit the power-law tail of w(i,H)/<w> from here to the last bin.", gt=0
+    )
+
+
+class Output(Section):
+    path: str = Field(description="Results file (HDF5).")
+    precision: Literal["float64"] = Field(
+        "float64", description="Floating-point precision of the computation and stored arrays."
+    )
+
+
+class SiloSpec(Section):
+    kind: Literal["silo"] = Field(description="Experiment kind.")
+    seed: Optional[int] = Field(
+        None, description="Seed; drawn at random and recorded when absent.", ge=0, lt=2**63
+    )
+    lattice: Lattice = Field(description="The lattice (SPEC 1).")
+    grains: Grains = Field(Grains(), description="Grains and the q law (SPEC 2).")
+    arching: Arching = Field(
+        Arching(enabled=False), description="The slip rule (SPEC 3); absent means pure q-model."
+    )
+    ensemble: Ensemble = Field(Ensemble(), description="The ensemble of silos.")
+    observables: Observables = Field(Observables(), description="What to measure and keep.")
+    histograms: Histograms = Field(Histograms(), description="Histogram settings.")
+    output: Output = Field(Output(path="results/silo.h5"), description="Where to write.")
+
+    @model_validator(mode="after")
+    def _fields(self):
+        if self.observables.fields > self.ensemble.n_silos:
+            raise ValueError("observables.fields exceeds ensemble.n_silos")
+        return self
+
+
+SPEC_KINDS = {"silo": SiloSpec}
+
+
+def _error_key(error):
+    return ".".join(str(part) for part in error["loc"]) or "(top level)"
+
+
+def parse_override(text):
+    """Parse one --set `key.path=value`; the value is TOML, else a bare string."""
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise SpecError("--set", text, "expected key.path=value")
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key.split("."), value
+
+
+def apply_overrides(data, overrides):
+    """Set each `key.path=value` in the raw spec dict."""
+    for text in overrides:
+        path, value = parse_override(text)
+        node = data
+        for part in path[:-1]:
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise SpecError("--set", text, f"{part} is not a section")
+            node = child
+        node[path[-1]] = value
+    return data
+
+
+def validate(data, source):
+    """Validate a raw spec dict; errors name `source` and the key."""
+    kind = data.get("kind")
+    if kind not in SPEC_KINDS:
+        raise SpecError(source, "kind", f"unknown kind {kind!r}; expected one of {sorted(SPEC_KINDS)}")
+    try:
+        return SPEC_KINDS[kind].model_validate(data)
+    except ValidationError as exc:
+        errors = exc.errors()
+        first = errors[0]
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        raise SpecError(source, _error_key(first), first["msg"] + more) from None
+
+
+def read_toml(path):
+    """Read a TOML file; a missing file or bad syntax is a SpecError."""
+    path = Path(path)
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise SpecError(path, "", "file not found") from None
+    except IsADirectoryError:
+        raise SpecError(path, "", "is a directory, not a spec file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(path, "", f"malformed TOML: {exc}") from None
+
+
+def load_spec(path, overrides=(), kind=None):
+    """Read, override and validate a spec file; check its kind if given."""
+    data = apply_overrides(read_toml(path), overrides)
+    spec = validate(data, path)
+    if kind is not None and spec.kind != kind:
+        raise SpecError(path, "kind", f"is {spec.kind!r}, but this command runs {kind!r}")
+    return spec
+
+
+def resolve(spec, seed=None, out=None):
+    """The resolved spec: seed fixed, H and b both set, output path set."""
+    spec = spec.model_copy(deep=True)
+    if seed is not None:
+        spec.seed = seed
+    if spec.seed is None:
+        spec.seed = secrets.randbelow(2**63)
+    lattice = spec.lattice
+    H = lattice.depth
+    spec.lattice = Lattice(L=lattice.L, H=H, b=lattice.b if lattice.b is not None else H / (2 * lattice.L), boundary=lattice.boundary)
+    if out is not None:
+        spec.output.path = str(out)
+    return spec
+
+
+def spec_dict(spec):
+    """The spec as plain data (no None values), ready for TOML."""
+    return spec.model_dump(mode="json", exclude_none=True)
+
+
+def spec_toml(spec):
+    """The spec as TOML text."""
+    return tomli_w.dumps(spec_dict(spec))
+
+
+def spec_id(spec):
+    """SHA-256 of the canonical resolved spec, without the output path:
+    two runs with the same id compute the same numbers."""
+    data = spec_dict(spec)
+    data["output"].pop("path", None)
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()

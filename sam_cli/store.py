@@ -1,0 +1,130 @@
+"""The results file: HDF5 layout, provenance, atomic writes, reading back.
+
+Layout (documented in docs/results-format.md): root attributes say what made
+the file; every dataset carries `unit` and `description` attributes;
+`/summary` holds the scalar results as attributes.
+"""
+
+import os
+import platform
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from sam_cli import __version__
+from sam_cli.errors import UserError
+
+FORMAT_VERSION = 1
+PROVENANCE_KEYS = (
+    "kind", "sam_format_version", "software_version", "spec_id", "seed", "created",
+    "wall_seconds", "threads", "python_version", "numpy_version", "numba_version",
+    "h5py_version", "hdf5_version", "platform", "command",
+)
+
+
+def check_output_path(path, force):
+    """Fail early (before any work) if the results file cannot be written."""
+    path = Path(path)
+    if path.exists() and not force:
+        raise UserError(path, "output.path", "file exists (use --force to overwrite)")
+    if path.is_dir():
+        raise UserError(path, "output.path", "is a directory")
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(path, "output.path", f"cannot create folder: {exc.strerror}") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise UserError(path, "output.path", f"folder {folder} is not writable")
+
+
+def provenance(kind, spec, spec_toml, spec_id, wall_seconds, threads):
+    """Root attributes: what produced the file, from what, and when."""
+    import h5py
+    import numba
+
+    return dict(
+        kind=kind,
+        sam_format_version=FORMAT_VERSION,
+        software_version=__version__,
+        spec_toml=spec_toml,
+        spec_id=spec_id,
+        seed=spec.seed,
+        created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        wall_seconds=float(wall_seconds),
+        threads=int(threads),
+        python_version=platform.python_version(),
+        numpy_version=np.__version__,
+        numba_version=numba.__version__,
+        h5py_version=h5py.__version__,
+        hdf5_version=h5py.version.hdf5_version,
+        platform=platform.platform(),
+        command=" ".join(sys.argv),
+    )
+
+
+def _attr(value):
+    return "" if value is None else value
+
+
+def write_results(path, result, root_attrs):
+    """Write a Result atomically: to a hidden temporary file in the same
+    folder, flushed and synced, then renamed onto `path`. An interruption
+    leaves no file at `path` (and removes the temporary one)."""
+    import h5py
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with h5py.File(tmp, "w") as f:
+            for key, value in root_attrs.items():
+                f.attrs[key] = _attr(value)
+            for name, ds in result.datasets.items():
+                data = np.asarray(ds.data)
+                kwargs = dict(compression="gzip", shuffle=True, chunks=True) if data.size > 4096 else {}
+                d = f.create_dataset(name, data=data, **kwargs)
+                d.attrs["unit"] = ds.unit
+                d.attrs["description"] = ds.description
+                for key, value in ds.attrs.items():
+                    d.attrs[key] = _attr(value)
+            summary = f.create_group("summary")
+            for key, value in result.summary.items():
+                summary.attrs[key] = _attr(value)
+            f.flush()
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def read_info(path):
+    """Root attributes and summary of a sam results file (as Python values)."""
+    import h5py
+
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(path, "", "file not found")
+    try:
+        f = h5py.File(path, "r")
+    except OSError:
+        raise UserError(path, "", "not an HDF5 file") from None
+    with f:
+        if "sam_format_version" not in f.attrs:
+            raise UserError(path, "", "not a sam results file (no sam_format_version attribute)")
+        root = {k: _plain(v) for k, v in f.attrs.items()}
+        summary = {k: _plain(v) for k, v in f["summary"].attrs.items()} if "summary" in f else {}
+        datasets = []
+        f.visititems(lambda name, obj: datasets.append((name, obj.shape)) if isinstance(obj, h5py.Dataset) else None)
+    return root, summary, datasets
+
+
+def _plain(value):
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value

@@ -1,0 +1,121 @@
+"""The numba kernel against the NumPy reference, and the exact facts of SPEC 7-8."""
+
+import numpy as np
+import pytest
+
+from conftest import fields_of, make_spec
+from sam_cli import rng
+from sam_cli.experiments.silo import kernel_arguments, run_chunk
+from sam_cli.lattice import grains_in_row, on_lattice, total_grains
+from sam_cli.reference import propagate_silo
+
+
+@pytest.mark.parametrize("boundary", ["absorbing", "periodic"])
+@pytest.mark.parametrize("law", ["uniform", "band", "beta", "fixed"])
+@pytest.mark.parametrize("R_c", [None, 0.0, 0.4])
+def test_kernel_equals_reference_bit_for_bit(boundary, law, R_c):
+    spec = make_spec(L=4, H=15, boundary=boundary, law=law, R_c=R_c, n_silos=5)
+    W, absorbed, row_sums, fw, fq = fields_of(spec)
+    args = kernel_arguments(spec)
+    keys = rng.silo_keys(spec.seed, 0, 5)
+    for s, key in enumerate(keys):
+        ref = propagate_silo(
+            key, args["L"], args["H"], args["periodic"], args["law"], args["q_lo"], args["q_span"],
+            args["beta_a"], R_c, 1.0,
+        )
+        assert ref.W == W[s] and ref.absorbed == absorbed[s]
+        assert np.array_equal(ref.row_sums, row_sums[s])
+        assert np.array_equal(ref.w, fw[s]) and np.array_equal(ref.q, fq[s])
+
+
+@pytest.mark.parametrize("R_c", [1.0, 1.5])
+@pytest.mark.parametrize("boundary", ["absorbing", "periodic"])
+def test_threshold_at_least_one_is_the_pure_q_model_bit_for_bit(R_c, boundary):
+    pure = fields_of(make_spec(boundary=boundary, n_silos=20))
+    slip = make_spec(boundary=boundary, R_c=R_c, n_silos=20)
+    # Force the slip logic on, so this checks the rule itself, not only the
+    # shortcut that skips it for R_c >= 1.
+    args = dict(kernel_arguments(slip), arching=True, R_c=R_c)
+    from sam_cli.lattice import n_columns
+
+    shape = (20, 13, n_columns(4, boundary == "periodic"))
+    fw, fq = np.zeros(shape), np.zeros(shape)
+    W, absorbed, row_sums, _ = run_chunk(slip, args, 0, 20, True, False, fw, fq)
+    assert np.array_equal(W, pure[0]) and np.array_equal(fq, pure[4]) and np.array_equal(fw, pure[3])
+
+
+@pytest.mark.parametrize("R_c", [None, 0.0, 0.3])
+@pytest.mark.parametrize("law", ["uniform", "beta"])
+def test_mass_conservation_per_silo(R_c, law):
+    spec = make_spec(L=6, H=60, law=law, R_c=R_c, n_silos=200)
+    W, absorbed, _, _ = run_chunk(spec, kernel_arguments(spec), 0, 200, False, False)
+    mass = total_grains(6, 60, False)
+    assert np.max(np.abs(W + absorbed - mass)) / mass < 1e-13
+
+
+@pytest.mark.parametrize("R_c", [None, 0.5])
+def test_deep_silo_conserves_mass_to_1e_12(R_c):
+    """SPEC 8: H of 1e5 and more."""
+    spec = make_spec(L=3, H=200_000, R_c=R_c, n_silos=4)
+    W, absorbed, _, _ = run_chunk(spec, kernel_arguments(spec), 0, 4, False, False)
+    mass = total_grains(3, 200_000, False)
+    assert np.all(np.abs(W + absorbed - mass) / mass < 1e-12)
+    assert np.all(W > 0)
+
+
+@pytest.mark.parametrize("R_c", [None, 0.0, 0.25, 0.9])
+def test_periodic_rows_carry_grains_times_depth_in_every_realisation(R_c):
+    spec = make_spec(L=5, H=80, boundary="periodic", R_c=R_c, n_silos=100)
+    _, absorbed, row_sums, _ = run_chunk(spec, kernel_arguments(spec), 0, 100, True, False)
+    n = np.arange(81)
+    expected = grains_in_row(5, n, True) * (n + 1.0)
+    assert np.all(absorbed == 0)
+    assert np.max(np.abs(row_sums - expected) / expected) < 1e-13
+
+
+def _incoming(fw, fq, periodic):
+    """w+ and w- of every site, recomputed from the stored fields."""
+    share_right = fq * fw
+    share_left = fw - share_right
+    if periodic:
+        w_plus = np.roll(share_right, 1, axis=-1)
+        w_minus = np.roll(share_left, -1, axis=-1)
+    else:
+        w_plus = np.zeros_like(fw)
+        w_minus = np.zeros_like(fw)
+        w_plus[..., 1:] = share_right[..., :-1]
+        w_minus[..., :-1] = share_left[..., 1:]
+    out_p, out_m = np.zeros_like(fw), np.zeros_like(fw)
+    out_p[:, 1:], out_m[:, 1:] = w_plus[:, :-1], w_minus[:, :-1]
+    return out_p, out_m
+
+
+@pytest.mark.parametrize("boundary", ["absorbing", "periodic"])
+def test_tie_rule_with_fixed_law_and_zero_threshold(boundary):
+    """SPEC 3 / 8: a site with w+ == w- never slips; with R_c = 0 every other site does."""
+    spec = make_spec(L=6, H=40, boundary=boundary, law="fixed", R_c=0.0, n_silos=1)
+    _, _, _, fw, fq = fields_of(spec)
+    w_plus, w_minus = _incoming(fw, fq, boundary == "periodic")
+    sites = np.stack([on_lattice(6, n, boundary == "periodic") for n in range(41)])[None]
+    tie = sites & (w_plus == w_minus)
+    unequal = sites & (w_plus != w_minus)
+    assert np.all(fq[tie] == 0.5)
+    assert np.all((fq[unequal] == 0.0) | (fq[unequal] == 1.0))
+    assert np.all(fq[unequal] == (w_plus[unequal] > w_minus[unequal]))
+    if boundary == "periodic":
+        assert not unequal.any()  # translation invariance: ties everywhere
+    else:
+        assert unequal.any()  # the walls break the ties
+
+
+def test_zero_threshold_random_law_slips_every_untied_site():
+    spec = make_spec(L=5, H=30, law="uniform", R_c=0.0, n_silos=3)
+    _, _, _, fw, fq = fields_of(spec)
+    w_plus, w_minus = _incoming(fw, fq, False)
+    sites = np.stack([on_lattice(5, n, False) for n in range(31)])[None]
+    unequal = sites & (w_plus != w_minus)
+    assert unequal.sum() > 0.8 * sites[:, 1:].sum()
+    assert np.all(fq[unequal] == (w_plus[unequal] > w_minus[unequal]))
+    # a wall grain fed nothing (its neighbour slipped away) is a 0 == 0 tie
+    tie = sites & (w_plus == w_minus)
+    assert np.all((fq[tie] > 0) & (fq[tie] < 1))

@@ -1,0 +1,41 @@
+"""Counter-based draws: pure functions of their indices, with the right laws."""
+
+import numpy as np
+import pytest
+
+from sam_cli import rng
+
+
+def test_silo_keys_are_a_pure_function_of_the_silo_index():
+    assert np.array_equal(rng.silo_keys(11, 5, 3), rng.silo_keys(11, 0, 8)[5:])
+    assert not np.array_equal(rng.silo_keys(11, 0, 8), rng.silo_keys(12, 0, 8))
+    assert np.unique(rng.silo_keys(11, 0, 100_000)).size == 100_000
+
+
+def test_uniform_draws_have_mean_half_and_variance_one_twelfth():
+    with np.errstate(over="ignore"):
+        keys = rng.silo_keys(3, 0, 200)
+        u = np.concatenate([rng.to_unit(rng.site_draw(rng.row_key(k, n, 0), np.arange(50))) for k in keys for n in range(5)])
+    n = u.size
+    assert u.min() >= 0.0 and u.max() < 1.0
+    assert abs(u.mean() - 0.5) < 5 * np.sqrt(1 / 12 / n)
+    # var of (u - 1/2)^2 is 1/180 for a uniform law
+    assert abs(np.mean((u - 0.5) ** 2) - 1 / 12) < 5 * np.sqrt(1 / 180 / n)
+    # neighbouring columns and rows are uncorrelated
+    grid = u.reshape(-1, 50)
+    corr = np.mean((grid[:, 1:] - 0.5) * (grid[:, :-1] - 0.5)) * 12
+    assert abs(corr) < 5 / np.sqrt(grid[:, 1:].size)
+
+
+@pytest.mark.parametrize("a", [0.5, 2.0, 7.0])
+def test_beta_law_has_the_moments_of_beta_a_a(a):
+    with np.errstate(over="ignore"):
+        draws = rng.site_draw(rng.row_key(rng.silo_keys(5, 0, 1)[0], 0, 0), np.arange(20000))
+        q = np.array([rng.beta_symmetric(d, a) for d in draws])
+    n = q.size
+    var = 1 / (4 * (2 * a + 1))
+    assert np.all((q >= 0) & (q <= 1))
+    assert abs(q.mean() - 0.5) < 5 * np.sqrt(var / n)
+    # fourth central moment of beta(a, a): 3 / (16 (2a+1)(2a+3))
+    mu4 = 3 / (16 * (2 * a + 1) * (2 * a + 3))
+    assert abs(np.mean((q - 0.5) ** 2) - var) < 5 * np.sqrt((mu4 - var**2) / n)
