@@ -180,11 +180,19 @@ def fit_power_tail(counts, edges, v_min):
     k, e = counts[first:last], edges[first : last + 1]
     x = np.log(e / e[0])
 
+    width = np.diff(x)
+
     def negloglike(gamma):
-        # Integral of v^-gamma over each bin, relative to e[0]^(1-gamma).
+        # log of the integral of v^-gamma over each bin (up to a constant),
+        # in log space so that steep laws neither underflow nor cancel.
         s = 1.0 - gamma
-        mass = np.diff(np.expm1(s * x) / s) if abs(s) > 1e-12 else np.diff(x)
-        return -np.sum(k * np.log(mass / mass.sum()))
+        if abs(s) > 1e-12:
+            log_mass = s * x[:-1] + np.log(np.expm1(s * width) / s)
+        else:
+            log_mass = np.log(width)
+        top = log_mass.max()
+        log_norm = top + np.log(np.sum(np.exp(log_mass - top)))
+        return -np.sum(k * (log_mass - log_norm))
 
     gamma, at_edge = _grid_then_golden(negloglike, -5.0, 20.0, points=251)
     if at_edge:

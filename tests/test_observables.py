@@ -1,0 +1,55 @@
+"""Moments, error bars and fits against cases with known answers."""
+
+import numpy as np
+import pytest
+
+from sam_cli.observables import Counts, Moments, fit_janssen, fit_power_tail, weight_statistics
+
+
+def test_merged_moments_equal_direct_moments():
+    x = np.random.default_rng(0).normal(3.0, 2.0, size=(1000, 4))
+    merged = Moments.empty(4)
+    for part in np.array_split(x, 7):
+        merged = merged.merge(Moments.of(part))
+    assert merged.count == 1000
+    np.testing.assert_allclose(merged.mean, x.mean(axis=0), rtol=1e-13)
+    np.testing.assert_allclose(merged.var, x.var(axis=0, ddof=1), rtol=1e-12)
+
+
+def test_weight_statistics_errors_match_the_scatter_of_replicas():
+    """The reported standard errors equal the spread of independent replicas."""
+    gen = np.random.default_rng(1)
+    reps = [weight_statistics(gen.gamma(25.0, 4.0, size=400)) for _ in range(600)]
+    for key in ("W_mean", "W_std", "W_relstd"):
+        values = np.array([r[key] for r in reps])
+        errs = np.array([r[key + "_err"] for r in reps])
+        scatter = values.std(ddof=1)
+        # the scatter of 600 replicas is known to about 3 %; allow 15 %
+        assert abs(errs.mean() / scatter - 1) < 0.15, (key, errs.mean(), scatter)
+
+
+def test_janssen_fit_recovers_an_exact_curve_and_refuses_a_linear_one():
+    n = np.arange(301)
+    w_sat, lam, status = fit_janssen(250.0 * (1 - np.exp(-(n + 1) / 17.5)))
+    assert status == "ok"
+    assert w_sat == pytest.approx(250.0, rel=1e-7) and lam == pytest.approx(17.5, rel=1e-7)
+    w_sat, lam, status = fit_janssen(21.0 * (n + 1))  # periodic: no saturation
+    assert np.isnan(w_sat) and np.isnan(lam) and status != "ok"
+
+
+def test_power_tail_fit_recovers_a_pareto_exponent_within_its_error():
+    gamma_true = 2.5
+    v = np.random.default_rng(2).pareto(gamma_true - 1, size=50_000) + 1.0  # density ~ v^-2.5
+    edges = np.geomspace(1e-2, 1e4, 61)
+    counts = Counts.of(v, edges)
+    gamma, err, lo, hi = fit_power_tail(counts.counts, edges, 1.0)
+    assert lo >= 1.0 and hi <= 1e4
+    assert abs(gamma - gamma_true) < 4 * err
+    assert err < 0.05
+
+
+def test_counts_keep_what_falls_outside_the_edges():
+    c = Counts.of(np.array([-1.0, 0.5, 1.5, 2.5, 9.0]), np.array([0.0, 1.0, 2.0, 3.0]))
+    assert c.counts.tolist() == [1, 1, 1] and c.underflow == 1 and c.overflow == 1
+    both = c.merge(c)
+    assert both.counts.sum() + both.underflow + both.overflow == 10
