@@ -47,6 +47,45 @@ def neumaier_add(total, comp, x):
     return t, comp
 
 
+@kernel()
+def propagate_row(
+    right, left, cur, ncols, rk, law, q_lo, q_span, beta_a, arching, R_c, weighted, w_g,
+    record, w_out, q_out,
+):
+    """Row n (buffer row cur = n & 1) from the shares of row n-1 (1 - cur).
+
+    Returns the row's total load W(n); with `record`, also writes w and q+
+    of its grains into w_out[c], q_out[c] (a loop-invariant test).
+    """
+    up = 1 - cur
+    total = 0.0
+    for c in range(cur, ncols, 2):
+        w_plus = right[up, c]  # from (c-1, n-1), ghost offset +1
+        w_minus = left[up, c + 2]  # from (c+1, n-1)
+        if weighted:
+            w = w_g + w_plus + w_minus
+        else:
+            w = w_plus + w_minus
+        q = draw_q(rk, c, law, q_lo, q_span, beta_a)
+        if arching:
+            # Slip to the left (q+ = 0) iff w- - w+ >= R_c w, to the right
+            # iff w+ - w- >= R_c w; never on a tie (w- == w+). min/max
+            # compile to selects: random slips cost no branch misses (1.4x
+            # faster than if/else here).
+            d = w_minus - w_plus
+            thr = R_c * w
+            q = min(q, 0.0 if (d >= thr) & (d > 0.0) else 1.0)
+            q = max(q, 1.0 if (-d >= thr) & (d < 0.0) else 0.0)
+        share = q * w
+        right[cur, c + 1] = share
+        left[cur, c + 1] = w - share
+        total += w
+        if record:
+            w_out[c] = w
+            q_out[c] = q
+    return total
+
+
 @kernel(parallel=True)
 def silo_chunk(
     keys, first_silo, L, H, periodic, law, q_lo, q_span, beta_a, arching, R_c,
@@ -74,47 +113,26 @@ def silo_chunk(
         keep_field = fields and gs < fields_w.shape[0]
         right = np.zeros((2, ncols + 2))  # indexed by row parity
         left = np.zeros((2, ncols + 2))
+        scratch = np.zeros(ncols)
         abs_total = 0.0
         abs_comp = 0.0
         rowsum = 0.0
         for n in range(H + 1):
             cur = n & 1
-            up = 1 - cur
             rk = row_key(key, n, PURPOSE_Q)
-            last = n == H
-            accumulate = profile or last
-            rowsum = 0.0
-            for c in range(cur, ncols, 2):
-                w_plus = right[up, c]  # from (c-1, n-1), ghost offset +1
-                w_minus = left[up, c + 2]  # from (c+1, n-1)
-                if weighted:
-                    w = w_g + w_plus + w_minus
-                else:
-                    w = w_plus + w_minus
-                q = draw_q(rk, c, law, q_lo, q_span, beta_a)
-                if arching:
-                    # Slip to the left (q+ = 0) iff w- - w+ >= R_c w, to the
-                    # right iff w+ - w- >= R_c w; never on a tie (w- == w+).
-                    # min/max compile to selects: random slips cost no
-                    # branch misses (1.4x faster than if/else here).
-                    d = w_minus - w_plus
-                    thr = R_c * w
-                    q = min(q, 0.0 if (d >= thr) & (d > 0.0) else 1.0)
-                    q = max(q, 1.0 if (-d >= thr) & (d < 0.0) else 0.0)
-                share = q * w
-                right[cur, c + 1] = share
-                left[cur, c + 1] = w - share
-                if accumulate:
-                    rowsum += w
-                if keep_field:
-                    fields_w[gs, n, c] = w
-                    fields_q[gs, n, c] = q
-                if bottom and last:
-                    bottom_rows[s, c] = w
+            record = keep_field or (bottom and n == H)
+            w_out = fields_w[gs, n] if keep_field else (bottom_rows[s] if bottom and n == H else scratch)
+            q_out = fields_q[gs, n] if keep_field else scratch
+            rowsum = propagate_row(
+                right, left, cur, ncols, rk, law, q_lo, q_span, beta_a, arching, R_c,
+                weighted, w_g, record, w_out, q_out,
+            )
+            if keep_field and bottom and n == H:
+                bottom_rows[s, :] = fields_w[gs, n]
             if periodic:
                 right[cur, 0] = right[cur, ncols]
                 left[cur, ncols + 1] = left[cur, 1]
-            elif cur == 0 and not last:
+            elif cur == 0 and n < H:
                 abs_total, abs_comp = neumaier_add(abs_total, abs_comp, left[cur, 1])
                 abs_total, abs_comp = neumaier_add(abs_total, abs_comp, right[cur, ncols])
             if profile:
