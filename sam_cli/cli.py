@@ -146,6 +146,8 @@ def _report_silo(result, spec, path, wall, threads):
             rows.append(("Janssen fit", s["janssen_fit"], None))
     if "w_bottom_tail_exponent" in s:
         rows.append(("tail exponent of w/<w>", s["w_bottom_tail_exponent"], s["w_bottom_tail_exponent_err"]))
+        if s["w_bottom_tail_fit"] != "ok":
+            rows.append(("tail fit", s["w_bottom_tail_fit"], None))
     _summary_table(f"sam silo: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
 
 

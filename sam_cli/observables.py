@@ -169,13 +169,14 @@ def fit_power_tail(counts, edges, v_min):
     """Exponent gamma of a density p(v) ~ v^-gamma on the bins whose lower
     edge is >= v_min, by maximum likelihood on the binned counts (truncated
     power law on the fitted range); error from the likelihood's curvature.
-    Returns (gamma, gamma_err, fit_lo, fit_hi); NaNs when fewer than 3
-    bins or 20 counts are in range."""
+    Returns (gamma, gamma_err, fit_lo, fit_hi, status); NaNs and the reason
+    in `status` when fewer than 3 bins or 20 counts are in range, or when
+    the best exponent lies outside [-5, 20] (the tail is no power law)."""
     counts = np.asarray(counts, dtype=np.float64)
     first = int(np.searchsorted(edges[:-1], v_min))
     nonzero = np.nonzero(counts[first:])[0]
     if nonzero.size < 3 or counts[first:].sum() < 20:
-        return np.nan, np.nan, np.nan, np.nan
+        return np.nan, np.nan, np.nan, np.nan, f"fewer than 3 bins or 20 counts above {v_min:g}"
     last = first + nonzero[-1] + 1
     k, e = counts[first:last], edges[first : last + 1]
     x = np.log(e / e[0])
@@ -196,8 +197,8 @@ def fit_power_tail(counts, edges, v_min):
 
     gamma, at_edge = _grid_then_golden(negloglike, -5.0, 20.0, points=251)
     if at_edge:
-        return np.nan, np.nan, float(e[0]), float(e[-1])
+        return np.nan, np.nan, float(e[0]), float(e[-1]), "best exponent outside [-5, 20]: no power-law tail"
     h = 1e-4
     curvature = (negloglike(gamma + h) - 2 * negloglike(gamma) + negloglike(gamma - h)) / h**2
     err = 1 / np.sqrt(curvature) if curvature > 0 else np.nan
-    return float(gamma), float(err), float(e[0]), float(e[-1])
+    return float(gamma), float(err), float(e[0]), float(e[-1]), "ok"

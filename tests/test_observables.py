@@ -42,7 +42,8 @@ def test_power_tail_fit_recovers_a_pareto_exponent_within_its_error():
     v = np.random.default_rng(2).pareto(gamma_true - 1, size=50_000) + 1.0  # density ~ v^-2.5
     edges = np.geomspace(1e-2, 1e4, 61)
     counts = Counts.of(v, edges)
-    gamma, err, lo, hi = fit_power_tail(counts.counts, edges, 1.0)
+    gamma, err, lo, hi, status = fit_power_tail(counts.counts, edges, 1.0)
+    assert status == "ok"
     assert lo >= 1.0 and hi <= 1e4
     assert abs(gamma - gamma_true) < 4 * err
     assert err < 0.05

@@ -136,9 +136,9 @@ def run_silo(spec, progress=None):
             datasets, "w_bottom", w_counts, w_edges, "w(i, H) / <w>",
             "<w>: mean of w(i, H) over the bottom row of the same silo",
         )
-        gamma, err, lo, hi = fit_power_tail(w_counts.counts, w_edges, spec.histograms.tail_min)
+        gamma, err, lo, hi, status = fit_power_tail(w_counts.counts, w_edges, spec.histograms.tail_min)
         summary.update(w_bottom_tail_exponent=gamma, w_bottom_tail_exponent_err=err,
-                       w_bottom_tail_fit_min=lo, w_bottom_tail_fit_max=hi)
+                       w_bottom_tail_fit_min=lo, w_bottom_tail_fit_max=hi, w_bottom_tail_fit=status)
     if obs.fields:
         datasets["fields/w"] = Dataset(fields_w, "w_g", "w(i, n) of the first silos, (silo, n, i + L); 0 off the lattice")
         datasets["fields/q"] = Dataset(fields_q, "1", "q+(i, n) after the slip rule, (silo, n, i + L); 0 off the lattice")
