@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Literal, Optional
 
 import tomli_w
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from sam_cli.errors import SpecError
 
@@ -141,11 +141,20 @@ class SiloSpec(Section):
     histograms: Histograms = Field(Histograms(), description="Histogram settings.")
     output: Output = Field(Output(path="results/silo.h5"), description="Where to write.")
 
-    @model_validator(mode="after")
-    def _fields(self):
-        if self.observables.fields > self.ensemble.n_silos:
-            raise ValueError("observables.fields exceeds ensemble.n_silos")
-        return self
+    @field_validator("grains")
+    @classmethod
+    def _weighted(cls, grains):
+        if grains.weight == 0:
+            raise ValueError("weight must be > 0 in a silo (w_g = 0 is the piston)")
+        return grains
+
+    @field_validator("observables")
+    @classmethod
+    def _fields(cls, observables, info):
+        ensemble = info.data.get("ensemble")
+        if ensemble is not None and observables.fields > ensemble.n_silos:
+            raise ValueError("fields exceeds ensemble.n_silos")
+        return observables
 
 
 SPEC_KINDS = {"silo": SiloSpec}

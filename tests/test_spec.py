@@ -45,6 +45,8 @@ def test_aspect_ratio_gives_the_depth_and_the_resolved_spec_records_both():
         (with_("grains", colour="red"), "grains.colour"),
         (with_("arching", R_c=-0.1), "arching.R_c"),
         (with_("ensemble", n_silos=0), "ensemble.n_silos"),
+        (with_("grains", weight=0.0), "grains"),
+        (dict(with_("observables", fields=80), ensemble=dict(n_silos=50)), "observables"),
         (dict(BASE, kind="bake"), "kind"),
     ],
 )
