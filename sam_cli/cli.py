@@ -170,6 +170,43 @@ def silo(
         fail(error)
 
 
+def _report_sweep(result, spec, path, wall, threads):
+    s = result.summary
+    rows = [
+        ("silos", s["n_silos"], None),
+        ("mode", s["mode"], None),
+        ("table rows", s["n_rows"], None),
+        ("configuration changes", s["n_configuration_changes"], None),
+        ("rearrangements (|dW| > rounding bound)", s["n_rearrangements"], None),
+        ("rearrangements per silo per unit R_c", s["rearrangements_per_unit_Rc"], s["rearrangements_per_unit_Rc_err"]),
+        ("exponent of P(Delta)", s["delta_exponent"], s["delta_exponent_err"]),
+        ("fit range of Delta", f"{s['delta_fit_min']:.3g} .. {s['delta_fit_max']:.3g}", None),
+        ("smallest resolved Delta", s["delta_min"], None),
+    ]
+    if s["delta_fit"] != "ok":
+        rows.append(("fit", s["delta_fit"], None))
+    _summary_table(f"sam sweep-rc: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
+
+
+@app.command("sweep-rc")
+def sweep_rc(
+    config: ConfigOpt,
+    out: OutOpt = None,
+    seed: SeedOpt = None,
+    threads: ThreadsOpt = None,
+    set_: SetOpt = None,
+    force: ForceOpt = False,
+    quiet: QuietOpt = False,
+):
+    """Sweep R_c over silos with fixed draws (SPEC section 5): W(R_c) and its jumps."""
+    try:
+        from sam_cli.experiments.sweep_rc import run_sweep
+
+        run_experiment("sweep-rc", config, out, seed, threads, set_, force, quiet, run_sweep, _report_sweep)
+    except UserError as error:
+        fail(error)
+
+
 @app.command("validate")
 def validate_cmd(
     file: Annotated[Path, typer.Argument(help="Experiment spec (TOML).")],

@@ -165,15 +165,16 @@ class Counts:
         return Counts(self.counts + other.counts, self.underflow + other.underflow, self.overflow + other.overflow)
 
 
-def fit_power_tail(counts, edges, v_min):
+def fit_power_tail(counts, edges, v_min, v_max=np.inf):
     """Exponent gamma of a density p(v) ~ v^-gamma on the bins whose lower
-    edge is >= v_min, by maximum likelihood on the binned counts (truncated
+    edge is >= v_min (and upper edge <= v_max), by maximum likelihood on the binned counts (truncated
     power law on the fitted range); error from the likelihood's curvature.
     Returns (gamma, gamma_err, fit_lo, fit_hi, status); NaNs and the reason
     in `status` when fewer than 3 bins or 20 counts are in range, or when
     the best exponent lies outside [-5, 20] (the tail is no power law)."""
     counts = np.asarray(counts, dtype=np.float64)
-    first = int(np.searchsorted(edges[:-1], v_min))
+    counts = np.where(edges[1:] <= v_max * (1 + 1e-12), counts, 0.0)
+    first = int(np.searchsorted(edges[:-1], v_min * (1 - 1e-12)))
     nonzero = np.nonzero(counts[first:])[0]
     if nonzero.size < 3 or counts[first:].sum() < 20:
         return np.nan, np.nan, np.nan, np.nan, f"fewer than 3 bins or 20 counts above {v_min:g}"

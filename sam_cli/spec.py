@@ -126,6 +126,12 @@ class Output(Section):
     )
 
 
+def _positive_weight(grains):
+    if grains.weight == 0:
+        raise ValueError("weight must be > 0 in a silo (w_g = 0 is the piston)")
+    return grains
+
+
 class SiloSpec(Section):
     kind: Literal["silo"] = Field(description="Experiment kind.")
     seed: Optional[int] = Field(
@@ -141,12 +147,7 @@ class SiloSpec(Section):
     histograms: Histograms = Field(Histograms(), description="Histogram settings.")
     output: Output = Field(Output(path="results/silo.h5"), description="Where to write.")
 
-    @field_validator("grains")
-    @classmethod
-    def _weighted(cls, grains):
-        if grains.weight == 0:
-            raise ValueError("weight must be > 0 in a silo (w_g = 0 is the piston)")
-        return grains
+    _weighted = field_validator("grains")(_positive_weight)
 
     @field_validator("observables")
     @classmethod
@@ -157,7 +158,60 @@ class SiloSpec(Section):
         return observables
 
 
-SPEC_KINDS = {"silo": SiloSpec}
+class Sweep(Section):
+    R_c_min: float = Field(description="Start of the R_c range (inclusive).", ge=0)
+    R_c_max: float = Field(description="End of the R_c range (inclusive).", ge=0)
+    mode: Literal["grid", "exact"] = Field(
+        "exact", description="grid: direct runs every dR; exact: every breakpoint of W(R_c)."
+    )
+    dR: Optional[float] = Field(None, description="Grid step (grid mode).", gt=0)
+    delta_fit_min: float = Field(1e-6, description="Lower end of the fit of P(Delta) ~ Delta^-x.", gt=0)
+    delta_fit_max: float = Field(1e-1, description="Upper end of the fit of P(Delta).", gt=0)
+
+    @model_validator(mode="after")
+    def _range(self):
+        if self.R_c_min > self.R_c_max:
+            raise ValueError(f"R_c_min = {self.R_c_min} > R_c_max = {self.R_c_max}")
+        if self.mode == "grid":
+            if self.dR is None:
+                raise ValueError("grid mode needs dR")
+            if (self.R_c_max - self.R_c_min) / self.dR > 10_000_000:
+                raise ValueError("more than 1e7 grid points: use a larger dR or the exact mode")
+        if self.delta_fit_min >= self.delta_fit_max:
+            raise ValueError("delta_fit_min must be below delta_fit_max")
+        return self
+
+    def grid(self):
+        """The grid R_c_min + k dR, k = 0, 1, ... up to R_c_max (inclusive)."""
+        import numpy as np
+
+        count = int(np.floor((self.R_c_max - self.R_c_min) / self.dR * (1 + 1e-12))) + 1
+        return self.R_c_min + self.dR * np.arange(count)
+
+
+class DeltaHistograms(Section):
+    delta: Histogram = Field(
+        Histogram(bins=68, scale="log", min=1e-16, max=10.0),
+        description="Bins of the relative jumps Delta = |dW| / W.",
+    )
+
+
+class SweepRcSpec(Section):
+    kind: Literal["sweep-rc"] = Field(description="Experiment kind.")
+    seed: Optional[int] = Field(
+        None, description="Seed; drawn at random and recorded when absent.", ge=0, lt=2**63
+    )
+    lattice: Lattice = Field(description="The lattice (SPEC 1).")
+    grains: Grains = Field(Grains(), description="Grains and the q law (SPEC 2).")
+    ensemble: Ensemble = Field(Ensemble(n_silos=10), description="The silos to sweep (0 .. n_silos-1).")
+    sweep: Sweep = Field(description="The R_c range and the mode (SPEC 5).")
+    histograms: DeltaHistograms = Field(DeltaHistograms(), description="Histogram settings.")
+    output: Output = Field(Output(path="results/sweep_rc.h5"), description="Where to write.")
+
+    _weighted = field_validator("grains")(_positive_weight)
+
+
+SPEC_KINDS = {"silo": SiloSpec, "sweep-rc": SweepRcSpec}
 
 
 def _error_key(error):

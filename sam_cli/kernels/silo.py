@@ -36,6 +36,18 @@ def draw_q(rk, c, law, q_lo, q_span, beta_a):
     return beta_symmetric(d, beta_a)
 
 
+@kernel()
+def slip_rule(q, w_plus, w_minus, w, R_c):
+    """q+ of a grain after the slip rule (SPEC 3): 0 (slip left) iff
+    w- - w+ >= R_c w, 1 (slip right) iff w+ - w- >= R_c w, and the draw q
+    otherwise; a tie w- == w+ never slips. min/max compile to selects, so
+    random slips cost no branch misses (1.4x faster than if/else)."""
+    d = w_minus - w_plus
+    thr = R_c * w
+    q = min(q, 0.0 if (d >= thr) & (d > 0.0) else 1.0)
+    return max(q, 1.0 if (-d >= thr) & (d < 0.0) else 0.0)
+
+
 @register_jitable
 def neumaier_add(total, comp, x):
     """Compensated summation step: returns the new (total, compensation)."""
@@ -68,14 +80,7 @@ def propagate_row(
             w = w_plus + w_minus
         q = draw_q(rk, c, law, q_lo, q_span, beta_a)
         if arching:
-            # Slip to the left (q+ = 0) iff w- - w+ >= R_c w, to the right
-            # iff w+ - w- >= R_c w; never on a tie (w- == w+). min/max
-            # compile to selects: random slips cost no branch misses (1.4x
-            # faster than if/else here).
-            d = w_minus - w_plus
-            thr = R_c * w
-            q = min(q, 0.0 if (d >= thr) & (d > 0.0) else 1.0)
-            q = max(q, 1.0 if (-d >= thr) & (d < 0.0) else 0.0)
+            q = slip_rule(q, w_plus, w_minus, w, R_c)
         share = q * w
         right[cur, c + 1] = share
         left[cur, c + 1] = w - share

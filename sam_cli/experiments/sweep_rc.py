@@ -1,0 +1,103 @@
+"""Static avalanches: W(R_c) of silos with fixed draws (SPEC section 5)."""
+
+import numpy as np
+
+from sam_cli import rng
+from sam_cli.experiments import Dataset, Result
+from sam_cli.experiments.silo import LAWS
+from sam_cli.observables import Counts, fit_power_tail, histogram_edges
+
+SILOS_PER_CALL = 32
+FIRST_CAPACITY = 1024
+
+
+def sweep_silos(spec, first, count, full=False):
+    """Breakpoint (or grid) tables of silos first .. first+count-1.
+
+    Returns a list of per-silo dicts of arrays R_c, W, dW, dW_bound, flips.
+    `full` recomputes whole rows below a flip instead of the light cone
+    (same numbers; for the benchmark).
+    """
+    from sam_cli.kernels.sweep import sweep_chunk
+
+    lattice, grains, sweep = spec.lattice, spec.grains, spec.sweep
+    exact = sweep.mode == "exact"
+    R_grid = np.array([sweep.R_c_min]) if exact else sweep.grid()
+    capacity = FIRST_CAPACITY if exact else R_grid.size
+    keys = rng.silo_keys(spec.seed, first, count)
+    while True:
+        out = [np.zeros((count, capacity)) for _ in range(4)] + [np.zeros((count, capacity), dtype=np.int64)]
+        counts = np.zeros(count, dtype=np.int64)
+        sweep_chunk(
+            keys, lattice.L, lattice.depth, lattice.boundary == "periodic", LAWS[grains.q_law],
+            0.5 - grains.q_delta, 2.0 * grains.q_delta, grains.q_beta_a, grains.weight,
+            R_grid, exact, sweep.R_c_max, full, *out, counts,
+        )
+        if np.all(counts >= 0):
+            break
+        capacity *= 4  # a silo had more breakpoints than rows: run again
+    names = ("R_c", "W", "dW", "dW_bound", "flips")
+    return [{name: arr[s, : counts[s]] for name, arr in zip(names, out)} for s in range(count)]
+
+
+def run_sweep(spec, progress=None):
+    """Sweep every silo of a resolved sweep-rc spec and measure the jumps."""
+    N = spec.ensemble.n_silos
+    sweep = spec.sweep
+    tables = []
+    for first in range(0, N, SILOS_PER_CALL):
+        tables += sweep_silos(spec, first, min(SILOS_PER_CALL, N - first))
+        if progress is not None:
+            progress(len(tables), N)
+
+    column = {name: np.concatenate([t[name] for t in tables]) for name in tables[0]}
+    silo = np.concatenate([np.full(t["R_c"].size, s, dtype=np.int64) for s, t in enumerate(tables)])
+    W_before = np.concatenate([np.r_[np.nan, t["W"][:-1]] for t in tables])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        delta = np.abs(column["dW"]) / W_before
+    # A jump counts as a rearrangement when grains flipped and the jump of W
+    # exceeds its rounding bound; the rest stay in the table (which must
+    # reproduce direct runs bit for bit) but not in the statistics.
+    resolved = (column["flips"] > 0) & (np.abs(column["dW"]) > column["dW_bound"])
+    changed = column["flips"] > 0
+
+    edges = histogram_edges(spec.histograms.delta)
+    counts = Counts.of(delta[resolved], edges)
+    total = max(int(resolved.sum()), 1)
+    density = counts.counts / (total * np.diff(edges))
+    gamma, gamma_err, lo, hi, status = fit_power_tail(counts.counts, edges, sweep.delta_fit_min, sweep.delta_fit_max)
+
+    span = sweep.R_c_max - sweep.R_c_min
+    per_silo = np.bincount(silo[resolved], minlength=N) / span if span > 0 else np.full(N, np.nan)
+    summary = dict(
+        n_silos=N,
+        mode=sweep.mode,
+        n_rows=int(silo.size),
+        n_configuration_changes=int(changed.sum()),
+        n_rearrangements=int(resolved.sum()),
+        n_unresolved=int((changed & ~resolved).sum()),
+        rearrangements_per_unit_Rc=float(per_silo.mean()),
+        rearrangements_per_unit_Rc_err=float(per_silo.std(ddof=1) / np.sqrt(N)) if N > 1 else np.nan,
+        delta_exponent=gamma,
+        delta_exponent_err=gamma_err,
+        delta_fit_min=lo,
+        delta_fit_max=hi,
+        delta_fit=status,
+        delta_min=float(delta[resolved].min()) if resolved.any() else np.nan,
+    )
+    rows = "one row per breakpoint" if sweep.mode == "exact" else "one row per grid point"
+    attrs = dict(underflow=counts.underflow, overflow=counts.overflow, quantity="Delta = |dW| / W")
+    datasets = {
+        "sweep/silo": Dataset(silo, "1", f"silo index of each row ({rows}, silo by silo)"),
+        "sweep/R_c": Dataset(column["R_c"], "1", "W holds from this R_c (inclusive) to the next row's (exclusive)"),
+        "sweep/W": Dataset(column["W"], "w_g", "apparent weight W on the row's R_c interval"),
+        "sweep/dW": Dataset(column["dW"], "w_g", "jump of W from the previous row, from propagated load differences"),
+        "sweep/dW_bound": Dataset(column["dW_bound"], "w_g", "bound on the rounding error of dW"),
+        "sweep/delta": Dataset(delta, "1", "relative jump |dW| / W(previous row); NaN on a silo's first row"),
+        "sweep/flips": Dataset(column["flips"], "1", "grains whose q+ changed at this row"),
+        "sweep/resolved": Dataset(resolved, "1", "a rearrangement: grains flipped and |dW| > dW_bound"),
+        "hist/delta/counts": Dataset(counts.counts, "1", "counts of Delta (rearrangements) per bin", attrs),
+        "hist/delta/edges": Dataset(edges, "1", "bin edges of Delta"),
+        "hist/delta/density": Dataset(density, "1", "P(Delta): counts / (rearrangements x bin width)"),
+    }
+    return Result("sweep-rc", datasets, summary)
