@@ -173,3 +173,15 @@ def test_sweep_command_writes_the_documented_layout(tmp_path):
                     "delta_fit_min", "delta_fit_max"):
             assert key in s
         assert s["n_rearrangements"] == f["hist/delta/counts"][()].sum() + f["hist/delta/counts"].attrs["underflow"] + f["hist/delta/counts"].attrs["overflow"]
+
+
+def test_sweep_is_the_same_for_any_thread_count():
+    import numba
+
+    spec = sweep_spec(n=6)
+    numba.set_num_threads(1)
+    one = run_sweep(spec)
+    numba.set_num_threads(2)
+    two = run_sweep(spec)
+    for name, ds in one.datasets.items():
+        assert np.array_equal(ds.data, two.datasets[name].data, equal_nan=True), name
