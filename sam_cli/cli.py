@@ -207,6 +207,57 @@ def sweep_rc(
         fail(error)
 
 
+def _report_stickslip(result, spec, path, wall, threads):
+    s = result.summary
+    title = f"sam stickslip: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})"
+    if spec.scan is not None:
+        d = {name: ds.data for name, ds in result.datasets.items()}
+        over = s["scan_over"]
+        rows = []
+        for i, value in enumerate(d[f"scan/{over}"]):
+            rows.append((f"{over} = {value:g}: alpha_c from pi", d["scan/alpha_c"][i], d["scan/alpha_c_err"][i]))
+            rows.append((f"{over} = {value:g}: alpha_c from the drift", d["scan/alpha_c_dynamics"][i], d["scan/alpha_c_dynamics_err"][i]))
+            if d["scan/reason"][i] != "ok":
+                rows.append((f"{over} = {value:g}", str(d["scan/reason"][i]), None))
+        _summary_table(title, rows)
+        return
+    rows = [
+        ("jam probability pi (fresh)", s["pi"], s["pi_err"]),
+        ("p / (1 + p)", s["pi_c"], None),
+        ("phase", s["phase"], None),
+        ("stick fraction", s["stick_fraction"], s["stick_fraction_err"]),
+        ("  two-state prediction", s["stick_fraction_two_state"], None),
+        ("slope F / t", s["slope"], s["slope_err"]),
+        ("  two-state prediction", s["slope_two_state"], None),
+        ("drift per step at F > 0", s["drift"], s["drift_err"]),
+        ("<tau>", s["tau_mean"], s["tau_mean_err"]),
+        ("  two-state prediction", s["tau_mean_two_state"], None),
+        ("returns to F = 0", s["n_returns"], None),
+        ("exponent of P(tau)", s["tau_exponent"], s["tau_exponent_err"]),
+        ("smallest log10(F_s/F), fresh", s["log10_transmission_min"], None),
+    ]
+    _summary_table(title, rows)
+
+
+@app.command()
+def stickslip(
+    config: ConfigOpt,
+    out: OutOpt = None,
+    seed: SeedOpt = None,
+    threads: ThreadsOpt = None,
+    set_: SetOpt = None,
+    force: ForceOpt = False,
+    quiet: QuietOpt = False,
+):
+    """The piston (SPEC section 6): F(t) traces, return times, and the phase scan."""
+    try:
+        from sam_cli.experiments.stickslip import run_stickslip
+
+        run_experiment("stickslip", config, out, seed, threads, set_, force, quiet, run_stickslip, _report_stickslip)
+    except UserError as error:
+        fail(error)
+
+
 @app.command("validate")
 def validate_cmd(
     file: Annotated[Path, typer.Argument(help="Experiment spec (TOML).")],

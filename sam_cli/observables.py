@@ -203,3 +203,42 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
     curvature = (negloglike(gamma + h) - 2 * negloglike(gamma) + negloglike(gamma - h)) / h**2
     err = 1 / np.sqrt(curvature) if curvature > 0 else np.nan
     return float(gamma), float(err), float(e[0]), float(e[-1]), "ok"
+
+
+def find_crossing(x, y, y_err, target, curve, level):
+    """Where the curve y(x) first crosses `target`, by linear interpolation
+    between the two grid points around the crossing; the error propagates
+    theirs (y_err) through the interpolation. Returns (x_c, x_c_err, k,
+    reason) with the crossing in [x[k], x[k+1]]; NaNs, -1 and the reason
+    when the curve does not cross inside the range (it never extrapolates)."""
+    x, y, y_err = (np.asarray(v, dtype=float) for v in (x, y, y_err))
+    ok = np.isfinite(y)
+    above = y - target > 0
+    change = np.nonzero(ok[:-1] & ok[1:] & (above[:-1] != above[1:]))[0]
+    if change.size == 0:
+        if not ok.any():
+            return np.nan, np.nan, -1, f"{curve}: no finite points"
+        side = "above" if above[ok].all() else "below"
+        return np.nan, np.nan, -1, f"{curve} stays {side} {level} on [{x[0]:g}, {x[-1]:g}]"
+    k = int(change[0])
+    slope = (y[k + 1] - y[k]) / (x[k + 1] - x[k])
+    u = (target - y[k]) / (y[k + 1] - y[k])
+    x_c = x[k] + u * (x[k + 1] - x[k])
+    err = np.hypot((1 - u) * y_err[k], u * y_err[k + 1]) / abs(slope)
+    return float(x_c), float(err), k, ""
+
+
+def fit_log_log(x, y, y_err, negate=False):
+    """Exponent of y ~ x^e by weighted least squares of log y on log x
+    (sigma of log y = y_err / y); returns (e, err), or -e with `negate`.
+    NaNs with fewer than 2 usable points."""
+    x, y, y_err = (np.asarray(v, dtype=float) for v in (x, y, y_err))
+    ok = (x > 0) & (y > 0) & np.isfinite(y) & np.isfinite(y_err) & (y_err > 0)
+    if ok.sum() < 2:
+        return np.nan, np.nan
+    lx, ly, s = np.log(x[ok]), np.log(y[ok]), y_err[ok] / y[ok]
+    A = np.stack([np.ones(lx.size), lx], axis=1) / s[:, None]
+    cov = np.linalg.pinv(A.T @ A)
+    slope = (cov @ A.T @ (ly / s))[1]
+    err = float(np.sqrt(cov[1, 1])) if ok.sum() > 2 else np.nan
+    return (-slope if negate else slope), err

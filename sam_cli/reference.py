@@ -75,3 +75,41 @@ def propagate_silo(key, L, H, periodic, law, q_lo, q_span, beta_a, R_c, w_g):
             q_field[n, cols] = q
             up_right, up_left = right, left
     return SiloState(row_sums[H], abs_total + abs_comp, row_sums, w_field, q_field)
+
+
+def piston_transmission(key, L, H, law, q_lo, q_span, beta_a, R_c, alpha, F=1.0):
+    """The piston (SPEC 6) in plain linear floating point: returns (F_s, F_w)
+    for load F. R_c None means no arching. This is what the log-space kernel
+    avoids: for tall cells F_s underflows to 0 although a load path exists."""
+    ncols = n_columns(L, False)
+    w = np.zeros(ncols)
+    w[::2] = F / (L + 1)
+    right = np.zeros(ncols + 2)
+    left = np.zeros(ncols + 2)
+    F_w = 0.0
+    with np.errstate(over="ignore"):
+        for n in range(H + 1):
+            cols = np.arange(n & 1, ncols, 2)
+            if n > 0:
+                w_plus, w_minus = right[cols], left[cols + 2]
+                w = np.zeros(ncols)
+                w[cols] = w_plus + w_minus
+            q = draw_q(rng.row_key(key, n, rng.PURPOSE_Q), cols, law, q_lo, q_span, beta_a)
+            wall = (cols == 0) | (cols == ncols - 1)
+            if R_c is not None and n > 0:
+                d = w_minus - w_plus
+                slip = (np.abs(d) >= R_c * (w_plus + w_minus)) & (d != 0) & ~wall
+                q = np.where(slip, np.where(d > 0, 0.0, 1.0), q)
+            u = rng.to_unit(rng.site_draw(rng.row_key(key, n, rng.PURPOSE_WALL), cols))
+            jam = wall & (u < alpha)
+            F_w += w[cols][jam].sum()
+            share = np.where(jam, 0.0, q * w[cols])
+            rest = np.where(jam, 0.0, w[cols] - q * w[cols])
+            right = np.zeros(ncols + 2)
+            left = np.zeros(ncols + 2)
+            right[cols + 1] = share
+            left[cols + 1] = rest
+            F_w += left[1] + right[ncols]
+            left[1] = 0.0
+            right[ncols] = 0.0
+    return right.sum() + left.sum(), F_w

@@ -11,7 +11,7 @@ import json
 import secrets
 import tomllib
 from pathlib import Path
-from typing import Literal, Optional
+from typing import List, Literal, Optional
 
 import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -211,7 +211,95 @@ class SweepRcSpec(Section):
     _weighted = field_validator("grains")(_positive_weight)
 
 
-SPEC_KINDS = {"silo": SiloSpec, "sweep-rc": SweepRcSpec}
+class Piston(Section):
+    alpha: float = Field(0.5, description="Jamming ability of the walls (SPEC 6).", ge=0, le=1)
+    p: float = Field(0.1, description="Probability to redraw the configuration on a stick.", ge=0, le=1)
+    dF: float = Field(1.0, description="Force step of a stick or a slip.", gt=0)
+    dt: float = Field(1.0, description="Time step of a stick.", gt=0)
+    steps: int = Field(100_000, description="Steps per run (sticks and slips).", ge=1, le=10**9)
+    n_runs: int = Field(4, description="Independent runs, each from F = 0.", ge=1, le=100_000)
+    n_fresh: int = Field(4000, description="Fresh configurations for the jam probability pi.", ge=1, le=10**8)
+    dynamics: Literal["direct", "two-state"] = Field(
+        "direct",
+        description="direct: propagate every redrawn configuration; two-state: a redrawn "
+        "configuration is jammed with the measured probability pi (SPEC 7).",
+    )
+    trace_every: int = Field(1, description="Keep every k-th step of F(t); 0 keeps no trace.", ge=0)
+    tau_fit_min: float = Field(10.0, description="Fit P(tau) ~ tau^-x from here (units of dt).", gt=0)
+
+    @model_validator(mode="after")
+    def _size(self):
+        if self.n_runs * self.steps > 2 * 10**8:
+            raise ValueError("n_runs x steps exceeds 2e8 (return times are kept in memory)")
+        return self
+
+
+class Scan(Section):
+    p: Optional[List[float]] = Field(None, description="Values of p: maps alpha_c(p) at the spec's R_c.")
+    R_c: Optional[List[float]] = Field(None, description="Values of R_c: maps alpha_c(R_c) at the spec's p.")
+    alpha_min: float = Field(0.0, description="Lower end of the alpha search.", ge=0, le=1)
+    alpha_max: float = Field(1.0, description="Upper end of the alpha search.", ge=0, le=1)
+    n_alpha: int = Field(11, description="Points of the alpha grid.", ge=3, le=1001)
+
+    @model_validator(mode="after")
+    def _values(self):
+        if (self.p is None) == (self.R_c is None):
+            raise ValueError("give exactly one of p = [...] or R_c = [...]")
+        values = self.p if self.p is not None else self.R_c
+        if not values:
+            raise ValueError("the list of scan values is empty")
+        if self.p is not None and not all(0 <= v <= 1 for v in values):
+            raise ValueError("every p must lie in [0, 1]")
+        if self.R_c is not None and not all(v >= 0 for v in values):
+            raise ValueError("every R_c must be >= 0")
+        if self.alpha_min >= self.alpha_max:
+            raise ValueError("alpha_min must be below alpha_max")
+        return self
+
+
+class TauHistograms(Section):
+    tau: Histogram = Field(
+        Histogram(bins=48, scale="log", min=1.0, max=1e8),
+        description="Bins of the return times tau (units of dt).",
+    )
+
+
+class StickslipSpec(Section):
+    kind: Literal["stickslip"] = Field(description="Experiment kind.")
+    seed: Optional[int] = Field(
+        None, description="Seed; drawn at random and recorded when absent.", ge=0, lt=2**63
+    )
+    lattice: Lattice = Field(description="The cell (SPEC 1); absorbing walls.")
+    grains: Grains = Field(Grains(weight=0.0), description="The q law; the grain weight is 0 (SPEC 6).")
+    arching: Arching = Field(Arching(enabled=False), description="The slip rule (SPEC 3).")
+    piston: Piston = Field(Piston(), description="The piston dynamics (SPEC 6).")
+    scan: Optional[Scan] = Field(None, description="A phase scan: alpha_c(p) or alpha_c(R_c).")
+    histograms: TauHistograms = Field(TauHistograms(), description="Histogram settings.")
+    output: Output = Field(Output(path="results/stickslip.h5"), description="Where to write.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_weight_by_default(cls, data):
+        if isinstance(data, dict) and isinstance(data.get("grains"), dict):
+            data["grains"] = {"weight": 0.0, **data["grains"]}
+        return data
+
+    @field_validator("grains")
+    @classmethod
+    def _weightless(cls, grains):
+        if grains.weight != 0:
+            raise ValueError("weight must be 0: the piston neglects the grains' weight (SPEC 6)")
+        return grains
+
+    @field_validator("lattice")
+    @classmethod
+    def _walls(cls, lattice):
+        if lattice.boundary != "absorbing":
+            raise ValueError("the piston needs walls: boundary must be absorbing")
+        return lattice
+
+
+SPEC_KINDS = {"silo": SiloSpec, "sweep-rc": SweepRcSpec, "stickslip": StickslipSpec}
 
 
 def _error_key(error):
@@ -256,7 +344,8 @@ def validate(data, source):
         errors = exc.errors()
         first = errors[0]
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-        raise SpecError(source, _error_key(first), first["msg"] + more) from None
+        message = first["msg"].removeprefix("Value error, ")
+        raise SpecError(source, _error_key(first), message + more) from None
 
 
 def read_toml(path):

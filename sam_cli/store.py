@@ -83,7 +83,13 @@ def write_results(path, result, root_attrs):
                 f.attrs[key] = _attr(value)
             for name, ds in result.datasets.items():
                 data = np.asarray(ds.data)
-                kwargs = dict(compression="gzip", shuffle=True, chunks=True) if data.size > 4096 else {}
+                kwargs = {}
+                if data.dtype == object:
+                    data = data.astype(h5py.string_dtype())
+                elif ds.resizable or data.size > 4096:
+                    kwargs = dict(compression="gzip", shuffle=True, chunks=True)
+                    if ds.resizable:
+                        kwargs["maxshape"] = (None,) * data.ndim
                 d = f.create_dataset(name, data=data, **kwargs)
                 d.attrs["unit"] = ds.unit
                 d.attrs["description"] = ds.description

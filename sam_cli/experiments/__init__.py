@@ -11,6 +11,7 @@ class Dataset:
     unit: str
     description: str
     attrs: dict = field(default_factory=dict)
+    resizable: bool = False  # a time series that can grow (chunked, maxshape None)
 
 
 @dataclass

@@ -1,0 +1,263 @@
+"""The piston: stick-slip dynamics and the phase scan (SPEC section 6)."""
+
+import math
+
+import numpy as np
+
+from sam_cli import rng
+from sam_cli.experiments import Dataset, Result
+from sam_cli.experiments.silo import LAWS
+from sam_cli.observables import Counts, find_crossing, fit_log_log, fit_power_tail, histogram_edges
+
+# Fresh configurations are silos 0 .. n_fresh-1 of the seed; the runs of the
+# dynamics use silos from RUN_OFFSET on, so the two never share draws.
+RUN_OFFSET = 1 << 48
+
+
+def piston_arguments(spec, R_c=None):
+    """Kernel arguments of the piston for a spec (R_c overrides the spec's)."""
+    lattice, grains, arching = spec.lattice, spec.grains, spec.arching
+    on = arching.enabled or R_c is not None
+    R = (arching.R_c if R_c is None else R_c) if on else 0.0
+    return dict(
+        L=lattice.L,
+        H=lattice.depth,
+        law=LAWS[grains.q_law],
+        q_lo=0.5 - grains.q_delta,
+        q_span=2.0 * grains.q_delta,
+        beta_a=grains.q_beta_a,
+        arching=on,
+        slip_gap=math.log1p(R) - math.log1p(-R) if R < 1 else math.inf,
+        one_sided=R <= 1.0,
+    )
+
+
+def _kernel_args(args):
+    return (args["L"], args["H"], args["law"], args["q_lo"], args["q_span"], args["beta_a"],
+            args["arching"], args["slip_gap"], args["one_sided"])
+
+
+def fresh_transmission(spec, args, alphas):
+    """log(F_s/F) and log(F_w/F) of the n_fresh fresh configurations at each
+    alpha, with common random numbers: arrays (len(alphas), n_fresh)."""
+    from sam_cli.kernels.piston import fresh_configurations
+
+    n = spec.piston.n_fresh
+    log_fs = np.zeros((len(alphas), n))
+    log_fw = np.zeros((len(alphas), n))
+    fresh_configurations(rng.silo_keys(spec.seed, 0, n), *_kernel_args(args), np.asarray(alphas, dtype=float), log_fs, log_fw)
+    return log_fs, log_fw
+
+
+def jam_probability(log_fs):
+    """pi (fraction of jammed configurations) along axis -1, and its binomial error."""
+    jammed = np.isneginf(log_fs)
+    n = jammed.shape[-1]
+    pi = jammed.mean(axis=-1)
+    return pi, np.sqrt(np.maximum(pi * (1 - pi), 1.0 / n) / n)
+
+
+def run_dynamics(spec, args, alpha, p, pi, first_run, keep_trace):
+    """n_runs runs of the stick-slip dynamics; returns the raw kernel output."""
+    from sam_cli.kernels.piston import stick_slip
+
+    pst = spec.piston
+    n, steps = pst.n_runs, pst.steps
+    thin = pst.trace_every if keep_trace else 0
+    points = -(-steps // thin) if thin else 1
+    trace_t = np.zeros((n, points), dtype=np.int64)
+    trace_F = np.zeros((n, points), dtype=np.int64)
+    taus = np.zeros((n, steps // 2 + 1), dtype=np.int64)
+    n_taus = np.zeros(n, dtype=np.int64)
+    counts = np.zeros((n, 5), dtype=np.int64)
+    stick_slip(
+        rng.silo_keys(spec.seed, RUN_OFFSET + first_run, n), steps, p, thin,
+        pst.dynamics == "two-state", pi if pi is not None else 0.0, *_kernel_args(args), alpha,
+        trace_t, trace_F, taus, n_taus, counts,
+    )
+    return dict(trace_t=trace_t, trace_F=trace_F, taus=[taus[r, : n_taus[r]] for r in range(n)], counts=counts)
+
+
+def _mean_err(values):
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return np.nan, np.nan
+    err = values.std(ddof=1) / np.sqrt(values.size) if values.size > 1 else np.nan
+    return float(values.mean()), float(err)
+
+
+def dynamics_statistics(dyn, spec):
+    """Stick fraction, slope F/t, drift per step at F > 0 and <tau>, with errors
+    (errors from the scatter between runs; for <tau>, between return times)."""
+    pst = spec.piston
+    sticks, slips, bulk, F_end, t_end = dyn["counts"].T.astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        drift = (bulk - slips) / (bulk + slips)
+    tau = np.concatenate(dyn["taus"]).astype(float) * pst.dt
+    stats = {}
+    stats["stick_fraction"], stats["stick_fraction_err"] = _mean_err(sticks / (sticks + slips))
+    stats["slope"], stats["slope_err"] = _mean_err(F_end * pst.dF / (t_end * pst.dt))
+    stats["drift"], stats["drift_err"] = _mean_err(drift)
+    stats["tau_mean"] = float(tau.mean()) if tau.size else np.nan
+    stats["tau_mean_err"] = float(tau.std(ddof=1) / np.sqrt(tau.size)) if tau.size > 1 else np.nan
+    stats["n_returns"] = int(tau.size)
+    return stats, tau
+
+
+def two_state_predictions(pi, p, dt, dF):
+    """The two-state chain's stick fraction, slope and <tau> (SPEC 7), for
+    configurations that jam with probability pi independently. In the
+    slipping phase (pi < p/(1+p)) F keeps returning to 0: the stick fraction
+    is 1/2 and the slope 0; in the sticking phase <tau> is infinite."""
+    free = p * (1 - pi)
+    sticking = pi > free
+    return dict(
+        stick_fraction_two_state=pi / (pi + free) if sticking else 0.5,
+        slope_two_state=(1 - free / pi) * dF / dt if sticking else 0.0,
+        tau_mean_two_state=dt * (1 + pi / (free - pi)) if free > pi else np.inf,
+        drift_two_state=(pi - free) / (pi + free) if pi + free > 0 else np.nan,
+    )
+
+
+def phase_of(pi, pi_err, pi_c):
+    """Sticking if pi is above p/(1+p) by more than 2 errors, slipping if below."""
+    if pi > pi_c + 2 * pi_err:
+        return "sticking stick-slip"
+    if pi < pi_c - 2 * pi_err:
+        return "slipping stick-slip"
+    return "critical (pi within 2 errors of p/(1+p))"
+
+
+def _tau_histogram(datasets, summary, tau, spec, prefix="hist/tau"):
+    edges = histogram_edges(spec.histograms.tau)
+    counts = Counts.of(tau, edges)
+    attrs = dict(underflow=counts.underflow, overflow=counts.overflow, quantity="tau (units of dt)")
+    datasets[f"{prefix}/counts"] = Dataset(counts.counts, "1", "counts of return times per bin", attrs)
+    datasets[f"{prefix}/edges"] = Dataset(edges * spec.piston.dt, "dt", "bin edges of tau")
+    return fit_power_tail(counts.counts, edges, spec.piston.tau_fit_min)
+
+
+def run_stickslip(spec, progress=None):
+    """A single stick-slip experiment, or a phase scan when the spec has one."""
+    if spec.scan is not None:
+        return run_scan(spec, progress)
+    pst = spec.piston
+    args = piston_arguments(spec)
+    log_fs, log_fw = fresh_transmission(spec, args, [pst.alpha])
+    pi, pi_err = (float(x[0]) for x in jam_probability(log_fs))
+    if progress:
+        progress(1, 2)
+    dyn = run_dynamics(spec, args, pst.alpha, pst.p, pi, 0, pst.trace_every > 0)
+    stats, tau = dynamics_statistics(dyn, spec)
+    pi_c = pst.p / (1 + pst.p)
+    summary = dict(pi=pi, pi_err=pi_err, pi_c=pi_c, **stats, phase=phase_of(pi, pi_err, pi_c),
+                   dynamics=pst.dynamics, balance_max_relerr=float(np.max(np.abs(np.expm1(np.logaddexp(log_fs, log_fw))))))
+    summary.update(two_state_predictions(pi, pst.p, pst.dt, pst.dF))
+    log10 = np.where(np.isneginf(log_fs[0]), np.nan, log_fs[0] / math.log(10))
+    summary["log10_transmission_min"] = float(np.nanmin(log10)) if np.isfinite(log10).any() else np.nan
+    datasets = {
+        "fresh/jammed": Dataset(np.isneginf(log_fs[0]), "1", "fresh configuration jammed (no load path to the surface)"),
+        "fresh/log10_transmission": Dataset(log10, "1", "log10(F_s / F) of each fresh configuration; NaN where jammed"),
+        "returns/tau": Dataset(tau, "dt", "first return times to F = 0, all runs"),
+        "returns/run": Dataset(np.concatenate([np.full(t.size, r) for r, t in enumerate(dyn["taus"])]).astype(np.int64), "1", "run of each return time"),
+    }
+    if pst.trace_every > 0:
+        datasets["traces/t"] = Dataset(dyn["trace_t"] * pst.dt, "dt", f"time after every {pst.trace_every}-th step, (run, point)", resizable=True)
+        datasets["traces/F"] = Dataset(dyn["trace_F"] * pst.dF, "dF", f"piston force after every {pst.trace_every}-th step, (run, point)", resizable=True)
+    x, x_err, lo, hi, status = _tau_histogram(datasets, summary, tau / pst.dt, spec)
+    summary.update(tau_exponent=x, tau_exponent_err=x_err, tau_fit_min=lo, tau_fit_max=hi, tau_fit=status)
+    if progress:
+        progress(2, 2)
+    return Result("stickslip", datasets, summary)
+
+
+def critical_alpha(spec, args, lo, hi, pi_lo, pi_hi, target, iterations=14):
+    """Root of pi(alpha) = target in [lo, hi] by bisection with common random
+    numbers (the same fresh configurations at every alpha, so pi(alpha) is
+    one step function). Error: the binomial error of pi at the target over
+    the slope of pi across the bracket."""
+    slope = (pi_hi - pi_lo) / (hi - lo)
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        pi_mid = jam_probability(fresh_transmission(spec, args, [mid])[0])[0][0]
+        if pi_mid > target:
+            hi = mid
+        else:
+            lo = mid
+    n = spec.piston.n_fresh
+    return 0.5 * (lo + hi), float(np.sqrt(target * (1 - target) / n) / abs(slope))
+
+
+def run_scan(spec, progress=None):
+    """alpha_c(p) or alpha_c(R_c) at fixed b, each in two independent ways:
+    the root of pi(alpha) = p/(1+p) on fresh configurations (common random
+    numbers over alpha), and the zero of the drift of F in the dynamics."""
+    scan, pst = spec.scan, spec.piston
+    alphas = np.linspace(scan.alpha_min, scan.alpha_max, scan.n_alpha)
+    by_p = scan.p is not None
+    values = scan.p if by_p else scan.R_c
+    nv, na = len(values), alphas.size
+    table = {name: np.full((nv, na), np.nan) for name in ("pi", "pi_err", "drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err")}
+    per_value = {name: np.full(nv, np.nan) for name in (
+        "p", "R_c", "alpha_c", "alpha_c_err", "alpha_c_dynamics", "alpha_c_dynamics_err", "tau_exponent",
+        "tau_exponent_err", "tau_mean_exponent", "tau_mean_exponent_err", "slope_exponent", "slope_exponent_err")}
+    reasons = []
+    for i, value in enumerate(values):
+        p = value if by_p else pst.p
+        R_c = None if by_p else value
+        args = piston_arguments(spec, R_c)
+        per_value["p"][i] = p
+        per_value["R_c"][i] = value if not by_p else (spec.arching.R_c if spec.arching.enabled else np.nan)
+        pi, pi_err = jam_probability(fresh_transmission(spec, args, alphas)[0])
+        table["pi"][i], table["pi_err"][i] = pi, pi_err
+        taus = []
+        for k, alpha in enumerate(alphas):
+            dyn = run_dynamics(spec, args, alpha, p, pi[k], (i * na + k) * pst.n_runs, False)
+            stats, tau = dynamics_statistics(dyn, spec)
+            taus.append(tau)
+            for name in ("drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err"):
+                table[name][i, k] = stats[name]
+            if progress:
+                progress(i * na + k + 1, nv * na)
+        target = p / (1 + p)
+        a_c, a_err, k, why = find_crossing(alphas, pi, pi_err, target, "pi(alpha)", "p/(1+p)")
+        if k >= 0:
+            a_c, a_err = critical_alpha(spec, args, alphas[k], alphas[k + 1], pi[k], pi[k + 1], target)
+        d_c, d_err, _, why_d = find_crossing(alphas, table["drift"][i], table["drift_err"][i], 0.0, "the drift of F", "0")
+        per_value["alpha_c"][i], per_value["alpha_c_err"][i] = a_c, a_err
+        per_value["alpha_c_dynamics"][i], per_value["alpha_c_dynamics_err"][i] = d_c, d_err
+        reasons.append("; ".join(r for r in (why, why_d) if r) or "ok")
+        if np.isfinite(a_c):
+            below = alphas < a_c
+            above = alphas > a_c
+            per_value["tau_mean_exponent"][i], per_value["tau_mean_exponent_err"][i] = fit_log_log(
+                a_c - alphas[below], table["tau_mean"][i][below], table["tau_mean_err"][i][below], negate=True)
+            per_value["slope_exponent"][i], per_value["slope_exponent_err"][i] = fit_log_log(
+                alphas[above] - a_c, table["slope"][i][above], table["slope_err"][i][above])
+            if below.any():
+                k = int(np.nonzero(below)[0][-1])
+                edges = histogram_edges(spec.histograms.tau)
+                fit = fit_power_tail(Counts.of(taus[k] / pst.dt, edges).counts, edges, pst.tau_fit_min)
+                per_value["tau_exponent"][i], per_value["tau_exponent_err"][i] = fit[0], fit[1]
+    datasets = {
+        "scan/alpha": Dataset(alphas, "1", "the alpha grid of the scan"),
+        "scan/reason": Dataset(np.array(reasons, dtype=object), "", "ok, or why an alpha_c is NaN"),
+    }
+    units = dict(p="1", R_c="1", alpha_c="1", alpha_c_err="1", alpha_c_dynamics="1", alpha_c_dynamics_err="1")
+    describe = dict(
+        p="p of each scan point", R_c="R_c of each scan point (NaN: no arching)",
+        alpha_c="alpha where pi(alpha) = p/(1+p), fresh configurations", alpha_c_err="its error",
+        alpha_c_dynamics="alpha where the drift of F vanishes, dynamics", alpha_c_dynamics_err="its error",
+        tau_exponent="exponent of P(tau) at the grid alpha just below alpha_c", tau_exponent_err="its error",
+        tau_mean_exponent="x in <tau> ~ (alpha_c - alpha)^-x below alpha_c", tau_mean_exponent_err="its error",
+        slope_exponent="y in <s> ~ (alpha - alpha_c)^y above alpha_c", slope_exponent_err="its error",
+    )
+    for name, data in per_value.items():
+        datasets[f"scan/{name}"] = Dataset(data, units.get(name, "1"), describe[name])
+    table_units = dict(tau_mean="dt", tau_mean_err="dt", slope="dF/dt", slope_err="dF/dt")
+    for name, data in table.items():
+        datasets[f"scan/{name}"] = Dataset(data, table_units.get(name, "1"), f"{name} on the (scan value, alpha) grid")
+    summary = dict(scan_over="p" if by_p else "R_c", n_values=nv, n_alpha=na, dynamics=pst.dynamics,
+                   all_found=bool(np.all(np.isfinite(per_value["alpha_c"]))))
+    return Result("stickslip", datasets, summary)

@@ -1,0 +1,208 @@
+"""The piston (SPEC section 6): transmission of one configuration, and the
+stick-slip dynamics of F(t).
+
+Loads are carried as natural logarithms relative to the row's largest load
+(the slip rule with w_g = 0 depends only on ratios, SPEC 3), so nothing
+underflows however small F_s / F gets, and a grain carries load iff its log
+load is finite: "jammed" (no load path reaches the free surface) is decided
+exactly, never by comparing a floating-point F_s with zero. Row 0 is
+normalised to log load 0 whatever F is, so whether a configuration jams does
+not depend on F at all.
+
+Wall grains (i = -L, +L) follow the wall rule instead of the slip rule: with
+their draw alpha_pm(n) < alpha the wall takes the grain's whole load,
+otherwise the grain splits its load with its random q+ and the wall takes the
+outward share (SPEC 6, "as in section 2").
+"""
+
+import math
+
+import numpy as np
+from numba import literally, prange
+
+from sam_cli.kernels.jit import kernel
+from sam_cli.kernels.silo import draw_q
+from sam_cli.rng import PURPOSE_Q, PURPOSE_WALL, row_key, site_draw, to_unit
+
+NEG_INF = -np.inf
+PURPOSE_CONFIG = 2  # configuration j of a run
+PURPOSE_REDRAW = 3  # the redraw decision of step k of a run
+
+
+@kernel()
+def log_add(a, b):
+    """log(e^a + e^b), exact for -inf arguments."""
+    if a == NEG_INF:
+        return b
+    if b == NEG_INF:
+        return a
+    if a > b:
+        return a + math.log1p(math.exp(b - a))
+    return b + math.log1p(math.exp(a - b))
+
+
+@kernel()
+def piston_slip(q, a, b, slip_gap, one_sided):
+    """q+ after the slip rule in log loads: a = log w+, b = log w-.
+
+    Slips left iff w- (1 - R_c) >= w+ (1 + R_c), i.e. b - a >= slip_gap =
+    log((1+R_c)/(1-R_c)); right in the mirror case; a grain fed from one side
+    only slips iff R_c <= 1 (`one_sided`); a tie (a == b) never slips."""
+    if a == b:
+        return q
+    if a == NEG_INF:
+        return 0.0 if one_sided else q
+    if b == NEG_INF:
+        return 1.0 if one_sided else q
+    if b - a >= slip_gap:
+        return 0.0
+    if a - b >= slip_gap:
+        return 1.0
+    return q
+
+
+@kernel()
+def transmission(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alpha, right, left):
+    """Propagate one piston configuration (silo key `key`).
+
+    Returns (log(F_s/F), log(F_w/F)), natural logs; the first is -inf iff the
+    configuration is jammed. right, left: (2, 2L+3) scratch buffers.
+    """
+    ncols = 2 * L + 1
+    offset = -math.log(L + 1.0)  # row 0: F spread equally over L+1 grains
+    log_wall = NEG_INF
+    for n in range(H + 1):
+        cur = n & 1
+        up = 1 - cur
+        rk = row_key(key, n, PURPOSE_Q)
+        row_max = NEG_INF
+        for c in range(cur, ncols, 2):
+            if n == 0:
+                a = NEG_INF
+                b = NEG_INF
+                lw = 0.0
+            else:
+                a = right[up, c]  # log of the share from (c-1, n-1), ghost offset +1
+                b = left[up, c + 2]  # from (c+1, n-1)
+                lw = log_add(a, b)
+            if lw == NEG_INF:
+                right[cur, c + 1] = NEG_INF
+                left[cur, c + 1] = NEG_INF
+                continue
+            q = draw_q(rk, c, law, q_lo, q_span, beta_a)
+            wall = c == 0 or c == ncols - 1
+            if wall and to_unit(site_draw(row_key(key, n, PURPOSE_WALL), c)) < alpha:
+                log_wall = log_add(log_wall, lw + offset)
+                right[cur, c + 1] = NEG_INF
+                left[cur, c + 1] = NEG_INF
+                continue
+            if arching and n > 0 and not wall:
+                q = piston_slip(q, a, b, slip_gap, one_sided)
+            lr = math.log(q) + lw if q > 0.0 else NEG_INF
+            ll = math.log1p(-q) + lw if q < 1.0 else NEG_INF
+            if c == 0:
+                log_wall = log_add(log_wall, ll + offset)
+                ll = NEG_INF
+            if c == ncols - 1:
+                log_wall = log_add(log_wall, lr + offset)
+                lr = NEG_INF
+            right[cur, c + 1] = lr
+            left[cur, c + 1] = ll
+            row_max = max(row_max, lw)
+        if row_max == NEG_INF:
+            return NEG_INF, log_wall
+        if n == H:
+            log_surface = NEG_INF
+            for c in range(cur, ncols, 2):
+                log_surface = log_add(log_surface, log_add(right[cur, c + 1], left[cur, c + 1]))
+            return log_surface + offset, log_wall
+        for c in range(cur, ncols, 2):
+            right[cur, c + 1] -= row_max
+            left[cur, c + 1] -= row_max
+        offset += row_max
+    return NEG_INF, log_wall
+
+
+@kernel(parallel=True)
+def fresh_configurations(keys, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alphas, log_fs, log_fw):
+    """Transmission of every configuration of `keys` at every alpha of
+    `alphas` (common random numbers): log_fs[k, j], log_fw[k, j]."""
+    literally(law)
+    literally(arching)
+    for j in prange(keys.shape[0]):
+        right = np.full((2, 2 * L + 3), NEG_INF)
+        left = np.full((2, 2 * L + 3), NEG_INF)
+        for k in range(alphas.shape[0]):
+            log_fs[k, j], log_fw[k, j] = transmission(
+                keys[j], L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alphas[k], right, left
+            )
+
+
+@kernel(parallel=True)
+def stick_slip(
+    run_keys, steps, p, thin, two_state, pi, L, H, law, q_lo, q_span, beta_a, arching, slip_gap,
+    one_sided, alpha, trace_t, trace_F, taus, n_taus, counts,
+):
+    """Stick-slip dynamics of F (in units of dF) and t (in units of dt), one
+    run per key, `steps` steps each (a step is a stick or a slip).
+
+    stick (jammed, or F = 0): F += 1, t += 1, redraw with probability p;
+    slip: F -= 1, redraw. With `two_state` a redrawn configuration is jammed
+    with probability pi instead of being propagated (the two-state chain).
+    Writes every thin-th (t, F), the return times to F = 0 (taus[r, :n_taus[r]]),
+    and counts[r] = (sticks, slips, sticks at F > 0, F_end, t_end).
+    """
+    literally(two_state)
+    literally(law)
+    literally(arching)
+    for r in prange(run_keys.shape[0]):
+        right = np.full((2, 2 * L + 3), NEG_INF)
+        left = np.full((2, 2 * L + 3), NEG_INF)
+        config_key = row_key(run_keys[r], 0, PURPOSE_CONFIG)
+        redraw_key = row_key(run_keys[r], 0, PURPOSE_REDRAW)
+        j = 0
+        if two_state:
+            jammed = to_unit(site_draw(config_key, j)) < pi
+        else:
+            jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a, arching,
+                                  slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
+        F = 0
+        t = 0
+        last_zero = 0
+        sticks = 0
+        slips = 0
+        bulk_sticks = 0
+        nt = 0
+        for k in range(steps):
+            redraw = False
+            if F == 0 or jammed:
+                if F > 0:
+                    bulk_sticks += 1
+                F += 1
+                t += 1
+                sticks += 1
+                redraw = to_unit(site_draw(redraw_key, k)) < p
+            else:
+                F -= 1
+                slips += 1
+                redraw = True
+                if F == 0:
+                    taus[r, nt] = t - last_zero
+                    nt += 1
+                    last_zero = t
+            if redraw:
+                j += 1
+                if two_state:
+                    jammed = to_unit(site_draw(config_key, j)) < pi
+                else:
+                    jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a,
+                                          arching, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
+            if thin > 0 and k % thin == 0:
+                trace_t[r, k // thin] = t
+                trace_F[r, k // thin] = F
+        n_taus[r] = nt
+        counts[r, 0] = sticks
+        counts[r, 1] = slips
+        counts[r, 2] = bulk_sticks
+        counts[r, 3] = F
+        counts[r, 4] = t

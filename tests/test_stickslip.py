@@ -1,0 +1,177 @@
+"""The piston: exact jams, the two-state chain, the phase scan, the CLI."""
+
+import math
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from sam_cli import rng
+from sam_cli import spec as specs
+from sam_cli.cli import app
+from sam_cli.experiments.stickslip import (
+    dynamics_statistics, fresh_transmission, jam_probability, piston_arguments, run_dynamics,
+    run_stickslip, two_state_predictions,
+)
+from sam_cli.reference import piston_transmission
+
+
+def piston_spec(L=6, H=10, R_c=0.5, law="uniform", scan=None, **piston):
+    data = dict(kind="stickslip", seed=4, lattice=dict(L=L, H=H), grains=dict(q_law=law),
+                piston=dict(dict(n_fresh=300), **piston))
+    if R_c is not None:
+        data["arching"] = dict(R_c=R_c)
+    if scan is not None:
+        data["scan"] = scan
+    return specs.resolve(specs.validate(data, "test"))
+
+
+def kernel_fresh(spec, alpha):
+    log_fs, log_fw = fresh_transmission(spec, piston_arguments(spec), [alpha])
+    return log_fs[0], log_fw[0]
+
+
+def reference_fresh(spec, alpha, F=1.0):
+    a = piston_arguments(spec)
+    R_c = spec.arching.R_c if spec.arching.enabled else None
+    keys = rng.silo_keys(spec.seed, 0, spec.piston.n_fresh)
+    return np.array([piston_transmission(k, a["L"], a["H"], a["law"], a["q_lo"], a["q_span"], a["beta_a"], R_c, alpha, F)
+                     for k in keys])
+
+
+def test_tall_narrow_cell_without_arching_transmits_below_the_smallest_double():
+    """SPEC 8: F_s / F < 1e-308 but a load path exists: a slip, not a jam."""
+    spec = piston_spec(L=2, H=6000, R_c=None, n_fresh=20)
+    log_fs, log_fw = kernel_fresh(spec, 0.2)
+    log10 = log_fs / math.log(10)
+    assert np.all(np.isfinite(log_fs))  # nothing ever jams without arching
+    assert np.all(log10 < -308)
+    assert np.all(np.abs(np.expm1(np.logaddexp(log_fs, log_fw))) < 1e-12)  # F = F_w + F_s
+    # plain floating point calls every one of them jammed
+    assert np.all(reference_fresh(spec, 0.2)[:, 0] == 0.0)
+
+
+def test_jammed_cells_have_no_load_path_and_agree_with_plain_floats_where_those_suffice():
+    spec = piston_spec(L=6, H=10, R_c=0.5)
+    log_fs, log_fw = kernel_fresh(spec, 0.7)
+    ref = reference_fresh(spec, 0.7)
+    jammed = np.isneginf(log_fs)
+    assert 0.05 < jammed.mean() < 0.95
+    assert np.array_equal(jammed, ref[:, 0] == 0.0)
+    assert np.allclose(np.exp(log_fs[~jammed]), ref[~jammed, 0], rtol=1e-12, atol=0)
+    assert np.all(np.abs(np.exp(log_fw[jammed]) - 1) < 1e-12)  # a jammed cell: F_w = F
+
+
+def test_a_cell_whose_walls_take_everything_jams_in_row_zero():
+    spec = piston_spec(L=1, H=8, n_fresh=10)
+    log_fs, log_fw = kernel_fresh(spec, 1.0)
+    assert np.all(np.isneginf(log_fs)) and np.allclose(log_fw, 0.0)
+
+
+def test_exact_ties_follow_the_tie_rule_like_the_linear_reference():
+    spec = piston_spec(L=6, H=12, R_c=0.0, law="fixed")
+    log_fs, _ = kernel_fresh(spec, 0.5)
+    ref = reference_fresh(spec, 0.5)
+    assert np.array_equal(np.isneginf(log_fs), ref[:, 0] == 0.0)
+    assert np.allclose(np.exp(log_fs[np.isfinite(log_fs)]), ref[ref[:, 0] > 0, 0], rtol=1e-12)
+
+
+def test_jamming_does_not_depend_on_the_force():
+    spec = piston_spec(L=6, H=10, R_c=0.5)
+    kernel_jammed = np.isneginf(kernel_fresh(spec, 0.7)[0])
+    for F in (1e-300, 3.7, 2.0**900):
+        ref = reference_fresh(spec, 0.7, F)
+        assert np.array_equal(ref[:, 0] == 0.0, kernel_jammed), F
+
+
+def _two_state(pi, p, steps=200_000, n_runs=8):
+    spec = piston_spec(p=p, steps=steps, n_runs=n_runs, dynamics="two-state", trace_every=0)
+    stats, tau = dynamics_statistics(run_dynamics(spec, piston_arguments(spec), 0.5, p, pi, 0, False), spec)
+    return stats, two_state_predictions(pi, p, 1.0, 1.0)
+
+
+def test_two_state_chain_matches_the_formulas_in_the_sticking_phase():
+    stats, pred = _two_state(pi=0.3, p=0.2)
+    assert pred["stick_fraction_two_state"] == pytest.approx(0.3 / (0.3 + 0.2 * 0.7))
+    assert abs(stats["stick_fraction"] - pred["stick_fraction_two_state"]) < 4 * stats["stick_fraction_err"]
+    assert abs(stats["slope"] - pred["slope_two_state"]) < 4 * stats["slope_err"]
+    assert abs(stats["drift"] - pred["drift_two_state"]) < 4 * stats["drift_err"]
+
+
+def test_two_state_chain_matches_the_formulas_in_the_slipping_phase():
+    stats, pred = _two_state(pi=0.1, p=0.3)
+    assert abs(stats["tau_mean"] - pred["tau_mean_two_state"]) < 4 * stats["tau_mean_err"]
+    assert abs(stats["drift"] - pred["drift_two_state"]) < 4 * stats["drift_err"]
+    assert stats["stick_fraction"] == pytest.approx(0.5, abs=1e-3)
+
+
+def test_drift_vanishes_at_the_critical_jam_probability():
+    p = 0.25
+    stats, _ = _two_state(pi=p / (1 + p), p=p)
+    assert abs(stats["drift"]) < 4 * stats["drift_err"]
+
+
+def test_direct_dynamics_agrees_with_the_two_state_reduction():
+    for alpha in (0.6, 0.95):
+        spec = piston_spec(L=10, H=16, alpha=alpha, p=0.1, steps=100_000, n_runs=8, n_fresh=20_000)
+        s = run_stickslip(spec).summary
+        for key, pred in (("stick_fraction", "stick_fraction_two_state"), ("drift", "drift_two_state")):
+            # the prediction inherits the error of the measured pi
+            h = 1e-6
+            slope = (two_state_predictions(s["pi"] + h, 0.1, 1, 1)[pred] - two_state_predictions(s["pi"] - h, 0.1, 1, 1)[pred]) / (2 * h)
+            allowed = 4 * math.hypot(s[f"{key}_err"], slope * s["pi_err"])
+            assert abs(s[key] - s[pred]) < allowed, (alpha, key, s[key], s[pred], allowed)
+
+
+@pytest.mark.slow
+def test_phase_scan_finds_alpha_c_twice_and_it_grows_with_p():
+    scan = dict(p=[0.05, 0.15], alpha_min=0.4, alpha_max=1.0, n_alpha=9)
+    spec = piston_spec(L=10, H=16, scan=scan, steps=20_000, n_runs=8, n_fresh=20_000)
+    d = {k: v.data for k, v in run_stickslip(spec).datasets.items()}
+    a, ea, b, eb = d["scan/alpha_c"], d["scan/alpha_c_err"], d["scan/alpha_c_dynamics"], d["scan/alpha_c_dynamics_err"]
+    assert np.all(np.isfinite(a)) and np.all(np.isfinite(b)), d["scan/reason"]
+    assert np.all(np.abs(a - b) < 4 * np.hypot(ea, eb)), (a, ea, b, eb)
+    assert a[1] > a[0] + 4 * math.hypot(ea[0], ea[1])
+    assert np.all(np.diff(d["scan/pi"], axis=1) >= -4 * d["scan/pi_err"][:, 1:])  # more jamming with alpha
+
+
+def test_scan_without_a_crossing_says_so():
+    scan = dict(p=[0.95], alpha_min=0.0, alpha_max=0.3, n_alpha=4)
+    spec = piston_spec(L=6, H=10, scan=scan, steps=2000, n_runs=2)
+    d = {k: v.data for k, v in run_stickslip(spec).datasets.items()}
+    assert np.isnan(d["scan/alpha_c"][0]) and "stays below" in d["scan/reason"][0]
+
+
+@pytest.mark.parametrize(
+    "change,key",
+    [("piston.alpha=1.2", "piston.alpha"), ("piston.p=-0.1", "piston.p"), ("piston.dF=0", "piston.dF"),
+     ("piston.steps=0", "piston.steps"), ("grains.weight=1.0", "grains"), ("lattice.boundary=periodic", "lattice"),
+     ("scan.alpha_min=1.0", "scan")],
+)
+def test_bad_piston_specs_get_one_line_and_exit_code_2(tmp_path, change, key):
+    out = tmp_path / "p.h5"
+    args = ["stickslip", "-c", "configs/stickslip_scan.toml", "-o", str(out), "--set", change]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"configs/stickslip_scan.toml: {key}" in lines[0], lines
+    assert not out.exists()
+
+
+def test_stickslip_command_writes_the_documented_layout(tmp_path):
+    out = tmp_path / "p.h5"
+    result = CliRunner().invoke(app, ["stickslip", "-c", "configs/stickslip.toml", "-o", str(out), "--set",
+                                      "piston.steps=5000", "--set", "piston.n_fresh=500", "--set", "piston.trace_every=3"])
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f:
+        assert f.attrs["kind"] == "stickslip"
+        t, F = f["traces/t"], f["traces/F"]
+        assert t.shape == F.shape == (4, 1667) and t.maxshape == (None, None) and t.chunks is not None
+        assert np.all(np.diff(t[()], axis=1) >= 0) and np.all(F[()] >= 0)
+        for name in ("returns/tau", "hist/tau/counts", "hist/tau/edges", "fresh/jammed", "fresh/log10_transmission"):
+            assert name in f, name
+        s = f["summary"].attrs
+        for key in ("pi", "pi_err", "stick_fraction", "slope", "slope_err", "tau_mean", "tau_mean_err", "phase"):
+            assert key in s, key
+        assert s["phase"] in ("sticking stick-slip", "slipping stick-slip") or s["phase"].startswith("critical")
