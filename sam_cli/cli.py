@@ -30,6 +30,7 @@ SetOpt = Annotated[
 ]
 ForceOpt = Annotated[bool, typer.Option("--force", "-f", help="Overwrite an existing results file.")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary table.")]
+PlotOpt = Annotated[bool, typer.Option("--plot", help="Draw the figures of the results file after the run.")]
 
 
 def _version(value: bool):
@@ -72,7 +73,7 @@ def _set_threads(threads):
     return threads
 
 
-def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, experiment, report):
+def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, plot, experiment, report):
     """Shared driver of the run commands: spec -> run -> atomic results file."""
     from sam_cli import spec as specs
     from sam_cli import store
@@ -80,6 +81,10 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, ex
     spec = specs.resolve(specs.load_spec(config, overrides or (), kind=kind), seed=seed, out=out)
     path = Path(spec.output.path)
     store.check_output_path(path, force)
+    if plot:
+        from sam_cli.plots import require_matplotlib
+
+        require_matplotlib()  # before the run, so that nothing is computed in vain
     n_threads = _set_threads(threads)
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
@@ -97,6 +102,11 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, ex
         report(result, spec, path, wall, n_threads)
     else:
         typer.echo(str(path))
+    if plot:
+        from sam_cli.plots import plot_file
+
+        for figure in plot_file(path):
+            typer.echo(str(figure))
 
 
 def _with_progress(experiment, spec, quiet):
@@ -160,12 +170,13 @@ def silo(
     set_: SetOpt = None,
     force: ForceOpt = False,
     quiet: QuietOpt = False,
+    plot: PlotOpt = False,
 ):
     """Run an ensemble of silos (SPEC section 4) and write an HDF5 results file."""
     try:
         from sam_cli.experiments.silo import run_silo
 
-        run_experiment("silo", config, out, seed, threads, set_, force, quiet, run_silo, _report_silo)
+        run_experiment("silo", config, out, seed, threads, set_, force, quiet, plot, run_silo, _report_silo)
     except UserError as error:
         fail(error)
 
@@ -197,12 +208,13 @@ def sweep_rc(
     set_: SetOpt = None,
     force: ForceOpt = False,
     quiet: QuietOpt = False,
+    plot: PlotOpt = False,
 ):
     """Sweep R_c over silos with fixed draws (SPEC section 5): W(R_c) and its jumps."""
     try:
         from sam_cli.experiments.sweep_rc import run_sweep
 
-        run_experiment("sweep-rc", config, out, seed, threads, set_, force, quiet, run_sweep, _report_sweep)
+        run_experiment("sweep-rc", config, out, seed, threads, set_, force, quiet, plot, run_sweep, _report_sweep)
     except UserError as error:
         fail(error)
 
@@ -248,12 +260,31 @@ def stickslip(
     set_: SetOpt = None,
     force: ForceOpt = False,
     quiet: QuietOpt = False,
+    plot: PlotOpt = False,
 ):
     """The piston (SPEC section 6): F(t) traces, return times, and the phase scan."""
     try:
         from sam_cli.experiments.stickslip import run_stickslip
 
-        run_experiment("stickslip", config, out, seed, threads, set_, force, quiet, run_stickslip, _report_stickslip)
+        run_experiment("stickslip", config, out, seed, threads, set_, force, quiet, plot, run_stickslip, _report_stickslip)
+    except UserError as error:
+        fail(error)
+
+
+@app.command()
+def plot(
+    file: Annotated[Path, typer.Argument(help="A sam results file (HDF5).")],
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Folder for the figures (default: the file's).")] = None,
+    fmt: Annotated[str, typer.Option("--format", help="png, pdf or svg.")] = "png",
+):
+    """Draw the figures that fit a results file's kind, and print their paths."""
+    try:
+        if fmt not in ("png", "pdf", "svg"):
+            raise UserError("--format", "", f"{fmt!r} is not one of png, pdf, svg")
+        from sam_cli.plots import plot_file
+
+        for figure in plot_file(file, out, fmt):
+            typer.echo(str(figure))
     except UserError as error:
         fail(error)
 

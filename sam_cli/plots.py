@@ -1,0 +1,274 @@
+"""Figures from results files only (never from a run in memory).
+
+`figures(path)` returns (name, Figure) pairs for the file's kind; `plot_file`
+saves them. matplotlib is an optional extra: `pip install "sam-cli[plot]"`.
+"""
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from sam_cli.errors import UserError
+
+INSTALL_HINT = 'sam plot needs matplotlib: pip install "sam-cli[plot]" (or pip install matplotlib)'
+
+
+def require_matplotlib():
+    """Import matplotlib with the Agg backend, or fail with the install hint."""
+    try:
+        import matplotlib
+    except ImportError:
+        raise UserError("matplotlib", "", INSTALL_HINT) from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update({"figure.dpi": 110, "font.size": 10, "axes.grid": True, "grid.alpha": 0.3,
+                         "savefig.bbox": "tight"})
+    return plt
+
+
+def _read(path):
+    import h5py
+
+    from sam_cli.store import read_info
+
+    root, summary, _ = read_info(path)
+    data = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda name, obj: data.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
+    return root, summary, data
+
+
+def _new(plt, root, title, size=(5.2, 3.8)):
+    fig, ax = plt.subplots(figsize=size)
+    ax.set_title(f"{title}\n{root['kind']} spec {root['spec_id'][:10]}, seed {root['seed']}", fontsize=9)
+    return fig, ax
+
+
+def _density(counts, edges):
+    total = counts.sum()
+    return counts / (total * np.diff(edges)) if total else np.zeros(counts.size)
+
+
+def _silo(plt, root, s, d):
+    out = []
+    if "hist/W/counts" in d:
+        fig, ax = _new(plt, root, "Apparent weight")
+        ax.stairs(_density(d["hist/W/counts"], d["hist/W/edges"]), d["hist/W/edges"], label="sam", color="C0")
+        ax.set_xlabel(r"$W / \langle W \rangle$")
+        ax.set_ylabel(r"$P(W / \langle W \rangle)$")
+        ax.text(0.97, 0.95, f"rel. std = {s['W_relstd']:.4f} ± {s['W_relstd_err']:.4f}", transform=ax.transAxes,
+                ha="right", va="top")
+        out.append(("W_hist", fig))
+    if "hist/w_bottom/counts" in d:
+        edges = d["hist/w_bottom/edges"]
+        p = _density(d["hist/w_bottom/counts"], edges)
+        centre = np.sqrt(edges[:-1] * edges[1:]) if edges[0] > 0 else 0.5 * (edges[:-1] + edges[1:])
+        fig, ax = _new(plt, root, "Bottom local weights")
+        keep = p > 0
+        ax.plot(centre[keep], p[keep], "o", ms=3, label="sam", color="C0")
+        v = np.geomspace(max(edges[0], 1e-3), edges[-1], 300)
+        ax.plot(v, 4 * v * np.exp(-2 * v), "--", color="0.4", label=r"q-model $4v\,e^{-2v}$")
+        gamma = s.get("w_bottom_tail_exponent", np.nan)
+        if np.isfinite(gamma):
+            lo, hi = s["w_bottom_tail_fit_min"], s["w_bottom_tail_fit_max"]
+            x = np.geomspace(lo, hi, 50)
+            ref = np.interp(np.log(lo), np.log(centre[keep]), np.log(p[keep]))
+            ax.plot(x, np.exp(ref) * (x / lo) ** -gamma, "-", color="C3",
+                    label=rf"fit $v^{{-{gamma:.2f} \pm {s['w_bottom_tail_exponent_err']:.2f}}}$")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        if keep.any():
+            ax.set_ylim(p[keep].min() / 3, p[keep].max() * 3)
+        ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
+        ax.set_ylabel(r"$P(v)$")
+        ax.legend(fontsize=8)
+        out.append(("w_bottom", fig))
+    if "silo/profile_mean" in d:
+        W = d["silo/profile_mean"]
+        n = np.arange(W.size)
+        err = np.sqrt(d["silo/profile_var"] / s["n_silos"])
+        fig, ax = _new(plt, root, "Janssen curve")
+        ax.errorbar(n, W, yerr=err, fmt="-", color="C0", label=r"$\langle W(n) \rangle$")
+        if np.isfinite(s.get("W_sat", np.nan)):
+            ax.plot(n, s["W_sat"] * (1 - np.exp(-(n + 1) / s["lambda"])), "--", color="C3",
+                    label=rf"fit $W_{{sat}} = {s['W_sat']:.4g}$, $\lambda = {s['lambda']:.4g}$")
+        ax.set_xlabel("depth $n$ (rows)")
+        ax.set_ylabel(r"$W(n)$ ($w_g$)")
+        ax.legend(fontsize=8)
+        out.append(("janssen", fig))
+    if "fields/w" in d:
+        for k in range(d["fields/w"].shape[0]):
+            out.append((f"network_{k}", _network(plt, root, d["fields/w"][k], d["fields/q"][k], k)))
+    return out
+
+
+def contacts(w, q):
+    """Load-carrying contacts of a field: (segments, loads) with a segment
+    from grain (i, n) to (i+1, n+1) carrying q w, and to (i-1, n+1)
+    carrying w - q w; i = c - L. Contacts into the walls are left out."""
+    rows, ncols = w.shape
+    L = (ncols - 1) // 2
+    segments, loads = [], []
+    for n in range(rows - 1):
+        for c in range(ncols):
+            if w[n, c] <= 0:
+                continue
+            right = q[n, c] * w[n, c]
+            for dc, load in ((1, right), (-1, w[n, c] - right)):
+                if load > 0 and 0 <= c + dc < ncols:
+                    segments.append([(c - L, n), (c + dc - L, n + 1)])
+                    loads.append(load)
+    return segments, np.array(loads)
+
+
+def _network(plt, root, w, q, k):
+    from matplotlib.collections import LineCollection
+
+    segments, loads = contacts(w, q)
+    rows, ncols = w.shape
+    L = (ncols - 1) // 2
+    fig, ax = _new(plt, root, f"Stress paths, silo {k}", size=(4.5, 6))
+    widths = 0.2 + 3.0 * loads / loads.max() if loads.size else []
+    ax.add_collection(LineCollection(segments, linewidths=widths, colors="k"))
+    for x in (-L - 0.5, L + 0.5):
+        ax.axvline(x, color="C1", lw=3)
+    ax.set_xlim(-L - 1, L + 1)
+    ax.set_ylim(rows, -1)
+    ax.set_xlabel("$i$ (lattice units)")
+    ax.set_ylabel("depth $n$ (rows)")
+    ax.grid(False)
+    return fig
+
+
+def _sweep(plt, root, s, d):
+    out = []
+    fig, ax = _new(plt, root, r"$W(R_c)$ of the first silos")
+    silo, R, W = d["sweep/silo"], d["sweep/R_c"], d["sweep/W"]
+    R_max = R.max()
+    for k in np.unique(silo)[:4]:
+        sel = silo == k
+        x = np.r_[R[sel], R_max]
+        y = np.r_[W[sel], W[sel][-1]]
+        ax.step(x, y, where="post", lw=1, label=f"silo {k}")
+        jumps = d["sweep/resolved"][sel]
+        ax.plot(R[sel][jumps], W[sel][jumps], "|", ms=6, color="k")
+    ax.set_xlabel("$R_c$")
+    ax.set_ylabel("$W$ ($w_g$)")
+    ax.legend(fontsize=8)
+    out.append(("W_of_Rc", fig))
+
+    edges = d["hist/delta/edges"]
+    p = d["hist/delta/density"]
+    centre = np.sqrt(edges[:-1] * edges[1:])
+    fig, ax = _new(plt, root, r"Static avalanches: $\Delta\,P(\Delta)$")
+    keep = p > 0
+    ax.plot(centre[keep], centre[keep] * p[keep], "o", ms=3, label="sam")
+    x = s.get("delta_exponent", np.nan)
+    if np.isfinite(x):
+        lo, hi = s["delta_fit_min"], s["delta_fit_max"]
+        sel = keep & (centre >= lo) & (centre <= hi)
+        grid = np.geomspace(lo, hi, 50)
+        amp = np.exp(np.mean(np.log(centre[sel] * p[sel]) - (1 - x) * np.log(centre[sel])))
+        ax.plot(grid, amp * grid ** (1 - x), "-", color="C3", label=rf"fit $\Delta^{{-{x:.2f} \pm {s['delta_exponent_err']:.2f}}}$")
+        ax.axvspan(lo, hi, color="C3", alpha=0.06)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\Delta = |\delta W| / W$")
+    ax.set_ylabel(r"$\Delta\,P(\Delta)$")
+    ax.legend(fontsize=8)
+    out.append(("delta", fig))
+    return out
+
+
+def _stickslip(plt, root, s, d):
+    out = []
+    if "scan/alpha" in d:
+        alpha = d["scan/alpha"]
+        over = s["scan_over"]
+        fig, ax = _new(plt, root, r"Jam probability $\pi(\alpha)$")
+        for i, value in enumerate(d[f"scan/{over}"]):
+            line = ax.errorbar(alpha, d["scan/pi"][i], yerr=d["scan/pi_err"][i], fmt="o-", ms=3, label=f"{over} = {value:g}")
+            p = d["scan/p"][i]
+            ax.axhline(p / (1 + p), color=line[0].get_color(), ls="--", lw=0.8)
+        ax.set_xlabel(r"$\alpha$")
+        ax.set_ylabel(r"$\pi$ (dashed: $p / (1+p)$)")
+        ax.legend(fontsize=8)
+        out.append(("pi_alpha", fig))
+
+        x = d[f"scan/{over}"]
+        fig, ax = _new(plt, root, rf"Phase diagram $\alpha_c({over})$")
+        ax.errorbar(x, d["scan/alpha_c"], yerr=d["scan/alpha_c_err"], fmt="o", capsize=3, label=r"from $\pi(\alpha_c) = p/(1+p)$")
+        ax.errorbar(x, d["scan/alpha_c_dynamics"], yerr=d["scan/alpha_c_dynamics_err"], fmt="s", mfc="none",
+                    capsize=3, label="from the drift of $F$")
+        ax.text(0.05, 0.92, "sticking stick-slip", transform=ax.transAxes)
+        ax.text(0.95, 0.05, "slipping stick-slip", transform=ax.transAxes, ha="right")
+        ax.set_xlabel(f"${over}$" if over == "p" else "$R_c$")
+        ax.set_ylabel(r"$\alpha_c$")
+        ax.legend(fontsize=8, loc="center right")
+        out.append(("phase_diagram", fig))
+        return out
+    if "traces/F" in d:
+        fig, (ax, zoom) = plt.subplots(1, 2, figsize=(9, 3.8))
+        ax.set_title(f"Piston force $F(t)$\n{root['kind']} spec {root['spec_id'][:10]}, seed {root['seed']}", fontsize=9)
+        t, F = d["traces/t"], d["traces/F"]
+        for r in range(min(F.shape[0], 4)):
+            ax.plot(t[r], F[r], lw=0.7, label=f"run {r}")
+        first = slice(0, min(400, F.shape[1]))
+        zoom.plot(t[0, first], F[0, first], "-", lw=0.8, color="C0", drawstyle="steps-post")
+        zoom.set_title("run 0, first steps: sticks rise, slips drop at fixed $t$", fontsize=9)
+        for a in (ax, zoom):
+            a.set_xlabel("$t$ ($dt$)")
+            a.set_ylabel("$F$ ($dF$)")
+        ax.legend(fontsize=8)
+        out.append(("F_t", fig))
+    edges = d["hist/tau/edges"]
+    p = _density(d["hist/tau/counts"], edges)
+    centre = np.sqrt(edges[:-1] * edges[1:])
+    fig, ax = _new(plt, root, r"Return times $P(\tau)$")
+    keep = p > 0
+    ax.plot(centre[keep], p[keep], "o", ms=3, label="sam")
+    if keep.any():
+        ref = centre[keep][0]
+        ax.plot(centre[keep], p[keep][0] * (centre[keep] / ref) ** -1.5, "--", color="0.4", label=r"$\tau^{-3/2}$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\tau$ ($dt$)")
+    ax.set_ylabel(r"$P(\tau)$")
+    ax.legend(fontsize=8)
+    out.append(("P_tau", fig))
+    return out
+
+
+DRAWERS = {"silo": _silo, "sweep-rc": _sweep, "stickslip": _stickslip}
+
+
+def figures(path):
+    """(name, Figure) pairs for a results file, chosen by its kind."""
+    plt = require_matplotlib()
+    root, summary, data = _read(path)
+    kind = root.get("kind")
+    if kind not in DRAWERS:
+        raise UserError(path, "kind", f"no figures for results of kind {kind!r}")
+    return DRAWERS[kind](plt, root, summary, data)
+
+
+def plot_file(path, out_dir=None, fmt="png"):
+    """Draw and save every figure of a results file; returns the paths."""
+    plt = require_matplotlib()
+    path = Path(path)
+    out_dir = Path(out_dir) if out_dir is not None else path.parent
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, fig in figures(path):
+        target = out_dir / f"{path.stem}_{name}.{fmt}"
+        tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+        try:
+            fig.savefig(tmp, format=fmt)
+            os.replace(tmp, target)
+        finally:
+            tmp.unlink(missing_ok=True)
+            plt.close(fig)
+        written.append(target)
+    return written
