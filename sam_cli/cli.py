@@ -89,7 +89,7 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         start = time.perf_counter()
-        result = _with_progress(experiment, spec, quiet)
+        result, spec = _with_progress(experiment, spec, quiet)
         wall = time.perf_counter() - start
         attrs = store.provenance(kind, spec, specs.spec_toml(spec), specs.spec_id(spec), wall, n_threads)
         store.write_results(path, result, attrs)
@@ -110,14 +110,28 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
 
 
 def _with_progress(experiment, spec, quiet):
+    """Run (to the spec's target, if any) behind a progress bar; returns (result, spec run)."""
+    from sam_cli.experiments.target import run_to_target
+
     if quiet:
-        return experiment(spec)
+        return run_to_target(spec, experiment)
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    columns = (TextColumn(f"[bold]{spec.kind}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    columns = (TextColumn(f"[bold]{spec.kind}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+               TextColumn("{task.fields[note]}"))
     with Progress(*columns, transient=True) as bar:
-        task = bar.add_task(spec.kind, total=None)
-        return experiment(spec, progress=lambda done, total: bar.update(task, completed=done, total=total))
+        task = bar.add_task(spec.kind, total=None, note="")
+
+        def progress(done, total, note=""):
+            bar.update(task, completed=done, total=total, note=note)
+
+        return run_to_target(spec, experiment, progress)
+
+
+def _target_rows(summary):
+    if "target_status" not in summary:
+        return []
+    return [("target", summary["target_status"], None), ("rounds", summary["target_rounds"], None)]
 
 
 def _summary_table(title, rows):
@@ -158,6 +172,7 @@ def _report_silo(result, spec, path, wall, threads):
         rows.append(("tail exponent of w/<w>", s["w_bottom_tail_exponent"], s["w_bottom_tail_exponent_err"]))
         if s["w_bottom_tail_fit"] != "ok":
             rows.append(("tail fit", s["w_bottom_tail_fit"], None))
+    rows += _target_rows(s)
     _summary_table(f"sam silo: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
 
 
@@ -196,6 +211,7 @@ def _report_sweep(result, spec, path, wall, threads):
     ]
     if s["delta_fit"] != "ok":
         rows.append(("fit", s["delta_fit"], None))
+    rows += _target_rows(s)
     _summary_table(f"sam sweep-rc: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
 
 
@@ -231,7 +247,7 @@ def _report_stickslip(result, spec, path, wall, threads):
             rows.append((f"{over} = {value:g}: alpha_c from the drift", d["scan/alpha_c_dynamics"][i], d["scan/alpha_c_dynamics_err"][i]))
             if d["scan/reason"][i] != "ok":
                 rows.append((f"{over} = {value:g}", str(d["scan/reason"][i]), None))
-        _summary_table(title, rows)
+        _summary_table(title, rows + _target_rows(s))
         return
     rows = [
         ("jam probability pi (fresh)", s["pi"], s["pi_err"]),
@@ -287,6 +303,28 @@ def plot(
             typer.echo(str(figure))
     except UserError as error:
         fail(error)
+
+
+@app.command()
+def cost(
+    file: Annotated[Path, typer.Argument(help="Experiment spec (TOML).")],
+    set_: SetOpt = None,
+    threads: ThreadsOpt = None,
+):
+    """Estimate time, memory and error of a spec from a short pilot run."""
+    from sam_cli import spec as specs
+
+    try:
+        spec = specs.resolve(specs.load_spec(file, set_ or ()))
+        n_threads = _set_threads(threads)
+        from sam_cli.experiments.cost import estimate
+
+        est = estimate(spec)
+    except UserError as error:
+        fail(error)
+    rows = [(name, value, None) for name, value in est.rows]
+    rows += [(f"without {name}: seconds (saves)", f"{t:.3g} ({saving:+.0%})", None) for name, t, saving in est.toggles]
+    _summary_table(f"sam cost: {file} ({n_threads} threads; pilot of the same spec, times scale with size)", rows)
 
 
 @app.command("validate")

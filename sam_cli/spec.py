@@ -75,7 +75,16 @@ class Arching(Section):
 
 
 class Ensemble(Section):
-    n_silos: int = Field(1000, description="Number of independent silos.", ge=1, le=10**10)
+    n_silos: int = Field(
+        1000, description="Number of independent silos (with target_error: the first batch).", ge=1, le=10**10
+    )
+    target_error: Optional[float] = Field(
+        None, description="Run batches until the standard error of target_statistic is below this.", gt=0
+    )
+    target_statistic: Optional[str] = Field(
+        None, description="Summary statistic of target_error (default: W_relstd, or delta_exponent for sweep-rc)."
+    )
+    time_budget: float = Field(600.0, description="Seconds a target run may take.", gt=0)
 
 
 class Observables(Section):
@@ -126,6 +135,16 @@ class Output(Section):
     )
 
 
+SILO_TARGETS = ("W_relstd", "W_mean", "W_std", "W_sat", "lambda", "w_bottom_tail_exponent")
+SWEEP_TARGETS = ("delta_exponent", "rearrangements_per_unit_Rc")
+
+
+def _check_statistic(ensemble, allowed):
+    if ensemble.target_statistic is not None and ensemble.target_statistic not in allowed:
+        raise ValueError(f"target_statistic {ensemble.target_statistic!r} is not one of {', '.join(allowed)}")
+    return ensemble
+
+
 def _positive_weight(grains):
     if grains.weight == 0:
         raise ValueError("weight must be > 0 in a silo (w_g = 0 is the piston)")
@@ -155,7 +174,14 @@ class SiloSpec(Section):
         ensemble = info.data.get("ensemble")
         if ensemble is not None and observables.fields > ensemble.n_silos:
             raise ValueError("fields exceeds ensemble.n_silos")
+        if ensemble is not None and ensemble.target_error is not None:
+            statistic = ensemble.target_statistic or "W_relstd"
+            needs = {"W_sat": "profile", "lambda": "profile", "w_bottom_tail_exponent": "hist_w_bottom"}
+            if statistic in needs and not getattr(observables, needs[statistic]):
+                raise ValueError(f"ensemble.target_statistic = {statistic} needs observables.{needs[statistic]}")
         return observables
+
+    _target = field_validator("ensemble")(lambda ensemble: _check_statistic(ensemble, SILO_TARGETS))
 
 
 class Sweep(Section):
@@ -205,6 +231,7 @@ class SweepRcSpec(Section):
     grains: Grains = Field(Grains(), description="Grains and the q law (SPEC 2).")
     ensemble: Ensemble = Field(Ensemble(n_silos=10), description="The silos to sweep (0 .. n_silos-1).")
     sweep: Sweep = Field(description="The R_c range and the mode (SPEC 5).")
+    _target = field_validator("ensemble")(lambda ensemble: _check_statistic(ensemble, SWEEP_TARGETS))
     histograms: DeltaHistograms = Field(DeltaHistograms(), description="Histogram settings.")
     output: Output = Field(Output(path="results/sweep_rc.h5"), description="Where to write.")
 
@@ -240,6 +267,10 @@ class Scan(Section):
     alpha_min: float = Field(0.0, description="Lower end of the alpha search.", ge=0, le=1)
     alpha_max: float = Field(1.0, description="Upper end of the alpha search.", ge=0, le=1)
     n_alpha: int = Field(11, description="Points of the alpha grid.", ge=3, le=1001)
+    target_error: Optional[float] = Field(
+        None, description="Grow n_fresh and n_runs until every alpha_c error is below this.", gt=0
+    )
+    time_budget: float = Field(600.0, description="Seconds a target run may take.", gt=0)
 
     @model_validator(mode="after")
     def _values(self):

@@ -1,0 +1,115 @@
+"""Runs to a target error, and `sam cost` against real runs."""
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from sam_cli.cli import app
+
+runner = CliRunner()
+SMALL = ["--set", "lattice.H=60", "--set", "observables.fields=0"]
+
+
+def sam(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def load(path):
+    with h5py.File(path) as f:
+        return f["silo/W"][()], dict(f["summary"].attrs), f.attrs["spec_toml"]
+
+
+def test_target_run_stops_below_target_and_equals_the_fixed_count_run(tmp_path):
+    target = tmp_path / "target.h5"
+    result = sam("silo", "-c", "configs/silo.toml", "-o", target, "-q", *SMALL,
+                 "--set", "ensemble.n_silos=200", "--set", "ensemble.target_error=0.002")
+    assert result.exit_code == 0, result.output
+    W, s, spec = load(target)
+    assert s["target_reached"] and s["W_relstd_err"] <= 0.002 and s["target_rounds"] >= 2
+    N = W.size
+    assert N > 200 and "target_error" not in spec and f"n_silos = {N}" in spec
+    fixed = tmp_path / "fixed.h5"
+    assert sam("silo", "-c", "configs/silo.toml", "-o", fixed, "-q", *SMALL, "--set", f"ensemble.n_silos={N}").exit_code == 0
+    W_fixed, s_fixed, _ = load(fixed)
+    assert np.array_equal(W, W_fixed)
+    for key, value in s_fixed.items():
+        assert np.array_equal(value, s[key]) or (value != value and s[key] != s[key]), key
+    longer = tmp_path / "longer.h5"
+    assert sam("silo", "-c", "configs/silo.toml", "-o", longer, "-q", *SMALL, "--set", f"ensemble.n_silos={N + 300}").exit_code == 0
+    assert np.array_equal(load(longer)[0][:N], W)
+
+
+def test_target_run_says_when_the_budget_is_spent(tmp_path):
+    out = tmp_path / "budget.h5"
+    result = sam("silo", "-c", "configs/silo.toml", "-o", out, "-q", *SMALL, "--set", "ensemble.n_silos=300",
+                 "--set", "ensemble.target_error=1e-7", "--set", "ensemble.time_budget=1.0")
+    assert result.exit_code == 0, result.output
+    _, s, _ = load(out)
+    assert not s["target_reached"] and "budget spent" in s["target_status"]
+    assert s["W_relstd_err"] > 1e-7
+
+
+def test_sweep_runs_to_a_target_on_the_exponent(tmp_path):
+    out = tmp_path / "sweep.h5"
+    result = sam("sweep-rc", "-c", "configs/sweep_rc.toml", "-o", out, "-q", "--set", "lattice.H=80",
+                 "--set", "ensemble.n_silos=4", "--set", "ensemble.target_error=0.03")
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f:
+        s = dict(f["summary"].attrs)
+    assert s["target_reached"] and s["delta_exponent_err"] <= 0.03
+
+
+@pytest.mark.parametrize(
+    "args,key",
+    [
+        (["silo", "-c", "configs/silo.toml", "--set", "ensemble.target_error=0"], "ensemble.target_error"),
+        (["silo", "-c", "configs/silo.toml", "--set", "ensemble.target_error=-0.1"], "ensemble.target_error"),
+        (["silo", "-c", "configs/silo.toml", "--set", "ensemble.target_error=0.01",
+          "--set", "ensemble.target_statistic=alpha_c"], "ensemble"),
+        (["sweep-rc", "-c", "configs/sweep_rc.toml", "--set", "ensemble.target_error=0.01",
+          "--set", "ensemble.target_statistic=W_relstd"], "ensemble"),
+        (["silo", "-c", "configs/silo.toml", "--set", "ensemble.target_error=0.01",
+          "--set", "ensemble.target_statistic=lambda", "--set", "observables.profile=false"], "observables"),
+        (["stickslip", "-c", "configs/stickslip_scan.toml", "--set", "scan.target_error=0"], "scan.target_error"),
+    ],
+)
+def test_bad_targets_get_one_line_and_exit_code_2(tmp_path, args, key):
+    result = sam(*args, "-o", tmp_path / "x.h5")
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and f": {key}" in lines[0], lines
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_cost_predictions_match_a_real_run_within_a_factor(tmp_path):
+    """`sam cost` from a pilot: time within a factor 3 and error within a factor
+    1.5 of a real run of the predicted size (the machine is shared and noisy)."""
+    import time
+
+    from sam_cli import spec as specs
+    from sam_cli.experiments.cost import estimate
+    from sam_cli.experiments.silo import run_silo
+
+    spec = specs.resolve(specs.load_spec("configs/silo.toml", ["lattice.H=100", "ensemble.n_silos=20000",
+                                                               "observables.fields=0"]))
+    est = estimate(spec)
+    goal = est.error_at(20000) / 2
+    n = est.size_for(goal)
+    assert 60000 < n < 100000  # (1/2)^-2 = 4 times the silos
+    big = spec.model_copy(deep=True)
+    big.ensemble.n_silos = n
+    t = time.perf_counter()
+    result = run_silo(big)
+    took = time.perf_counter() - t
+    assert 1 / 3 < took / est.seconds_for(n) < 3, (took, est.seconds_for(n))
+    assert 1 / 1.5 < result.summary["W_relstd_err"] / goal < 1.5
+
+
+def test_cost_command_prints_the_estimate():
+    result = sam("cost", "configs/silo.toml", "--set", "ensemble.n_silos=2000", "--set", "lattice.H=60")
+    assert result.exit_code == 0, result.output
+    for text in ("seconds per silo", "predicted memory", "W_relstd", "without observable profile", "without effect arching"):
+        assert text in result.output, text
+    result = sam("cost", "configs/silo.toml", "--set", "ensemble.target_error=-1")
+    assert result.exit_code == 2 and "ensemble.target_error" in result.stderr
