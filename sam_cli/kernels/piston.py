@@ -206,3 +206,60 @@ def stick_slip(
         counts[r, 2] = bulk_sticks
         counts[r, 3] = F
         counts[r, 4] = t
+
+
+@kernel()
+def transmission_plain(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left):
+    """The same configuration in plain linear float64 with F = 1 and no
+    renormalisation, jammed iff F_s == 0.0: the naive method, kept only to
+    measure what exactness costs (F_s underflows to 0 in tall cells)."""
+    ncols = 2 * L + 1
+    F_w = 0.0
+    for n in range(H + 1):
+        cur = n & 1
+        up = 1 - cur
+        rk = row_key(key, n, PURPOSE_Q)
+        for c in range(cur, ncols, 2):
+            if n == 0:
+                w_plus = 0.0
+                w_minus = 0.0
+                w = 1.0 / (L + 1)
+            else:
+                w_plus = right[up, c]
+                w_minus = left[up, c + 2]
+                w = w_plus + w_minus
+            q = draw_q(rk, c, law, q_lo, q_span, beta_a)
+            wall = c == 0 or c == ncols - 1
+            if wall and to_unit(site_draw(row_key(key, n, PURPOSE_WALL), c)) < alpha:
+                F_w += w
+                right[cur, c + 1] = 0.0
+                left[cur, c + 1] = 0.0
+                continue
+            if arching and n > 0 and not wall:
+                d = w_minus - w_plus
+                if abs(d) >= R_c * w and d != 0.0:
+                    q = 0.0 if d > 0.0 else 1.0
+            share = q * w
+            right[cur, c + 1] = share
+            left[cur, c + 1] = w - share
+            if c == 0:
+                F_w += left[cur, 1]
+                left[cur, 1] = 0.0
+            if c == ncols - 1:
+                F_w += right[cur, ncols]
+                right[cur, ncols] = 0.0
+    F_s = 0.0
+    for c in range(H & 1, ncols, 2):
+        F_s += right[H & 1, c + 1] + left[H & 1, c + 1]
+    return F_s, F_w
+
+
+@kernel(parallel=True)
+def fresh_configurations_plain(keys, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, F_s):
+    """F_s of every configuration by the plain method (for the cost study)."""
+    literally(law)
+    literally(arching)
+    for j in prange(keys.shape[0]):
+        right = np.zeros((2, 2 * L + 3))
+        left = np.zeros((2, 2 * L + 3))
+        F_s[j] = transmission_plain(keys[j], L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left)[0]
