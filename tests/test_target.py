@@ -113,3 +113,18 @@ def test_cost_command_prints_the_estimate():
         assert text in result.output, text
     result = sam("cost", "configs/silo.toml", "--set", "ensemble.target_error=-1")
     assert result.exit_code == 2 and "ensemble.target_error" in result.stderr
+
+
+def test_stickslip_scan_runs_to_a_target_on_alpha_c(tmp_path):
+    out = tmp_path / "scan.h5"
+    result = sam("stickslip", "-c", "configs/stickslip_scan.toml", "-o", out, "-q",
+                 "--set", "lattice.L=6", "--set", "lattice.b=0.8333", "--set", "scan.p=[0.1]",
+                 "--set", "scan.alpha_min=0.3", "--set", "piston.steps=2000", "--set", "piston.n_fresh=500",
+                 "--set", "piston.n_runs=2", "--set", "scan.target_error=0.008")
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f:
+        s = dict(f["summary"].attrs)
+        errs = np.r_[f["scan/alpha_c_err"][()], f["scan/alpha_c_dynamics_err"][()]]
+        spec = f.attrs["spec_toml"]
+    assert s["target_reached"] and np.all(errs <= 0.008)
+    assert s["target_rounds"] >= 2 and "n_fresh = 500" not in spec and "target_error" not in spec
