@@ -4,6 +4,7 @@ numba, h5py and the experiments are imported inside the commands, so that
 `sam --help` and `sam --version` answer at once.
 """
 
+import importlib
 import signal
 import sys
 import time
@@ -176,26 +177,6 @@ def _report_silo(result, spec, path, wall, threads):
     _summary_table(f"sam silo: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
 
 
-@app.command()
-def silo(
-    config: ConfigOpt,
-    out: OutOpt = None,
-    seed: SeedOpt = None,
-    threads: ThreadsOpt = None,
-    set_: SetOpt = None,
-    force: ForceOpt = False,
-    quiet: QuietOpt = False,
-    plot: PlotOpt = False,
-):
-    """Run an ensemble of silos (SPEC section 4) and write an HDF5 results file."""
-    try:
-        from sam_cli.experiments.silo import run_silo
-
-        run_experiment("silo", config, out, seed, threads, set_, force, quiet, plot, run_silo, _report_silo)
-    except UserError as error:
-        fail(error)
-
-
 def _report_sweep(result, spec, path, wall, threads):
     s = result.summary
     rows = [
@@ -213,26 +194,6 @@ def _report_sweep(result, spec, path, wall, threads):
         rows.append(("fit", s["delta_fit"], None))
     rows += _target_rows(s)
     _summary_table(f"sam sweep-rc: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
-
-
-@app.command("sweep-rc")
-def sweep_rc(
-    config: ConfigOpt,
-    out: OutOpt = None,
-    seed: SeedOpt = None,
-    threads: ThreadsOpt = None,
-    set_: SetOpt = None,
-    force: ForceOpt = False,
-    quiet: QuietOpt = False,
-    plot: PlotOpt = False,
-):
-    """Sweep R_c over silos with fixed draws (SPEC section 5): W(R_c) and its jumps."""
-    try:
-        from sam_cli.experiments.sweep_rc import run_sweep
-
-        run_experiment("sweep-rc", config, out, seed, threads, set_, force, quiet, plot, run_sweep, _report_sweep)
-    except UserError as error:
-        fail(error)
 
 
 def _report_stickslip(result, spec, path, wall, threads):
@@ -267,24 +228,39 @@ def _report_stickslip(result, spec, path, wall, threads):
     _summary_table(title, rows)
 
 
-@app.command()
-def stickslip(
-    config: ConfigOpt,
-    out: OutOpt = None,
-    seed: SeedOpt = None,
-    threads: ThreadsOpt = None,
-    set_: SetOpt = None,
-    force: ForceOpt = False,
-    quiet: QuietOpt = False,
-    plot: PlotOpt = False,
-):
-    """The piston (SPEC section 6): F(t) traces, return times, and the phase scan."""
-    try:
-        from sam_cli.experiments.stickslip import run_stickslip
+def _run_command(kind, doc, experiment, report):
+    """Register `sam KIND`: the shared options, then run_experiment."""
 
-        run_experiment("stickslip", config, out, seed, threads, set_, force, quiet, plot, run_stickslip, _report_stickslip)
-    except UserError as error:
-        fail(error)
+    def command(
+        config: ConfigOpt,
+        out: OutOpt = None,
+        seed: SeedOpt = None,
+        threads: ThreadsOpt = None,
+        set_: SetOpt = None,
+        force: ForceOpt = False,
+        quiet: QuietOpt = False,
+        plot: PlotOpt = False,
+    ):
+        try:
+            run_experiment(kind, config, out, seed, threads, set_, force, quiet, plot, experiment(), report)
+        except UserError as error:
+            fail(error)
+
+    command.__doc__ = doc
+    app.command(kind)(command)
+
+
+def _experiment(module, name):
+    """The experiment function, imported only when a command runs."""
+    return lambda: getattr(importlib.import_module(f"sam_cli.experiments.{module}"), name)
+
+
+_run_command("silo", "Run an ensemble of silos (SPEC section 4) and write an HDF5 results file.",
+             _experiment("silo", "run_silo"), _report_silo)
+_run_command("sweep-rc", "Sweep R_c over silos with fixed draws (SPEC section 5): W(R_c) and its jumps.",
+             _experiment("sweep_rc", "run_sweep"), _report_sweep)
+_run_command("stickslip", "The piston (SPEC section 6): F(t) traces, return times, and the phase scan.",
+             _experiment("stickslip", "run_stickslip"), _report_stickslip)
 
 
 @app.command()

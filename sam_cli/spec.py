@@ -151,11 +151,16 @@ def _positive_weight(grains):
     return grains
 
 
-class SiloSpec(Section):
-    kind: Literal["silo"] = Field(description="Experiment kind.")
+class Experiment(Section):
+    """What every spec kind shares: the seed."""
+
     seed: Optional[int] = Field(
         None, description="Seed; drawn at random and recorded when absent.", ge=0, lt=2**63
     )
+
+
+class SiloSpec(Experiment):
+    kind: Literal["silo"] = Field(description="Experiment kind.")
     lattice: Lattice = Field(description="The lattice (SPEC 1).")
     grains: Grains = Field(Grains(), description="Grains and the q law (SPEC 2).")
     arching: Arching = Field(
@@ -222,11 +227,8 @@ class DeltaHistograms(Section):
     )
 
 
-class SweepRcSpec(Section):
+class SweepRcSpec(Experiment):
     kind: Literal["sweep-rc"] = Field(description="Experiment kind.")
-    seed: Optional[int] = Field(
-        None, description="Seed; drawn at random and recorded when absent.", ge=0, lt=2**63
-    )
     lattice: Lattice = Field(description="The lattice (SPEC 1).")
     grains: Grains = Field(Grains(), description="Grains and the q law (SPEC 2).")
     ensemble: Ensemble = Field(Ensemble(n_silos=10), description="The silos to sweep (0 .. n_silos-1).")
@@ -295,11 +297,8 @@ class TauHistograms(Section):
     )
 
 
-class StickslipSpec(Section):
+class StickslipSpec(Experiment):
     kind: Literal["stickslip"] = Field(description="Experiment kind.")
-    seed: Optional[int] = Field(
-        None, description="Seed; drawn at random and recorded when absent.", ge=0, lt=2**63
-    )
     lattice: Lattice = Field(description="The cell (SPEC 1); absorbing walls.")
     grains: Grains = Field(Grains(weight=0.0), description="The q law; the grain weight is 0 (SPEC 6).")
     arching: Arching = Field(Arching(enabled=False), description="The slip rule (SPEC 3).")
