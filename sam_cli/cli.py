@@ -96,7 +96,7 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
         store.write_results(path, result, attrs)
     except (KeyboardInterrupt, Interrupted):
         typer.echo(f"interrupted: nothing written to {path}", err=True)
-        raise typer.Exit(130)
+        raise typer.Exit(130) from None
     finally:
         signal.signal(signal.SIGTERM, previous)
     if not quiet:

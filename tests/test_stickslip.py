@@ -11,7 +11,7 @@ from sam_cli import rng
 from sam_cli import spec as specs
 from sam_cli.cli import app
 from sam_cli.experiments.stickslip import (
-    dynamics_statistics, fresh_transmission, jam_probability, piston_arguments, run_dynamics,
+    dynamics_statistics, fresh_transmission, piston_arguments, run_dynamics,
     run_stickslip, two_state_predictions,
 )
 from sam_cli.reference import piston_transmission

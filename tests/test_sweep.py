@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from conftest import fields_of, make_spec
+from conftest import make_spec
 from sam_cli import spec as specs
 from sam_cli.cli import app
 from sam_cli.experiments.silo import kernel_arguments, run_chunk

@@ -126,7 +126,7 @@ def run_silo(spec, progress=None):
         datasets["silo/W"] = Dataset(W, "w_g", "apparent weight W = sum_i w(i, H) of each silo")
         datasets["silo/absorbed"] = Dataset(absorbed, "w_g", "load absorbed by the walls, per silo")
     if obs.profile:
-        _profile(datasets, summary, group_moments, group_start, L, H, periodic)
+        _profile(datasets, summary, group_moments, L, H, periodic)
     if obs.hist_W:
         edges = histogram_edges(spec.histograms.W)
         counts = Counts.of(W / summary["W_mean"], edges)
@@ -145,7 +145,7 @@ def run_silo(spec, progress=None):
     return Result("silo", datasets, summary)
 
 
-def _profile(datasets, summary, group_moments, group_start, L, H, periodic):
+def _profile(datasets, summary, group_moments, L, H, periodic):
     """Mean profile W(n), its variance, and the Janssen fit with jackknife errors."""
     total = Moments.empty(H + 1)
     for m in group_moments:
@@ -156,7 +156,7 @@ def _profile(datasets, summary, group_moments, group_start, L, H, periodic):
     w_sat, lam, status = fit_janssen(total.mean)
     leave_out = []
     N = total.count
-    for g, m in enumerate(group_moments):
+    for m in group_moments:
         rest = N - m.count
         if rest > 0 and m.count > 0:
             leave_out.append(fit_janssen((total.mean * N - m.mean * m.count) / rest)[:2])
