@@ -24,6 +24,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.timing import best_time  # noqa: E402
 from sam_cli import rng  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
 from sam_cli.experiments.silo import kernel_arguments, run_chunk, run_silo  # noqa: E402
@@ -40,16 +41,6 @@ def make(**changes):
         section, _, field = key.partition("__")
         data.setdefault(section, {})[field] = value
     return specs.resolve(specs.validate(data, "bench"))
-
-
-def best_time(fn, repeats):
-    fn()  # compile / warm up
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def kernel_rate(spec, n, repeats, observables=(False, False)):

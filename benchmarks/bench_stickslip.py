@@ -18,6 +18,7 @@ import numba
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.timing import best_time  # noqa: E402
 from sam_cli import rng  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
 from sam_cli.experiments.stickslip import fresh_transmission, piston_arguments, run_dynamics  # noqa: E402
@@ -28,16 +29,6 @@ def make(**piston):
     data = dict(kind="stickslip", seed=1, lattice=dict(L=20, b=0.75), arching=dict(R_c=0.5),
                 piston=dict(dict(alpha=0.9, p=0.1), **piston))
     return specs.resolve(specs.validate(data, "bench"))
-
-
-def best(fn, repeats=3):
-    fn()
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def main():
@@ -53,7 +44,7 @@ def main():
     print(f"| NumPy reference, plain floats (F_s underflows in tall cells) | 1 | {200 / (time.perf_counter() - t):.3g} |")
     for threads in (1, 2):
         numba.set_num_threads(threads)
-        rate = spec.piston.n_fresh / best(lambda: fresh_transmission(spec, args, [0.9]))
+        rate = spec.piston.n_fresh / best_time(lambda: fresh_transmission(spec, args, [0.9]))
         print(f"| numba, log space (exact jams) | {threads} | {rate:.3g} |")
 
     print("\n| dynamics (4 runs of 500 000 steps, 2 threads) | steps/s | configurations propagated per step |")
@@ -66,7 +57,7 @@ def main():
         def go():
             out["dyn"] = run_dynamics(s, args, 0.9, 0.1, 0.07, 0, False)
 
-        elapsed = best(go)
+        elapsed = best_time(go)
         counts = out["dyn"]["counts"]
         redraws = counts[:, 1].sum() + 0.1 * counts[:, 0].sum()
         per_step = redraws / counts[:, :2].sum() if mode == "direct" else 0.0

@@ -51,6 +51,15 @@ def _density(counts, edges):
     return counts / (total * np.diff(edges)) if total else np.zeros(counts.size)
 
 
+def _log_axes(ax, xlabel, ylabel):
+    """Finish a log-log panel: scales, labels, legend."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+
+
 def _silo(plt, root, s, d):
     out = []
     if "hist/W/counts" in d:
@@ -77,13 +86,9 @@ def _silo(plt, root, s, d):
             ref = np.interp(np.log(lo), np.log(centre[keep]), np.log(p[keep]))
             ax.plot(x, np.exp(ref) * (x / lo) ** -gamma, "-", color="C3",
                     label=rf"fit $v^{{-{gamma:.2f} \pm {s['w_bottom_tail_exponent_err']:.2f}}}$")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
+        _log_axes(ax, r"$v = w(i, H) / \langle w \rangle$", r"$P(v)$")
         if keep.any():
             ax.set_ylim(p[keep].min() / 3, p[keep].max() * 3)
-        ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
-        ax.set_ylabel(r"$P(v)$")
-        ax.legend(fontsize=8)
         out.append(("w_bottom", fig))
     if "silo/profile_mean" in d:
         W = d["silo/profile_mean"]
@@ -173,11 +178,7 @@ def _sweep(plt, root, s, d):
         amp = np.exp(np.mean(np.log(centre[sel] * p[sel]) - (1 - x) * np.log(centre[sel])))
         ax.plot(grid, amp * grid ** (1 - x), "-", color="C3", label=rf"fit $\Delta^{{-{x:.2f} \pm {s['delta_exponent_err']:.2f}}}$")
         ax.axvspan(lo, hi, color="C3", alpha=0.06)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(r"$\Delta = |\delta W| / W$")
-    ax.set_ylabel(r"$\Delta\,P(\Delta)$")
-    ax.legend(fontsize=8)
+    _log_axes(ax, r"$\Delta = |\delta W| / W$", r"$\Delta\,P(\Delta)$")
     out.append(("delta", fig))
     return out
 
@@ -232,11 +233,7 @@ def _stickslip(plt, root, s, d):
     if keep.any():
         ref = centre[keep][0]
         ax.plot(centre[keep], p[keep][0] * (centre[keep] / ref) ** -1.5, "--", color="0.4", label=r"$\tau^{-3/2}$")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(r"$\tau$ ($dt$)")
-    ax.set_ylabel(r"$P(\tau)$")
-    ax.legend(fontsize=8)
+    _log_axes(ax, r"$\tau$ ($dt$)", r"$P(\tau)$")
     out.append(("P_tau", fig))
     return out
 
