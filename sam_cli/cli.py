@@ -4,7 +4,7 @@ numba, h5py and the experiments are imported inside the commands, so that
 `sam --help` and `sam --version` answer at once.
 """
 
-import importlib
+import math
 import signal
 import sys
 import time
@@ -14,7 +14,7 @@ from typing import Annotated, List, Optional
 import typer
 
 from sam_cli import __version__
-from sam_cli.errors import UserError
+from sam_cli.errors import COMMAND_LINE, Interrupted, UserError
 
 app = typer.Typer(
     add_completion=False,
@@ -50,57 +50,65 @@ def _main(
 
 
 def fail(error):
-    """Report an expected error in one line on stderr and exit with code 2."""
-    typer.echo(f"error: {error.line()}", err=True)
+    """Report an expected error in its one line on stderr and exit with code 2."""
+    typer.echo(error.line(), err=True)
     raise typer.Exit(2)
 
 
-class Interrupted(Exception):
-    """SIGTERM, turned into an exception so that cleanup runs."""
+class _Signals:
+    """SIGTERM and SIGINT stop a run: while it computes they raise
+    Interrupted at once; while the results file is written they are noted,
+    and the write is abandoned at its next step, so that either the whole
+    file or nothing is left."""
+
+    SIGNALS = (signal.SIGTERM, signal.SIGINT)
+
+    def __init__(self):
+        self.writing = False
+        self.received = None
+
+    def _handle(self, signum, frame):
+        if self.writing:
+            self.received = signum
+        else:
+            raise Interrupted()
+
+    def __enter__(self):
+        self.previous = [signal.signal(s, self._handle) for s in self.SIGNALS]
+        return self
+
+    def __exit__(self, *exc):
+        for s, handler in zip(self.SIGNALS, self.previous):
+            signal.signal(s, handler)
+
+    def cancelled(self):
+        return self.received is not None
 
 
-def _on_sigterm(signum, frame):
-    raise Interrupted()
+def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, plot, report):
+    """Shared driver of the run commands: spec -> api.run -> atomic results file."""
+    from sam_cli import api, store
 
-
-def _set_threads(threads):
-    import numba
-
-    if threads is None:
-        return numba.get_num_threads()
-    if not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
-        raise UserError("--threads", "", f"must be between 1 and {numba.config.NUMBA_NUM_THREADS}")
-    numba.set_num_threads(threads)
-    return threads
-
-
-def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, plot, experiment, report):
-    """Shared driver of the run commands: spec -> run -> atomic results file."""
-    from sam_cli import spec as specs
-    from sam_cli import store
-
-    spec = specs.resolve(specs.load_spec(config, overrides or (), kind=kind), seed=seed, out=out)
+    spec = api.load_spec(config, overrides, seed, kind=kind, out=out)
     path = Path(spec.output.path)
     store.check_output_path(path, force)
     if plot:
         from sam_cli.plots import require_matplotlib
 
         require_matplotlib()  # before the run, so that nothing is computed in vain
-    n_threads = _set_threads(threads)
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        start = time.perf_counter()
-        result, spec = _with_progress(experiment, spec, quiet)
-        wall = time.perf_counter() - start
-        attrs = store.provenance(kind, spec, specs.spec_toml(spec), specs.spec_id(spec), wall, n_threads)
-        store.write_results(path, result, attrs)
-    except (KeyboardInterrupt, Interrupted):
-        typer.echo(f"interrupted: nothing written to {path}", err=True)
-        raise typer.Exit(130) from None
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    with _Signals() as signals:
+        try:
+            result = api.run(spec, threads, progress=not quiet)
+            signals.writing = True
+            api.save(result, path, cancel=signals.cancelled)
+        except (KeyboardInterrupt, Interrupted):
+            typer.echo(f"interrupted: nothing written to {path}", err=True)
+            raise typer.Exit(130) from None
+    if signals.received is not None:
+        typer.echo(f"interrupted after {path} was complete", err=True)
+        raise typer.Exit(130)
     if not quiet:
-        report(result, spec, path, wall, n_threads)
+        report(result, result.spec, path, result.provenance["wall_seconds"], result.provenance["threads"])
     else:
         typer.echo(str(path))
     if plot:
@@ -108,25 +116,6 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
 
         for figure in plot_file(path):
             typer.echo(str(figure))
-
-
-def _with_progress(experiment, spec, quiet):
-    """Run (to the spec's target, if any) behind a progress bar; returns (result, spec run)."""
-    from sam_cli.experiments.target import run_to_target
-
-    if quiet:
-        return run_to_target(spec, experiment)
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-    columns = (TextColumn(f"[bold]{spec.kind}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
-               TextColumn("{task.fields[note]}"))
-    with Progress(*columns, transient=True) as bar:
-        task = bar.add_task(spec.kind, total=None, note="")
-
-        def progress(done, total, note=""):
-            bar.update(task, completed=done, total=total, note=note)
-
-        return run_to_target(spec, experiment, progress)
 
 
 def _target_rows(summary):
@@ -144,7 +133,7 @@ def _summary_table(title, rows):
     table.add_column("value", justify="right")
     table.add_column("± error", justify="right")
     for name, value, err in rows:
-        table.add_row(name, _fmt(value), _fmt(err) if err is not None else "")
+        table.add_row(name, *with_error(value, err))
     Console().print(table)
 
 
@@ -152,6 +141,23 @@ def _fmt(value):
     if isinstance(value, str):
         return value
     return f"{value:.6g}"
+
+
+def with_error(value, err):
+    """(value, error) as text, with the digits the error supports: the error
+    to one significant digit (two when it starts with 1 or 2), the value to
+    the same decimal place: 298.3 and 0.5, 0.1819 and 0.0008."""
+    if err is None or isinstance(value, str) or not math.isfinite(err) or err <= 0 or not math.isfinite(value):
+        return _fmt(value), ("" if err is None else _fmt(err))
+    exponent = math.floor(math.log10(err))
+    digits = 2 if float(f"{err:.1e}"[0]) <= 2 else 1
+    place = exponent - digits + 1  # the last decimal place shown
+    err_text = f"{round(err, -place):.{max(-place, 0)}f}"
+    if abs(value) >= 1e6 or (value != 0 and abs(value) < 1e-4):  # both in units of the value's power of ten
+        power = math.floor(math.log10(abs(value)))
+        decimals = max(power - place, 0)
+        return f"{value / 10.0**power:.{decimals}f}e{power}", f"{err / 10.0**power:.{decimals}f}e{power}"
+    return f"{round(value, -place):.{max(-place, 0)}f}", err_text
 
 
 def _report_silo(result, spec, path, wall, threads):
@@ -228,7 +234,7 @@ def _report_stickslip(result, spec, path, wall, threads):
     _summary_table(title, rows)
 
 
-def _run_command(kind, doc, experiment, report):
+def _run_command(kind, doc, report):
     """Register `sam KIND`: the shared options, then run_experiment."""
 
     def command(
@@ -242,7 +248,7 @@ def _run_command(kind, doc, experiment, report):
         plot: PlotOpt = False,
     ):
         try:
-            run_experiment(kind, config, out, seed, threads, set_, force, quiet, plot, experiment(), report)
+            run_experiment(kind, config, out, seed, threads, set_, force, quiet, plot, report)
         except UserError as error:
             fail(error)
 
@@ -250,17 +256,11 @@ def _run_command(kind, doc, experiment, report):
     app.command(kind)(command)
 
 
-def _experiment(module, name):
-    """The experiment function, imported only when a command runs."""
-    return lambda: getattr(importlib.import_module(f"sam_cli.experiments.{module}"), name)
-
-
-_run_command("silo", "Run an ensemble of silos (SPEC section 4) and write an HDF5 results file.",
-             _experiment("silo", "run_silo"), _report_silo)
-_run_command("sweep-rc", "Sweep R_c over silos with fixed draws (SPEC section 5): W(R_c) and its jumps.",
-             _experiment("sweep_rc", "run_sweep"), _report_sweep)
-_run_command("stickslip", "The piston (SPEC section 6): F(t) traces, return times, and the phase scan.",
-             _experiment("stickslip", "run_stickslip"), _report_stickslip)
+_run_command("silo", "Run an ensemble of silos (docs/model.md section 4) and write an HDF5 results file.", _report_silo)
+_run_command("sweep-rc", "Sweep R_c over silos with fixed draws (docs/model.md section 5): W(R_c) and its jumps.",
+             _report_sweep)
+_run_command("stickslip", "The piston (docs/model.md section 6): F(t) traces, return times, and the phase scan.",
+             _report_stickslip)
 
 
 @app.command()
@@ -272,7 +272,7 @@ def plot(
     """Draw the figures that fit a results file's kind, and print their paths."""
     try:
         if fmt not in ("png", "pdf", "svg"):
-            raise UserError("--format", "", f"{fmt!r} is not one of png, pdf, svg")
+            raise UserError(COMMAND_LINE, "--format", f"{fmt!r} is not one of png, pdf, svg")
         from sam_cli.plots import plot_file
 
         for figure in plot_file(file, out, fmt):
@@ -288,11 +288,11 @@ def cost(
     threads: ThreadsOpt = None,
 ):
     """Estimate time, memory and error of a spec from a short pilot run."""
-    from sam_cli import spec as specs
+    from sam_cli import api
 
     try:
-        spec = specs.resolve(specs.load_spec(file, set_ or ()))
-        n_threads = _set_threads(threads)
+        spec = api.load_spec(file, set_)
+        n_threads = api._set_threads(threads)
         from sam_cli.experiments.cost import estimate
 
         est = estimate(spec)
@@ -308,14 +308,16 @@ def validate_cmd(
     file: Annotated[Path, typer.Argument(help="Experiment spec (TOML).")],
     set_: SetOpt = None,
 ):
-    """Check a spec without running it; print the resolved spec."""
+    """Check a spec without running it; print the resolved spec (every
+    default filled in, both H and b; a missing seed is drawn at run time)."""
     from sam_cli import spec as specs
 
     try:
-        spec = specs.load_spec(file, set_ or ())
+        spec = specs.resolve(specs.load_spec(file, set_), draw_seed=False)
     except UserError as error:
         fail(error)
-    typer.echo(f"{file}: valid {spec.kind} spec")
+    seed = "" if spec.seed is not None else " (no seed: one is drawn and recorded at run time)"
+    typer.echo(f"# {file}: valid {spec.kind} spec{seed}")
     typer.echo(specs.spec_toml(spec).rstrip())
 
 

@@ -241,31 +241,42 @@ def _stickslip(plt, root, s, d):
 DRAWERS = {"silo": _silo, "sweep-rc": _sweep, "stickslip": _stickslip}
 
 
-def figures(path):
-    """(name, Figure) pairs for a results file, chosen by its kind."""
+def figures_of(root, summary, data, source="results"):
+    """(name, Figure) pairs for a kind's root attributes, summary and data."""
     plt = require_matplotlib()
-    root, summary, data = _read(path)
     kind = root.get("kind")
     if kind not in DRAWERS:
-        raise UserError(path, "kind", f"no figures for results of kind {kind!r}")
+        raise UserError(source, "kind", f"no figures for results of kind {kind!r}")
     return DRAWERS[kind](plt, root, summary, data)
 
 
-def plot_file(path, out_dir=None, fmt="png"):
-    """Draw and save every figure of a results file; returns the paths."""
+def figures(path):
+    """(name, Figure) pairs for a results file, chosen by its kind."""
+    return figures_of(*_read(path), source=path)
+
+
+def save_figures(pairs, out_dir, stem, fmt="png", close=True):
+    """Save (name, Figure) pairs as out_dir/STEM_NAME.FMT, each atomically;
+    returns the paths."""
     plt = require_matplotlib()
-    path = Path(path)
-    out_dir = Path(out_dir) if out_dir is not None else path.parent
+    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, fig in figures(path):
-        target = out_dir / f"{path.stem}_{name}.{fmt}"
+    for name, fig in pairs:
+        target = out_dir / f"{stem}_{name}.{fmt}"
         tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
         try:
             fig.savefig(tmp, format=fmt)
             os.replace(tmp, target)
         finally:
             tmp.unlink(missing_ok=True)
-            plt.close(fig)
+            if close:
+                plt.close(fig)
         written.append(target)
     return written
+
+
+def plot_file(path, out_dir=None, fmt="png"):
+    """Draw and save every figure of a results file; returns the paths."""
+    path = Path(path)
+    return save_figures(figures(path), out_dir if out_dir is not None else path.parent, path.stem, fmt)

@@ -6,21 +6,50 @@ errors. `resolve` fills in every default, the seed and both of `H` and `b`,
 so that the resolved spec stored in a results file reruns the same numbers.
 """
 
+import copy
 import hashlib
 import json
+import re
 import secrets
 import tomllib
 from pathlib import Path
-from typing import List, Literal, Optional
+from typing import ClassVar, List, Literal, Optional
 
 import tomli_w
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, PrivateAttr, Field, ValidationError, field_validator, model_validator
 
-from sam_cli.errors import SpecError
+from sam_cli.errors import COMMAND_LINE, SpecError
+
+
+class KeyedValueError(ValueError):
+    """A check across sections that knows which key the user should change."""
+
+    def __init__(self, key, message):
+        super().__init__(message)
+        self.key = key
 
 
 class Section(BaseModel):
+    """A TOML table. A sub-table given in part keeps the defaults of the keys
+    it leaves out: `[histograms.W]` with only `scale`, `min` and `max` keeps
+    `bins = 60`, and a stick-slip `[grains]` keeps `weight = 0`."""
+
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    # Whether a partial table of this section keeps its field's default
+    # values (False where giving the table means something, as [arching] does).
+    keeps_defaults: ClassVar[bool] = True
+
+    @model_validator(mode="before")
+    @classmethod
+    def _keep_defaults(cls, data):
+        if not isinstance(data, dict):
+            return data
+        data = dict(data)
+        for name, info in cls.model_fields.items():
+            default, given = info.default, data.get(name)
+            if isinstance(default, Section) and isinstance(given, dict) and default.keeps_defaults:
+                data[name] = {**default.model_dump(exclude_none=True), **given}
+        return data
 
 
 class Lattice(Section):
@@ -64,6 +93,10 @@ class Grains(Section):
 
 
 class Arching(Section):
+    # An [arching] table switches the slip rule on: it does not inherit the
+    # default (which is off).
+    keeps_defaults: ClassVar[bool] = False
+
     enabled: bool = Field(True, description="Apply the local slip rule (SPEC 3).")
     R_c: Optional[float] = Field(None, description="Slip threshold R_c >= 0.", ge=0)
 
@@ -145,10 +178,34 @@ def _check_statistic(ensemble, allowed):
     return ensemble
 
 
+# The error bars use fourth moments of the loads, so every load and its
+# fourth power must stay inside float64: w_g and the total mass
+# w_g x grains lie in [LOAD_MIN, LOAD_MAX]. The silo is linear in w_g,
+# so any unit of weight fits (docs/model.md section 2).
+LOAD_MIN, LOAD_MAX = 1e-75, 1e75
+
+
 def _positive_weight(grains):
     if grains.weight == 0:
-        raise ValueError("weight must be > 0 in a silo (w_g = 0 is the piston)")
+        raise KeyedValueError("weight", "must be > 0 in a silo (w_g = 0 is the piston)")
+    if grains.weight < LOAD_MIN:
+        raise KeyedValueError("weight", f"{grains.weight:g} is below {LOAD_MIN:g}: the loads' powers in the error bars would underflow")
     return grains
+
+
+def _finite_loads(spec):
+    """The whole mass w_g x grains must stay below LOAD_MAX (no overflow)."""
+    from sam_cli.lattice import total_grains
+
+    lattice = spec.lattice
+    mass = spec.grains.weight * total_grains(lattice.L, lattice.depth, lattice.boundary == "periodic")
+    if mass > LOAD_MAX:
+        raise KeyedValueError(
+            "grains.weight",
+            f"w_g x grains = {mass:.3g} exceeds {LOAD_MAX:g}: the loads' fourth moments would overflow "
+            "float64; use a smaller unit of weight (the silo is linear in w_g)",
+        )
+    return spec
 
 
 class Experiment(Section):
@@ -157,6 +214,12 @@ class Experiment(Section):
     seed: Optional[int] = Field(
         None, description="Seed; drawn at random and recorded when absent.", ge=0, lt=2**63
     )
+    _source: str = PrivateAttr("(spec)")
+
+    @property
+    def source(self):
+        """The file (or dict) the spec was read from, for error lines."""
+        return self._source
 
 
 class SiloSpec(Experiment):
@@ -172,6 +235,7 @@ class SiloSpec(Experiment):
     output: Output = Field(Output(path="results/silo.h5"), description="Where to write.")
 
     _weighted = field_validator("grains")(_positive_weight)
+    _finite = model_validator(mode="after")(_finite_loads)
 
     @field_validator("observables")
     @classmethod
@@ -238,13 +302,17 @@ class SweepRcSpec(Experiment):
     output: Output = Field(Output(path="results/sweep_rc.h5"), description="Where to write.")
 
     _weighted = field_validator("grains")(_positive_weight)
+    _finite = model_validator(mode="after")(_finite_loads)
+
+
+STEP_MIN, STEP_MAX = 1e-60, 1e60
 
 
 class Piston(Section):
     alpha: float = Field(0.5, description="Jamming ability of the walls (SPEC 6).", ge=0, le=1)
     p: float = Field(0.1, description="Probability to redraw the configuration on a stick.", ge=0, le=1)
-    dF: float = Field(1.0, description="Force step of a stick or a slip.", gt=0)
-    dt: float = Field(1.0, description="Time step of a stick.", gt=0)
+    dF: float = Field(1.0, description="Force step of a stick or a slip (1e-60 .. 1e60).", gt=0)
+    dt: float = Field(1.0, description="Time step of a stick (1e-60 .. 1e60).", gt=0)
     steps: int = Field(100_000, description="Steps per run (sticks and slips).", ge=1, le=10**9)
     n_runs: int = Field(4, description="Independent runs, each from F = 0.", ge=1, le=100_000)
     n_fresh: int = Field(4000, description="Fresh configurations for the jam probability pi.", ge=1, le=10**8)
@@ -255,6 +323,14 @@ class Piston(Section):
     )
     trace_every: int = Field(1, description="Keep every k-th step of F(t); 0 keeps no trace.", ge=0)
     tau_fit_min: float = Field(10.0, description="Fit P(tau) ~ tau^-x from here (units of dt).", gt=0)
+
+    @field_validator("dF", "dt")
+    @classmethod
+    def _step_scale(cls, value):
+        # F, t, F/t and their squares (error bars) must stay inside float64.
+        if not STEP_MIN <= value <= STEP_MAX:
+            raise ValueError(f"{value:g} is outside [{STEP_MIN:g}, {STEP_MAX:g}]: F, t and the squares in their error bars must stay inside float64")
+        return value
 
     @model_validator(mode="after")
     def _size(self):
@@ -307,18 +383,11 @@ class StickslipSpec(Experiment):
     histograms: TauHistograms = Field(TauHistograms(), description="Histogram settings.")
     output: Output = Field(Output(path="results/stickslip.h5"), description="Where to write.")
 
-    @model_validator(mode="before")
-    @classmethod
-    def _no_weight_by_default(cls, data):
-        if isinstance(data, dict) and isinstance(data.get("grains"), dict):
-            data["grains"] = {"weight": 0.0, **data["grains"]}
-        return data
-
     @field_validator("grains")
     @classmethod
     def _weightless(cls, grains):
         if grains.weight != 0:
-            raise ValueError("weight must be 0: the piston neglects the grains' weight (SPEC 6)")
+            raise KeyedValueError("weight", "must be 0: the piston neglects the grains' weight (docs/model.md section 6)")
         return grains
 
     @field_validator("lattice")
@@ -333,7 +402,11 @@ SPEC_KINDS = {"silo": SiloSpec, "sweep-rc": SweepRcSpec, "stickslip": StickslipS
 
 
 def _error_key(error):
-    return ".".join(str(part) for part in error["loc"]) or "(top level)"
+    parts = [str(part) for part in error["loc"]]
+    cause = error.get("ctx", {}).get("error")
+    if isinstance(cause, KeyedValueError):
+        parts.append(cause.key)
+    return ".".join(parts) or "(top level)"
 
 
 def parse_override(text):
@@ -341,35 +414,41 @@ def parse_override(text):
     key, sep, raw = text.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise SpecError("--set", text, "expected key.path=value")
+        raise SpecError(COMMAND_LINE, f"--set {text}", "expected key.path=value")
     try:
         value = tomllib.loads(f"v = {raw.strip()}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw.strip()
-    return key.split("."), value
+    return key, value
 
 
 def apply_overrides(data, overrides):
-    """Set each `key.path=value` in the raw spec dict."""
-    for text in overrides:
-        path, value = parse_override(text)
+    """Set each override in the raw spec dict: `overrides` is a dict
+    {"key.path": value} (values as Python data) or an iterable of
+    `key.path=value` texts (values read as TOML, as `--set` does)."""
+    items = overrides.items() if isinstance(overrides, dict) else map(parse_override, overrides)
+    for key, value in items:
+        path = key.split(".")
         node = data
         for part in path[:-1]:
             child = node.setdefault(part, {})
             if not isinstance(child, dict):
-                raise SpecError("--set", text, f"{part} is not a section")
+                raise SpecError(COMMAND_LINE, f"--set {key}", f"{part} is not a section")
             node = child
         node[path[-1]] = value
     return data
 
 
-def validate(data, source):
-    """Validate a raw spec dict; errors name `source` and the key."""
-    kind = data.get("kind")
-    if kind not in SPEC_KINDS:
-        raise SpecError(source, "kind", f"unknown kind {kind!r}; expected one of {sorted(SPEC_KINDS)}")
+def validate(data, source, kind=None):
+    """Validate a raw spec dict; errors name `source` and the key. With
+    `kind`, a spec of another kind is refused as that (naming its command)."""
+    given = data.get("kind")
+    if given not in SPEC_KINDS:
+        raise SpecError(source, "kind", f"unknown kind {given!r}; expected one of {', '.join(SPEC_KINDS)}")
+    if kind is not None and given != kind:
+        raise SpecError(source, "kind", f"this is a {given!r} spec: run it with `sam {given}`, not `sam {kind}`")
     try:
-        return SPEC_KINDS[kind].model_validate(data)
+        return SPEC_KINDS[given].model_validate(data)
     except ValidationError as exc:
         errors = exc.errors()
         first = errors[0]
@@ -379,7 +458,8 @@ def validate(data, source):
 
 
 def read_toml(path):
-    """Read a TOML file; a missing file or bad syntax is a SpecError."""
+    """Read a TOML file; a missing file or bad syntax is a SpecError
+    (the key of a syntax error is its line)."""
     path = Path(path)
     try:
         with path.open("rb") as f:
@@ -388,25 +468,35 @@ def read_toml(path):
         raise SpecError(path, "", "file not found") from None
     except IsADirectoryError:
         raise SpecError(path, "", "is a directory, not a spec file") from None
+    except UnicodeDecodeError:
+        raise SpecError(path, "", "not a text (UTF-8) file") from None
     except tomllib.TOMLDecodeError as exc:
-        raise SpecError(path, "", f"malformed TOML: {exc}") from None
+        at = re.search(r"\(at line (\d+), column \d+\)", str(exc))
+        where = f"line {at.group(1)}" if at else ""
+        raise SpecError(path, where, f"malformed TOML: {exc}") from None
 
 
-def load_spec(path, overrides=(), kind=None):
-    """Read, override and validate a spec file; check its kind if given."""
-    data = apply_overrides(read_toml(path), overrides)
-    spec = validate(data, path)
-    if kind is not None and spec.kind != kind:
-        raise SpecError(path, "kind", f"is {spec.kind!r}, but this command runs {kind!r}")
+DICT_SOURCE = "(spec dict)"
+
+
+def load_spec(source, overrides=(), kind=None):
+    """Read (a TOML path, or a dict of its content), override and validate a spec."""
+    if isinstance(source, dict):
+        data, name = copy.deepcopy(source), DICT_SOURCE
+    else:
+        data, name = read_toml(source), source
+    spec = validate(apply_overrides(data, overrides or ()), name, kind)
+    spec._source = str(name)
     return spec
 
 
-def resolve(spec, seed=None, out=None):
-    """The resolved spec: seed fixed, H and b both set, output path set."""
+def resolve(spec, seed=None, out=None, draw_seed=True):
+    """The resolved spec: seed fixed (drawn at random if absent, unless not
+    `draw_seed`), H and b both set, output path set."""
     spec = spec.model_copy(deep=True)
     if seed is not None:
         spec.seed = seed
-    if spec.seed is None:
+    if spec.seed is None and draw_seed:
         spec.seed = secrets.randbelow(2**63)
     lattice = spec.lattice
     H = lattice.depth

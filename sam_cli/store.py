@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from sam_cli import __version__
-from sam_cli.errors import UserError
+from sam_cli.errors import Interrupted, UserError
 
 FORMAT_VERSION = 1
 PROVENANCE_KEYS = (
@@ -69,11 +69,17 @@ def _attr(value):
     return "" if value is None else value
 
 
-def write_results(path, result, root_attrs):
+def write_results(path, result, root_attrs, cancel=None):
     """Write a Result atomically: to a hidden temporary file in the same
-    folder, flushed and synced, then renamed onto `path`. An interruption
-    leaves no file at `path` (and removes the temporary one)."""
+    folder, flushed and synced, then renamed onto `path`. `cancel()`, when
+    given, is asked before every dataset and before the rename; if it says
+    True the write is abandoned (Interrupted). Any interruption leaves no
+    file at `path` and removes the temporary one."""
     import h5py
+
+    def check():
+        if cancel is not None and cancel():
+            raise Interrupted()
 
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -82,6 +88,7 @@ def write_results(path, result, root_attrs):
             for key, value in root_attrs.items():
                 f.attrs[key] = _attr(value)
             for name, ds in result.datasets.items():
+                check()
                 data = np.asarray(ds.data)
                 kwargs = {}
                 if data.dtype == object:
@@ -101,10 +108,35 @@ def write_results(path, result, root_attrs):
             f.flush()
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
+        check()
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def read_results(path):
+    """A results file read back: (root attributes, summary, {path: Dataset})."""
+    import h5py
+
+    from sam_cli.experiments import Dataset
+
+    root, summary, _ = read_info(path)
+    datasets = {}
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset):
+            attrs = {k: _plain(v) for k, v in obj.attrs.items() if k not in ("unit", "description")}
+            data = obj.asstr()[()] if h5py.check_string_dtype(obj.dtype) else obj[()]
+            if h5py.check_string_dtype(obj.dtype):
+                data = np.asarray(data, dtype=object)
+            resizable = obj.maxshape is not None and None in obj.maxshape
+            datasets[name] = Dataset(data, _plain(obj.attrs.get("unit", "")), _plain(obj.attrs.get("description", "")),
+                                     attrs, resizable)
+
+    with h5py.File(path, "r") as f:
+        f.visititems(visit)
+    return root, summary, datasets
 
 
 def read_info(path):

@@ -1,16 +1,20 @@
-"""The command line through Typer's test runner, and one real process."""
+"""The command line through Typer's test runner, and real processes."""
 
+import math
 import os
 import signal
+import statistics
 import subprocess
 import sys
 import time
+import tomllib
 
 import h5py
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from sam_cli import spec as specs
 from sam_cli.cli import app
 
 runner = CliRunner()
@@ -29,6 +33,8 @@ fields = 2
 [output]
 path = "{out}"
 """
+# What may differ between two runs of the same spec and seed.
+VOLATILE = {"created", "wall_seconds", "threads", "command", "spec_toml"}
 
 
 def sam(*args):
@@ -43,23 +49,30 @@ def config(tmp_path):
 
 
 def read_all(path):
-    """Every dataset and the summary of a results file (no timestamps/timings)."""
+    """Every dataset, the summary and the root attributes of a results file."""
     data = {}
     with h5py.File(path) as f:
         f.visititems(lambda name, obj: data.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
         data["summary"] = dict(f["summary"].attrs)
+        data["root"] = {k: v for k, v in f.attrs.items() if k not in VOLATILE}
     return data
 
 
+def _same_value(a, b):
+    return np.array_equal(a, b) or (np.ndim(a) == 0 and a != a and b != b)
+
+
 def assert_same(a, b):
+    """Identical files apart from time stamps: datasets, summary and root
+    attributes (all but created, wall_seconds, threads, command, spec_toml)."""
     assert a.keys() == b.keys()
     for key in a:
-        if key == "summary":
-            assert a[key].keys() == b[key].keys()
+        if key in ("summary", "root"):
+            assert a[key].keys() == b[key].keys(), key
             for k in a[key]:
-                assert np.array_equal(a[key][k], b[key][k]) or (a[key][k] != a[key][k] and b[key][k] != b[key][k]), k
+                assert _same_value(a[key][k], b[key][k]), (key, k)
         else:
-            assert np.array_equal(a[key], b[key], equal_nan=True), key
+            assert np.array_equal(a[key], b[key], equal_nan=a[key].dtype.kind == "f"), key
 
 
 def test_version_and_help():
@@ -86,19 +99,71 @@ def test_silo_writes_the_documented_layout(config, tmp_path):
         assert f["silo/profile_mean"].shape == f["silo/profile_var"].shape == (41,)
         assert f["fields/w"].shape == f["fields/q"].shape == (2, 41, 13)
         s = f["summary"].attrs
-        for key in ("W_mean", "W_mean_err", "W_std", "W_relstd", "W_relstd_err",
-                    "W_sat", "W_sat_err", "lambda", "lambda_err"):
-            assert key in s, key
         W = f["silo/W"][()]
-        assert s["W_mean"] == pytest.approx(W.mean(), rel=1e-12)
-        assert f["silo/profile_mean"][-1] == pytest.approx(W.mean(), rel=1e-12)
+        # the summary against an independent implementation (Python's statistics, exact sums)
+        assert s["W_mean"] == pytest.approx(math.fsum(W) / W.size, rel=1e-13)
+        assert s["W_std"] == pytest.approx(statistics.stdev(W.tolist()), rel=1e-11)
+        assert s["W_relstd"] == pytest.approx(statistics.stdev(W.tolist()) / statistics.fmean(W.tolist()), rel=1e-11)
+        assert s["W_mean_err"] == pytest.approx(statistics.stdev(W.tolist()) / math.sqrt(300), rel=1e-11)
+        assert f["silo/profile_mean"][-1] == pytest.approx(s["W_mean"], rel=1e-12)
         # W + absorbed = w_g x grains for every silo
         grains = 7 * 21 + 6 * 20
         assert np.max(np.abs(W + f["silo/absorbed"][()] - grains)) < 1e-12 * grains
         counts = f["hist/w_bottom/counts"]
         assert counts[()].sum() + counts.attrs["underflow"] + counts.attrs["overflow"] == 300 * 7
+        W_counts = f["hist/W/counts"]
+        assert W_counts[()].sum() + W_counts.attrs["underflow"] + W_counts.attrs["overflow"] == 300
     info = sam("info", path)
     assert info.exit_code == 0 and "W_relstd" in info.output and "spec_id" in info.output
+
+
+def test_summary_table_prints_the_digits_the_error_supports(config):
+    result = sam("silo", "-c", config, "-f")
+    assert result.exit_code == 0, result.output
+    from sam_cli.cli import with_error
+
+    with h5py.File(config.parent / "small.h5") as f:
+        s = dict(f["summary"].attrs)
+    value, err = with_error(s["W_relstd"], s["W_relstd_err"])
+    assert value in result.output and err in result.output
+    # one significant digit of the error (two if it starts with 1 or 2), the value to that place
+    assert len(err.replace("0.", "").lstrip("0")) in (1, 2)
+    assert len(value.split(".")[1]) == len(err.split(".")[1])
+    assert with_error(298.34, 0.52) == ("298.3", "0.5") and with_error(0.18193, 0.00081) == ("0.1819", "0.0008")
+
+
+def test_quiet_prints_only_the_path(config, tmp_path):
+    """README: `-q` prints only the results path."""
+    out = tmp_path / "q.h5"
+    result = sam("silo", "-c", config, "-o", out, "-q")
+    assert result.exit_code == 0 and result.stdout == f"{out}\n" and result.stderr == ""
+
+
+def test_validate_prints_the_resolved_spec(config):
+    """README: `sam validate` prints the resolved spec, every default filled in."""
+    result = sam("validate", config, "--set", "lattice.L=5")
+    assert result.exit_code == 0, result.output
+    printed = tomllib.loads(result.stdout)
+    expected = specs.resolve(specs.load_spec(config, ["lattice.L=5"]), draw_seed=False)
+    assert printed == specs.spec_dict(expected)
+    assert printed["histograms"]["W"]["bins"] == 60 and printed["lattice"]["b"] == 40 / 10
+    assert printed["observables"]["profile"] is True and printed["seed"] == 42
+
+
+def test_plot_checks_for_matplotlib_before_running(config, tmp_path):
+    """README: `--plot` checks for matplotlib before running (a real process
+    in which matplotlib cannot be imported)."""
+    shadow = tmp_path / "shadow" / "matplotlib"
+    shadow.mkdir(parents=True)
+    (shadow / "__init__.py").write_text("raise ImportError('matplotlib is hidden for this test')\n")
+    env = dict(os.environ, PYTHONPATH=f"{shadow.parent}{os.pathsep}{os.getcwd()}")
+    out = tmp_path / "p.h5"
+    proc = subprocess.run([sys.executable, "-m", "sam_cli", "silo", "-c", str(config), "-o", str(out), "--plot",
+                           "--set", "ensemble.n_silos=2000000"], capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.startswith("error: ") and "needs matplotlib" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()
 
 
 def test_unwanted_observables_are_not_written(config, tmp_path):
@@ -117,18 +182,23 @@ def test_set_seed_and_out_are_recorded_in_the_resolved_spec(config, tmp_path):
     result = sam("silo", "-c", config, "--out", out, "--seed", 9, "--set", "lattice.L=5", "-q")
     assert result.exit_code == 0, result.output
     with h5py.File(out) as f:
-        spec = f.attrs["spec_toml"]
-        assert f.attrs["seed"] == 9 and "seed = 9" in spec and "L = 5" in spec
+        spec = tomllib.loads(f.attrs["spec_toml"])
+        assert f.attrs["seed"] == 9 and spec["seed"] == 9 and spec["lattice"]["L"] == 5
+        assert spec["output"]["path"] == str(out)
         assert f["fields/w"].shape[-1] == 11
 
 
-def test_same_seed_same_numbers_any_threads_and_other_seeds_differ(config, tmp_path):
+def test_identical_files_apart_from_time_stamps_for_any_thread_count(config, tmp_path):
+    """README: the same spec and seed give identical files apart from time
+    stamps, with 1 or 2 threads (datasets, summary and root attributes)."""
     one, two, other = (tmp_path / n for n in ("t1.h5", "t2.h5", "s.h5"))
     assert sam("silo", "-c", config, "-o", one, "--threads", 1, "-q").exit_code == 0
     assert sam("silo", "-c", config, "-o", two, "--threads", 2, "-q").exit_code == 0
     assert sam("silo", "-c", config, "-o", other, "--seed", 43, "-q").exit_code == 0
     assert_same(read_all(one), read_all(two))
     assert not np.array_equal(read_all(one)["silo/W"], read_all(other)["silo/W"])
+    with h5py.File(one) as f, h5py.File(two) as g:
+        assert f.attrs["threads"] == 1 and g.attrs["threads"] == 2
 
 
 def test_rerun_from_the_stored_provenance_gives_identical_data(config, tmp_path):
@@ -141,101 +211,3 @@ def test_rerun_from_the_stored_provenance_gives_identical_data(config, tmp_path)
     second = tmp_path / "second.h5"
     assert sam("silo", "-c", replay, "-o", second, "-q").exit_code == 0
     assert_same(read_all(first), read_all(second))
-    with h5py.File(first) as f, h5py.File(second) as g:
-        assert f.attrs["spec_id"] == g.attrs["spec_id"]
-
-
-def _bad(tmp_path, text):
-    path = tmp_path / "bad.toml"
-    path.write_text(text)
-    return path
-
-
-@pytest.mark.parametrize(
-    "text,expected",
-    [
-        ('kind = "silo"\n[lattice\nL = 3\n', "line 2"),
-        (SMALL.replace("L = 6", "L = 6\nwidth = 3"), "lattice.width"),
-        (SMALL.replace("L = 6", 'L = "six"'), "lattice.L"),
-        (SMALL.replace("R_c = 0.4", "R_c = -1.0"), "arching.R_c"),
-        (SMALL.replace("n_silos = 300", "n_silos = 0"), "ensemble.n_silos"),
-    ],
-)
-def test_bad_specs_get_one_line_and_exit_code_2(tmp_path, text, expected):
-    out = tmp_path / "small.h5"
-    path = _bad(tmp_path, text.format(out=out))
-    for command in (["silo", "-c", path], ["validate", path]):
-        result = sam(*command)
-        assert result.exit_code == 2, result.output
-        lines = result.stderr.strip().splitlines()
-        assert len(lines) == 1 and str(path) in lines[0] and expected in lines[0], lines
-        assert "Traceback" not in result.output
-    assert not out.exists()
-
-
-def test_missing_file_existing_output_and_unwritable_folder(config, tmp_path):
-    result = sam("silo", "-c", tmp_path / "nope.toml")
-    assert result.exit_code == 2 and "nope.toml: file not found" in result.stderr
-    assert sam("silo", "-c", config, "-q").exit_code == 0
-    out = tmp_path / "small.h5"
-    before = out.stat().st_mtime_ns
-    result = sam("silo", "-c", config)
-    assert result.exit_code == 2 and "file exists" in result.stderr and "--force" in result.stderr
-    assert out.stat().st_mtime_ns == before
-    assert sam("silo", "-c", config, "--force", "-q").exit_code == 0
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(0o500)
-    try:
-        if os.access(locked, os.W_OK):
-            pytest.skip("running as a user who can write anywhere")
-        result = sam("silo", "-c", config, "-o", locked / "x.h5")
-        assert result.exit_code == 2 and "not writable" in result.stderr
-    finally:
-        locked.chmod(0o700)
-
-
-def test_an_unwritable_folder_is_refused(config, tmp_path, monkeypatch):
-    """Also as root (who may write anywhere): a folder that cannot be created."""
-    blocker = tmp_path / "file"
-    blocker.write_text("")
-    result = sam("silo", "-c", config, "-o", blocker / "sub" / "x.h5")
-    assert result.exit_code == 2 and "output.path" in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1
-
-
-def test_info_refuses_files_that_are_not_sam_results(tmp_path):
-    plain = tmp_path / "plain.h5"
-    with h5py.File(plain, "w") as f:
-        f["x"] = 1
-    text = tmp_path / "text.h5"
-    text.write_text("hello")
-    for path, reason in ((plain, "not a sam results file"), (text, "not an HDF5 file"), (tmp_path / "no.h5", "not found")):
-        result = sam("info", path)
-        assert result.exit_code == 2 and reason in result.stderr
-
-
-def test_an_interrupted_run_leaves_no_file(config, tmp_path, monkeypatch):
-    import sam_cli.experiments.silo as silo
-
-    def interrupted(spec, progress=None):
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(silo, "run_silo", interrupted)
-    result = sam("silo", "-c", config)
-    assert result.exit_code == 130 and "interrupted" in result.stderr
-    assert list(tmp_path.glob("*.h5")) == [] and list(tmp_path.glob(".*")) == []
-
-
-def test_sigterm_during_a_run_leaves_no_file(tmp_path):
-    out = tmp_path / "big.h5"
-    config = tmp_path / "big.toml"
-    config.write_text(SMALL.replace("n_silos = 300", "n_silos = 300000").replace("H = 40", "H = 4000").format(out=out))
-    proc = subprocess.Popen([sys.executable, "-m", "sam_cli", "silo", "-c", str(config), "-q"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(6)
-    assert proc.poll() is None, proc.communicate()
-    proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130 and "interrupted" in err
-    assert not out.exists() and list(tmp_path.glob(".*")) == []

@@ -10,19 +10,11 @@ import math
 import time
 from dataclasses import dataclass, field
 
+from sam_cli import memory
+from sam_cli.experiments import experiment_of
 from sam_cli.experiments.target import DEFAULT_STATISTIC, error_of, fixed_size, size_of, target_of
 
 PILOT_SECONDS = 0.5
-
-
-def experiment_of(kind):
-    if kind == "silo":
-        from sam_cli.experiments.silo import run_silo as run
-    elif kind == "sweep-rc":
-        from sam_cli.experiments.sweep_rc import run_sweep as run
-    else:
-        from sam_cli.experiments.stickslip import run_stickslip as run
-    return run
 
 
 def with_size(spec, size):
@@ -60,29 +52,6 @@ def pilot(spec):
         size = min(full, max(size + 1, int(size * min(8.0, 1.5 * PILOT_SECONDS / max(seconds, 1e-3)))))
 
 
-def memory_bytes(spec, size):
-    """Memory the run will hold (largest arrays), for `size`."""
-    from sam_cli.lattice import n_columns
-
-    H = spec.lattice.depth
-    ncols = n_columns(spec.lattice.L, spec.lattice.boundary == "periodic")
-    if spec.kind == "silo":
-        from sam_cli.experiments.silo import chunk_size
-
-        obs, chunk = spec.observables, chunk_size(H, ncols)
-        total = 8 * size * (2 + 1)  # W, absorbed, W / <W>
-        total += 8 * chunk * ((H + 1) * obs.profile + ncols * obs.hist_w_bottom) * 2
-        total += 16 * obs.fields * (H + 1) * ncols
-        return total
-    if spec.kind == "sweep-rc":
-        return 8 * 4 * (H + 1) * ncols * 32 + 8 * 6 * size * 1024
-    p = spec.piston
-    runs = max(1, round(p.n_runs * size / p.n_fresh))
-    alphas = spec.scan.n_alpha if spec.scan else 1
-    traces = 16 * runs * (p.steps // p.trace_every if p.trace_every and not spec.scan else 0)
-    return 8 * runs * (p.steps // 2 + 1) + traces + 16 * alphas * size
-
-
 @dataclass
 class Estimate:
     kind: str
@@ -106,6 +75,13 @@ class Estimate:
 
     def size_for(self, error):
         return math.ceil(self.pilot_size * (self.pilot_error / error) ** 2)
+
+
+def memory_rows(spec):
+    """The memory estimate a run checks before it starts, part by part."""
+    rows = [(f"memory: {what} (MB)", size / 1e6) for what, size, _ in memory.parts(spec)]
+    return rows + [("predicted memory (MB)", memory.total(spec) / 1e6),
+                   ("memory available (MB)", memory.available() / 1e6)]
 
 
 def toggles(spec):
@@ -174,7 +150,7 @@ def estimate(spec):
         ("pilot: seconds", seconds),
         (f"seconds per {unit}", est.seconds_per_unit),
         (f"predicted seconds for {est.full_size} ({spec.kind} size of the spec)", est.seconds_for(est.full_size)),
-        ("predicted memory (MB)", memory_bytes(spec, est.full_size) / 1e6),
+        *memory_rows(spec),
         (f"pilot error of {statistic}", est.pilot_error),
         (f"predicted error of {statistic} at {est.full_size}", est.error_at(est.full_size)),
     ]
@@ -204,7 +180,7 @@ def estimate_piston(spec):
         ("seconds per fresh configuration (one alpha)", per_config),
         ("seconds per dynamics step (one run; runs go in parallel)", per_step),
         ("predicted seconds for the spec (one thread)", seconds),
-        ("predicted memory (MB)", memory_bytes(spec, p.n_fresh) / 1e6),
+        *memory_rows(spec),
     ]
     if scan is None:
         size, _, result = pilot(spec)

@@ -5,13 +5,16 @@ stick-slip scan, fresh configurations and runs) until the standard error of
 the chosen statistic is below the target, or the time budget is spent. Each
 round is a complete fixed-size run, so the result is exactly the fixed-count
 run of the final size (the first N silos, since draws are counter-based);
-the stored spec is that fixed-count run.
+the stored spec is that fixed-count run. A round that would not fit in
+memory is not started: the run stops there and says so.
 """
 
 import math
 import time
 
 import numpy as np
+
+from sam_cli import memory
 
 DEFAULT_STATISTIC = {"silo": "W_relstd", "sweep-rc": "delta_exponent", "stickslip": "alpha_c"}
 SAFETY = 1.1  # aim 10 % past the 1/sqrt(N) prediction
@@ -102,7 +105,13 @@ def run_to_target(spec, experiment, progress=None):
         if factor <= 1.05:
             status = f"time budget spent: {statistic} error {err:.3g} > {goal:g} after {budget:g} s"
             break
-        current = resized(current, factor)
+        bigger = resized(current, factor)
+        need, free = memory.total(bigger), memory.available()
+        if need > free:
+            status = (f"memory: {statistic} error {err:.3g} > {goal:g}; the next round (size {size_of(bigger)}) "
+                      f"would need {need / 1e9:.3g} GB of the {free / 1e9:.3g} GB available")
+            break
+        current = bigger
         note = f"error {err:.3g} > target {goal:g}: size {size_of(current)}, ~{took * factor:.0f} s"
     result.summary.update(
         target_error=goal, target_statistic=statistic, target_reached=err <= goal, target_status=status,

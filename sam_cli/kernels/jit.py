@@ -1,16 +1,111 @@
-"""All numba compilation flags in one place.
+"""All numba compilation flags in one place, and where compiled kernels live.
 
 fastmath stays off: the kernels must agree bit for bit with the NumPy
 reference (sam_cli.reference), and the slip rule's tie test (w+ == w-) must
-not be reassociated away. Compiled code is cached on disk, so a second run
-of the same experiment does not compile again.
+not be reassociated away.
+
+Compiled code is cached on disk, so a second run does not compile again.
+Numba keys a cached kernel on its own source file only: a change to a
+helper it calls (the draws in rng.py, say) would leave the old machine code
+in use. So the cache folder is named by a hash of every source file the
+kernels are compiled from (the kernels and, transitively, what they import
+from the package), numba's, NumPy's and Python's versions: any change there
+starts a fresh folder. The folder lies under $NUMBA_CACHE_DIR if set, else
+under the user's cache folder (~/.cache/sam), else the temporary folder,
+the first that is writable, so that read-only and shared installs work.
+With none writable, kernels compile in every process.
 """
 
-from numba import njit
+import ast
+import hashlib
+import os
+import platform
+import sys
+import tempfile
+from pathlib import Path
 
-FLAGS = dict(cache=True, fastmath=False, error_model="numpy", nogil=True)
+import numpy
+import numba
+from numba import njit
+from numba.core import config
+
+PACKAGE = Path(__file__).resolve().parents[1]
+FLAGS = dict(fastmath=False, error_model="numpy", nogil=True)
+
+
+def _module_files(module):
+    """Source files a `sam_cli...` module name may refer to."""
+    rel = Path(*module.split(".")[1:])
+    return [p for p in (PACKAGE / rel / "__init__.py", (PACKAGE / rel).with_suffix(".py")) if p.is_file()]
+
+
+def kernel_sources():
+    """The package's source files that kernels are compiled from: every file
+    of kernels/ and, transitively, the package modules they import."""
+    todo, seen = sorted((PACKAGE / "kernels").glob("*.py")), set()
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("sam_cli"):
+                names = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+            elif isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names if alias.name.startswith("sam_cli")]
+            else:
+                continue
+            for name in names:
+                todo += _module_files(name)
+    return sorted(seen)
+
+
+def cache_key():
+    """Hash of what the compiled kernels depend on (16 hex digits)."""
+    h = hashlib.sha256()
+    for path in kernel_sources():
+        h.update(path.relative_to(PACKAGE).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    h.update(f"numba {numba.__version__} numpy {numpy.__version__} {sys.version} {platform.machine()}".encode())
+    return h.hexdigest()[:16]
+
+
+def _writable(folder):
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+        return True
+    except OSError:
+        return False
+
+
+def cache_dir():
+    """The folder of this build's compiled kernels, or None if none is writable."""
+    roots = []
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        roots.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    roots.append(Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "sam")
+    roots.append(Path(tempfile.gettempdir()) / f"sam-cache-{os.getuid()}")
+    for root in roots:
+        folder = root / f"kernels-{cache_key()}"
+        if _writable(folder):
+            return folder
+    return None
+
+
+CACHE_DIR = cache_dir()
 
 
 def kernel(parallel=False):
-    """Decorator for a kernel: njit with the project's flags."""
-    return njit(parallel=parallel, **FLAGS)
+    """Decorator for a kernel: njit with the project's flags, cached in CACHE_DIR."""
+
+    def decorate(function):
+        if CACHE_DIR is None:
+            return njit(parallel=parallel, cache=False, **FLAGS)(function)
+        previous = config.CACHE_DIR
+        config.CACHE_DIR = str(CACHE_DIR)  # numba fixes a kernel's cache folder when it is decorated
+        try:
+            return njit(parallel=parallel, cache=True, **FLAGS)(function)
+        finally:
+            config.CACHE_DIR = previous
+
+    return decorate
