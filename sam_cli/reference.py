@@ -25,6 +25,7 @@ class SiloState:
     row_sums: np.ndarray
     w: np.ndarray  # (H+1, ncols), zero off the lattice
     q: np.ndarray  # (H+1, ncols), q+ after the slip rule
+    wall_shares: np.ndarray  # the loads absorbed by the walls, in the order they are added
 
 
 def draw_q(rk, cols, law, q_lo, q_span, beta_a):
@@ -49,6 +50,7 @@ def propagate_silo(key, L, H, periodic, law, q_lo, q_span, beta_a, R_c, w_g):
     up_right = np.zeros(ncols + 2)
     up_left = np.zeros(ncols + 2)
     abs_total, abs_comp = 0.0, 0.0
+    wall_shares = []
     with np.errstate(over="ignore"):
         for n in range(H + 1):
             cols = np.arange(n & 1, ncols, 2)
@@ -70,11 +72,12 @@ def propagate_silo(key, L, H, periodic, law, q_lo, q_span, beta_a, R_c, w_g):
             elif n % 2 == 0 and n < H:
                 abs_total, abs_comp = neumaier_add(abs_total, abs_comp, left[1])
                 abs_total, abs_comp = neumaier_add(abs_total, abs_comp, right[ncols])
+                wall_shares += [left[1], right[ncols]]
             row_sums[n] = np.cumsum(w)[-1]  # sequential, as in the kernel
             w_field[n, cols] = w
             q_field[n, cols] = q
             up_right, up_left = right, left
-    return SiloState(row_sums[H], abs_total + abs_comp, row_sums, w_field, q_field)
+    return SiloState(row_sums[H], abs_total + abs_comp, row_sums, w_field, q_field, np.array(wall_shares))
 
 
 def piston_transmission(key, L, H, law, q_lo, q_span, beta_a, R_c, alpha, F=1.0):

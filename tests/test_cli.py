@@ -211,3 +211,48 @@ def test_rerun_from_the_stored_provenance_gives_identical_data(config, tmp_path)
     second = tmp_path / "second.h5"
     assert sam("silo", "-c", replay, "-o", second, "-q").exit_code == 0
     assert_same(read_all(first), read_all(second))
+
+
+def _start(config, tmp_path, *extra):
+    """A real `sam silo` process; stderr is a pipe, so progress comes as plain lines."""
+    return subprocess.Popen([sys.executable, "-m", "sam_cli", "silo", "-c", str(config), *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=os.getcwd())
+
+
+def _no_files_left(folder, out):
+    assert not out.exists()
+    assert [p.name for p in folder.iterdir() if p.name.startswith(".")] == []
+
+
+def test_sigterm_during_a_run_leaves_no_file(tmp_path):
+    """A real SIGTERM once the run has reported its first finished chunk
+    (whatever the machine's speed): exit code 130, no file, no temporary file."""
+    out = tmp_path / "big.h5"
+    config = tmp_path / "big.toml"
+    config.write_text(SMALL.replace("n_silos = 300", "n_silos = 20000000").replace("H = 40", "H = 400").format(out=out))
+    proc = _start(config, tmp_path)
+    line = proc.stderr.readline()  # the first progress line: at least one chunk is done
+    assert line.startswith("sam silo: ") and "/20000000" in line, line
+    assert proc.poll() is None
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "interrupted: nothing written" in err, err
+    _no_files_left(tmp_path, out)
+
+
+def test_sigterm_while_the_results_file_is_written_leaves_nothing(tmp_path):
+    """SIGTERM once the temporary results file exists (the run is over, the
+    write under way): neither the output nor the temporary file is left."""
+    out = tmp_path / "fields.h5"
+    config = tmp_path / "fields.toml"
+    config.write_text(SMALL.replace("L = 6", "L = 20").replace("H = 40", "H = 3000")
+                      .replace("fields = 2", "fields = 200").format(out=out))
+    proc = _start(config, tmp_path, "-q")
+    deadline = time.monotonic() + 300
+    while not any(p.name.startswith(".fields.h5.") for p in tmp_path.iterdir()):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "interrupted: nothing written" in err, err
+    _no_files_left(tmp_path, out)

@@ -119,3 +119,55 @@ def test_zero_threshold_random_law_slips_every_untied_site():
     # a wall grain fed nothing (its neighbour slipped away) is a 0 == 0 tie
     tie = sites & (w_plus == w_minus)
     assert np.all((fq[tie] > 0) & (fq[tie] < 1))
+
+
+def test_several_chunks_are_the_same_for_any_thread_count_and_silo_by_silo():
+    """A run of more silos than one kernel call holds (3 chunks, the last
+    one short) gives identical results with 1 and 2 threads, and each silo
+    equals that silo computed alone."""
+    import numba
+
+    from sam_cli.experiments.silo import chunk_size, run_silo
+
+    L, H = 2, 70_000
+    chunk = chunk_size(H, 2 * L + 1)
+    N = 2 * chunk + 17
+    spec = make_spec(L=L, H=H, R_c=0.3, n_silos=N, seed=77)
+    results = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        results.append(run_silo(spec))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    one, two = results
+    assert one.datasets.keys() == two.datasets.keys()
+    for name in one.datasets:
+        assert np.array_equal(one.datasets[name].data, two.datasets[name].data), name
+    for key, value in one.summary.items():
+        assert value == two.summary[key] or (value != value and two.summary[key] != two.summary[key]), key
+    args = kernel_arguments(spec)
+    for s in list(range(0, N, 7)) + [chunk - 1, chunk, 2 * chunk, N - 1]:
+        W, absorbed, _, bottom = run_chunk(spec, args, s, 1, False, True)
+        assert W[0] == one.datasets["silo/W"].data[s] and absorbed[0] == one.datasets["silo/absorbed"].data[s], s
+
+
+def test_deep_weighted_silo_equals_the_reference_and_sums_the_wall_load_exactly():
+    """w_g != 1, H = 20 000: kernel == reference bit for bit, and the wall
+    load equals math.fsum of the absorbed shares to the last bit or so,
+    where a plain running sum is off by many rounding units."""
+    import math
+
+    w_g = 0.37
+    spec = make_spec(L=3, H=20_000, R_c=0.45, n_silos=2, seed=9, w_g=w_g)
+    args = kernel_arguments(spec)
+    W, absorbed, row_sums, _ = run_chunk(spec, args, 0, 2, True, False)
+    for s, key in enumerate(rng.silo_keys(spec.seed, 0, 2)):
+        ref = propagate_silo(key, args["L"], args["H"], args["periodic"], args["law"], args["q_lo"],
+                             args["q_span"], args["beta_a"], 0.45, w_g)
+        assert ref.W == W[s] and ref.absorbed == absorbed[s] and np.array_equal(ref.row_sums, row_sums[s])
+        exact = math.fsum(ref.wall_shares)
+        ulp = math.ulp(exact)
+        assert abs(absorbed[s] - exact) <= ulp
+        plain = 0.0
+        for x in ref.wall_shares:
+            plain += x
+        assert abs(plain - exact) > 4 * ulp  # a plain sum would not do

@@ -72,11 +72,23 @@ def test_screening_length_is_diffusive_without_arching_and_linear_with_it():
     assert abs(np.log2(ra) - 1) < 0.35 + 4 * ea / ra, ra
 
 
-def test_arching_silo_relative_std_near_twenty_percent():
-    """The paper's arching silos: relative std of W near 20 %."""
-    spec = make_spec(L=20, H=200, R_c=0.5, n_silos=4000, seed=12345)
-    s = run_silo(spec).summary
-    assert 0.1 < s["W_relstd"] < 0.3
-    assert s["W_relstd_err"] < 0.01
-    # arching screens the weight: far less than the q-model's load reaches the bottom
-    assert s["W_mean"] < 0.2 * s["n_grains"]
+@pytest.mark.slow
+def test_error_bars_of_W_relstd_W_sat_and_lambda_match_the_scatter_over_seeds():
+    """The delta-method error of W_relstd and the jackknife errors of the
+    Janssen fit (W_sat, lambda) equal the scatter of the estimates over K
+    independent ensembles. The scatter of K replicas is known to a relative
+    1/sqrt(2 (K-1)), the rms of K error estimates (16 groups each) to about
+    1/sqrt(30 K): the tolerance is 4 of their combined sigma."""
+    K = 60
+    estimates = []
+    for seed in range(K):
+        spec = make_spec(L=8, H=150, R_c=0.5, n_silos=400, seed=1000 + seed, hist_W=False, hist_w_bottom=False)
+        s = run_silo(spec).summary
+        assert s["janssen_fit"] == "ok"
+        estimates.append([s[k] for k in ("W_relstd", "W_relstd_err", "W_sat", "W_sat_err", "lambda", "lambda_err")])
+    estimates = np.array(estimates)
+    sigma = np.sqrt(1 / (2 * (K - 1)) + 1 / (30 * K))
+    for i, name in ((0, "W_relstd"), (2, "W_sat"), (4, "lambda")):
+        scatter = estimates[:, i].std(ddof=1)
+        rms_error = np.sqrt(np.mean(estimates[:, i + 1] ** 2))
+        assert abs(rms_error / scatter - 1) < 4 * sigma, (name, rms_error, scatter)

@@ -74,7 +74,12 @@ def test_silo_figures_show_the_file_data(files):
     density = counts / (counts.sum() * np.diff(edges))
     assert np.allclose(by_label(ax, "sam")[0].get_ydata(), density[density > 0])
     assert by_label(ax, "q-model")
-    assert by_label(ax, "fit") or not np.isfinite(s["w_bottom_tail_exponent"])
+    assert s["w_bottom_tail_fit"] == "ok"  # this ensemble's tail is fitted: the fit line must be drawn
+    fit = by_label(ax, "fit")[0]
+    lo, hi, gamma = s["w_bottom_tail_fit_min"], s["w_bottom_tail_fit_max"], s["w_bottom_tail_exponent"]
+    x, y = fit.get_xdata(), fit.get_ydata()
+    assert x[0] == pytest.approx(lo) and x[-1] == pytest.approx(hi)
+    assert np.allclose(np.diff(np.log(y)) / np.diff(np.log(x)), -gamma)
 
     ax = figs["janssen"].axes[0]
     assert np.allclose(ax.get_lines()[0].get_ydata(), d["silo/profile_mean"])
@@ -105,7 +110,10 @@ def test_sweep_figures_show_the_file_data(files):
     edges, p = d["hist/delta/edges"], d["hist/delta/density"]
     centre = np.sqrt(edges[:-1] * edges[1:])
     assert np.allclose(by_label(ax, "sam")[0].get_ydata(), (centre * p)[p > 0])
-    assert by_label(ax, "fit") or not np.isfinite(s["delta_exponent"])
+    assert s["delta_fit"] == "ok"
+    fit = by_label(ax, "fit")[0]
+    x, y = fit.get_xdata(), fit.get_ydata()  # Delta P(Delta) ~ Delta^(1 - x)
+    assert np.allclose(np.diff(np.log(y)) / np.diff(np.log(x)), 1 - s["delta_exponent"])
 
 
 def test_stickslip_figures_show_the_file_data(files):
@@ -132,19 +140,41 @@ def test_stickslip_figures_show_the_file_data(files):
 
 
 def test_plot_command_writes_named_files(files, tmp_path):
+    """`sam plot --format svg`: one SVG per figure, each a drawing whose
+    title names the file's spec and seed."""
+    import xml.etree.ElementTree as ET
+
     result = runner.invoke(app, ["plot", str(files["silo"]), "--out", str(tmp_path), "--format", "svg"])
     assert result.exit_code == 0, result.output
     written = result.output.split()
     assert {p.rsplit("/", 1)[1] for p in written} == {f"silo_{n}.svg" for n in ("W_hist", "w_bottom", "janssen", "network_0")}
-    assert all((tmp_path / p.rsplit("/", 1)[1]).stat().st_size > 1000 for p in written)
+    _, _, root = read(files["silo"])
+    for path in written:
+        svg = ET.parse(path).getroot()
+        assert svg.tag.endswith("svg")
+        text = open(path).read()
+        assert root["spec_id"][:10] in text and f"seed {root['seed']}" in text  # matplotlib keeps each text in the SVG
 
 
-def test_run_with_plot_draws_the_figures(tmp_path):
+def test_run_with_plot_draws_the_figures_sam_plot_draws(tmp_path):
+    """`--plot` after a run writes the same PNGs, byte for byte, as `sam plot`
+    of its results file, and they are pictures (not blank)."""
+    import matplotlib.image
+
     out = tmp_path / "s.h5"
     result = runner.invoke(app, ["silo", "-c", "configs/silo.toml", "-o", str(out), "-q", "--plot",
                                  "--set", "ensemble.n_silos=50", "--set", "observables.fields=0"])
     assert result.exit_code == 0, result.output
-    assert (tmp_path / "s_janssen.png").exists() and (tmp_path / "s_W_hist.png").exists()
+    drawn = sorted(result.stdout.split()[1:])
+    assert [p.rsplit("/", 1)[1] for p in drawn] == [f"s_{n}.png" for n in ("W_hist", "janssen", "w_bottom")]
+    again = tmp_path / "again"
+    result = runner.invoke(app, ["plot", str(out), "--out", str(again)])
+    assert result.exit_code == 0, result.output
+    for path in drawn:
+        name = path.rsplit("/", 1)[1]
+        assert open(path, "rb").read() == (again / name).read_bytes(), name
+        pixels = matplotlib.image.imread(path)
+        assert pixels.shape[0] > 200 and pixels.shape[1] > 200 and pixels[..., :3].std() > 0.05, name
 
 
 def test_plot_refuses_what_it_cannot_draw(tmp_path, monkeypatch, files):

@@ -11,7 +11,7 @@ from sam_cli import rng
 from sam_cli import spec as specs
 from sam_cli.cli import app
 from sam_cli.experiments.stickslip import (
-    dynamics_statistics, fresh_transmission, piston_arguments, run_dynamics,
+    dynamics_statistics, fresh_transmission, phase_of, piston_arguments, run_dynamics,
     run_stickslip, two_state_predictions,
 )
 from sam_cli.reference import piston_transmission
@@ -174,4 +174,35 @@ def test_stickslip_command_writes_the_documented_layout(tmp_path):
         s = f["summary"].attrs
         for key in ("pi", "pi_err", "stick_fraction", "slope", "slope_err", "tau_mean", "tau_mean_err", "phase"):
             assert key in s, key
-        assert s["phase"] in ("sticking stick-slip", "slipping stick-slip") or s["phase"].startswith("critical")
+
+
+@pytest.mark.parametrize("alpha,phase", [(1.0, "sticking stick-slip"), (0.3, "slipping stick-slip")])
+def test_the_phase_follows_the_jam_probability(alpha, phase):
+    """Walls that always jam (alpha = 1) make every cell of this size jam:
+    pi = 1 > p/(1+p), F grows. Weak walls (alpha = 0.3) rarely jam: F keeps
+    returning to 0."""
+    spec = piston_spec(L=6, H=10, alpha=alpha, p=0.1, steps=20_000, n_runs=4, n_fresh=2000, trace_every=0)
+    s = run_stickslip(spec).summary
+    assert s["phase"] == phase
+    margin = 2 * s["pi_err"]
+    if phase.startswith("sticking"):
+        assert s["pi"] > s["pi_c"] + margin and s["slope"] > 4 * s["slope_err"] and s["n_returns"] == 0
+    else:
+        assert s["pi"] < s["pi_c"] - margin and s["n_returns"] > 100
+
+
+def test_phase_of_classifies_by_two_errors():
+    assert phase_of(0.2, 0.01, 0.1) == "sticking stick-slip"
+    assert phase_of(0.05, 0.01, 0.1) == "slipping stick-slip"
+    assert phase_of(0.115, 0.01, 0.1).startswith("critical")
+
+
+def test_extreme_force_and_time_steps_stay_finite():
+    """dF and dt at the ends of their allowed range: F, t, F/t and the error
+    bars stay finite, and scale as the steps do."""
+    base = run_stickslip(piston_spec(alpha=0.9, p=0.1, steps=5000, n_runs=3, trace_every=0)).summary
+    big = run_stickslip(piston_spec(alpha=0.9, p=0.1, steps=5000, n_runs=3, trace_every=0, dF=1e60, dt=1e-60)).summary
+    for key in ("slope", "slope_err", "tau_mean", "tau_mean_err"):
+        assert np.isfinite(big[key]) == np.isfinite(base[key]), key
+    assert big["slope"] == pytest.approx(base["slope"] * 1e120, rel=1e-12)
+    assert big["tau_mean"] == pytest.approx(base["tau_mean"] * 1e-60, rel=1e-12)

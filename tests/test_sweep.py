@@ -185,3 +185,25 @@ def test_sweep_is_the_same_for_any_thread_count():
     two = run_sweep(spec)
     for name, ds in one.datasets.items():
         assert np.array_equal(ds.data, two.datasets[name].data, equal_nan=True), name
+
+
+def test_jumps_have_the_sign_and_size_of_the_change_of_W():
+    """Every row's dW has the sign of W(row) - W(previous row) and equals it
+    within the rounding bound plus the rounding of the two W; Delta is
+    |dW| / W(previous row), positive, for every rearrangement."""
+    result = run_sweep(sweep_spec(n=5, H=60))
+    d = {name: ds.data for name, ds in result.datasets.items()}
+    same_silo = d["sweep/silo"][1:] == d["sweep/silo"][:-1]
+    W, dW, bound = d["sweep/W"], d["sweep/dW"][1:][same_silo], d["sweep/dW_bound"][1:][same_silo]
+    diff = (W[1:] - W[:-1])[same_silo]
+    rounding = bound + 2 * np.spacing(np.abs(W[1:]))[same_silo]
+    assert np.all(np.abs(dW - diff) <= rounding)
+    clear = np.abs(diff) > rounding
+    assert clear.sum() > 20 and np.all(np.sign(dW[clear]) == np.sign(diff[clear]))
+    resolved = d["sweep/resolved"][1:][same_silo]
+    delta = d["sweep/delta"][1:][same_silo]
+    assert np.all(delta[resolved] > 0)
+    assert np.allclose(delta[resolved], np.abs(dW[resolved]) / W[:-1][same_silo][resolved], rtol=1e-15, atol=0)
+    counts = d["hist/delta/counts"]
+    attrs = result.datasets["hist/delta/counts"].attrs
+    assert counts.sum() + attrs["underflow"] + attrs["overflow"] == resolved.sum() == result.summary["n_rearrangements"]

@@ -1,0 +1,102 @@
+"""The Python API (`import sam_cli as sam`) and the CLI give the same results."""
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import sam_cli as sam
+from sam_cli import spec as specs
+from sam_cli.cli import app
+
+RUNS = {
+    "silo": ("configs/silo.toml", {"ensemble.n_silos": 300, "lattice.H": 60, "observables.fields": 1}),
+    "sweep-rc": ("configs/sweep_rc.toml", {"ensemble.n_silos": 3, "lattice.H": 60}),
+    "stickslip": ("configs/stickslip.toml", {"piston.steps": 3000, "piston.n_fresh": 400}),
+}
+# Root attributes that say when, how fast and how a file was made.
+VOLATILE = {"created", "wall_seconds", "command"}
+
+
+def cli_file(tmp_path, kind, seed=11):
+    config, overrides = RUNS[kind]
+    out = tmp_path / f"cli_{kind}.h5"
+    args = [kind, "-c", config, "-o", str(out), "-q", "--seed", str(seed)]
+    for key, value in overrides.items():
+        args += ["--set", f"{key}={value}"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def assert_same_results(a, b):
+    assert a.kind == b.kind and a.datasets.keys() == b.datasets.keys()
+    for name, ds in a.datasets.items():
+        other = b.datasets[name]
+        assert np.array_equal(ds.data, other.data, equal_nan=ds.data.dtype.kind == "f"), name
+        assert (ds.unit, ds.description, ds.attrs) == (other.unit, other.description, other.attrs), name
+    assert a.summary.keys() == b.summary.keys()
+    for key, value in a.summary.items():
+        assert np.array_equal(value, b.summary[key]) or (value != value and b.summary[key] != b.summary[key]), key
+
+
+@pytest.mark.parametrize("kind", RUNS)
+def test_cli_and_api_give_the_same_datasets_and_summary(tmp_path, kind):
+    config, overrides = RUNS[kind]
+    result = sam.run(sam.load_spec(config, overrides, seed=11))
+    assert result.kind == kind and result.spec.seed == 11
+    assert isinstance(result.summary, dict) and all(isinstance(v, np.ndarray) for v in result.data.values())
+    from_cli = sam.open(cli_file(tmp_path, kind))
+    assert_same_results(result, from_cli)
+    assert specs.spec_id(result.spec) == from_cli.provenance["spec_id"] == result.provenance["spec_id"]
+
+
+def test_save_writes_the_file_the_cli_writes_and_open_reads_it_back(tmp_path):
+    path = cli_file(tmp_path, "silo")
+    spec = sam.load_spec(RUNS["silo"][0], RUNS["silo"][1], seed=11, out=path)
+    saved = sam.save(sam.run(spec), tmp_path / "api.h5")
+    with h5py.File(path) as f, h5py.File(saved) as g:
+        names = []
+        f.visit(names.append)
+        other = []
+        g.visit(other.append)
+        assert names == other
+        for name in names:
+            if isinstance(f[name], h5py.Dataset):
+                assert np.array_equal(f[name][()], g[name][()]) and f[name].dtype == g[name].dtype, name
+                assert dict(f[name].attrs) == dict(g[name].attrs) and f[name].compression == g[name].compression
+        root_f = {k: v for k, v in f.attrs.items() if k not in VOLATILE}
+        root_g = {k: v for k, v in g.attrs.items() if k not in VOLATILE}
+        assert root_f.keys() == root_g.keys()
+        for key in root_f:
+            expected = root_f[key].replace(str(path), str(saved)) if key == "spec_toml" else root_f[key]
+            assert expected == root_g[key], key
+    again = sam.open(saved)
+    assert_same_results(again, sam.open(path))
+    assert again.spec.output.path == str(saved)
+    copy = sam.save(again, tmp_path / "copy.h5")
+    assert_same_results(sam.open(copy), again)
+
+
+def test_load_spec_takes_a_dict_overrides_and_a_seed():
+    data = {"kind": "silo", "lattice": {"L": 5, "H": 20}, "arching": {"R_c": 0.5}}
+    spec = sam.load_spec(data, {"arching.R_c": 0.3, "lattice.L": 6}, seed=4)
+    assert spec.arching.R_c == 0.3 and spec.lattice.L == 6 and spec.seed == 4 and spec.lattice.b == 20 / 12
+    assert data["arching"]["R_c"] == 0.5  # the caller's dict is not changed
+    assert sam.load_spec(data).seed is not None  # drawn, and kept in the spec
+    result = sam.run(data)
+    assert result.spec.seed is not None and result.provenance["seed"] == result.spec.seed
+
+
+def test_plot_draws_the_same_figures_from_a_result_and_from_its_file(tmp_path):
+    pytest.importorskip("matplotlib")
+    path = cli_file(tmp_path, "silo")
+    from_file = sam.plot(path)
+    from_result = sam.plot(sam.open(path), out=tmp_path / "figs")
+    assert from_file.keys() == from_result.keys() == {"W_hist", "w_bottom", "janssen", "network_0"}
+    for name in from_file:
+        a, b = from_file[name].axes[0], from_result[name].axes[0]
+        assert a.get_title() == b.get_title()
+        for la, lb in zip(a.get_lines(), b.get_lines()):
+            assert np.array_equal(la.get_ydata(), lb.get_ydata())
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(f"silo_{n}.png" for n in from_file)
