@@ -131,7 +131,7 @@ def main():
                      f"{s['W_sat']:.1f} ± {s['W_sat_err']:.1f}", f"{s['lambda']:.2f} ± {s['lambda_err']:.2f}", f"{wall:.2f}"])
     report += ["", "## 2. Finite size", "", "4000 silos, `R_c = 0.5`, uniform law.", "",
                table(["L", "H", "W_relstd", "W_sat", "lambda", "wall s"], rows), "",
-               "lambda grows about linearly with L (Janssen-like screening, SPEC 7) and does not depend on H "
+               "lambda grows about linearly with L (Janssen-like screening, docs/model.md section 7) and does not depend on H "
                "once H is several lambda; the time grows like L H."]
     Ls, lams = zip(*sorted(set(lam_L)))
     figure(plt, figs / "lambda_vs_L.png", "L", r"$\lambda$ (rows)", [("R_c = 0.5", Ls, lams, "o-")])

@@ -128,7 +128,8 @@ def _summary_table(title, rows):
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=title, title_justify="left")
+    Console().print(title, highlight=False, soft_wrap=True)
+    table = Table()
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("± error", justify="right")

@@ -1,4 +1,4 @@
-"""Geometry of the 45-degree lattice (SPEC section 1).
+"""Geometry of the 45-degree lattice (docs/model.md section 1).
 
 Column c = i + L runs over 0 .. 2L with absorbing walls and 0 .. 2L+1 with
 periodic ones (an even number of columns, 2L+2, so that the checkerboard
@@ -31,7 +31,7 @@ def on_lattice(L, n, periodic):
 
 def mean_field_profile(L, H, periodic, w_g=1.0):
     """w(c, n) with q = 1/2 everywhere and no arching: the ensemble mean of
-    the pure q-model for any symmetric law (SPEC section 7). Shape (H+1, ncols)."""
+    the pure q-model for any symmetric law (docs/model.md section 7). Shape (H+1, ncols)."""
     ncols = n_columns(L, periodic)
     w = np.zeros((H + 1, ncols))
     w[0, on_lattice(L, 0, periodic)] = w_g

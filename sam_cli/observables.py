@@ -1,4 +1,4 @@
-"""Mergeable moments and histograms, and the fits of SPEC section 4.
+"""Mergeable moments and histograms, and the fits of docs/model.md section 4.
 
 Everything here is plain NumPy on finished arrays: statistics are sums that
 merge in a fixed order, so a run gives the same numbers whatever its thread

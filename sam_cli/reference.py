@@ -1,4 +1,4 @@
-"""The rules of SPEC sections 1 to 3 in plain NumPy, one silo at a time.
+"""The rules of docs/model.md sections 1 to 3 in plain NumPy, one silo at a time.
 
 This is the code a user would otherwise write: a Python loop over rows, each
 row vectorised over its columns. It uses the same counter-based draws and the
@@ -81,7 +81,7 @@ def propagate_silo(key, L, H, periodic, law, q_lo, q_span, beta_a, R_c, w_g):
 
 
 def piston_transmission(key, L, H, law, q_lo, q_span, beta_a, R_c, alpha, F=1.0):
-    """The piston (SPEC 6) in plain linear floating point: returns (F_s, F_w)
+    """The piston (docs/model.md section 6) in plain linear floating point: returns (F_s, F_w)
     for load F. R_c None means no arching. This is what the log-space kernel
     avoids: for tall cells F_s underflows to 0 although a load path exists."""
     ncols = n_columns(L, False)

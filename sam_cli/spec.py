@@ -53,7 +53,7 @@ class Section(BaseModel):
 
 
 class Lattice(Section):
-    L: int = Field(description="Half-width: columns -L <= i <= L (SPEC 1).", ge=1, le=100_000)
+    L: int = Field(description="Half-width: columns -L <= i <= L (docs/model.md section 1).", ge=1, le=100_000)
     H: Optional[int] = Field(None, description="Depth: rows 0 <= n <= H.", ge=1, le=10_000_000)
     b: Optional[float] = Field(
         None, description="Aspect ratio H / (2L); gives H = round(b 2L) when H is absent.", gt=0
@@ -97,7 +97,7 @@ class Arching(Section):
     # default (which is off).
     keeps_defaults: ClassVar[bool] = False
 
-    enabled: bool = Field(True, description="Apply the local slip rule (SPEC 3).")
+    enabled: bool = Field(True, description="Apply the local slip rule (docs/model.md section 3).")
     R_c: Optional[float] = Field(None, description="Slip threshold R_c >= 0.", ge=0)
 
     @model_validator(mode="after")
@@ -224,10 +224,10 @@ class Experiment(Section):
 
 class SiloSpec(Experiment):
     kind: Literal["silo"] = Field(description="Experiment kind.")
-    lattice: Lattice = Field(description="The lattice (SPEC 1).")
-    grains: Grains = Field(Grains(), description="Grains and the q law (SPEC 2).")
+    lattice: Lattice = Field(description="The lattice (docs/model.md section 1).")
+    grains: Grains = Field(Grains(), description="Grains and the q law (docs/model.md section 2).")
     arching: Arching = Field(
-        Arching(enabled=False), description="The slip rule (SPEC 3); absent means pure q-model."
+        Arching(enabled=False), description="The slip rule (docs/model.md section 3); absent means pure q-model."
     )
     ensemble: Ensemble = Field(Ensemble(), description="The ensemble of silos.")
     observables: Observables = Field(Observables(), description="What to measure and keep.")
@@ -293,10 +293,10 @@ class DeltaHistograms(Section):
 
 class SweepRcSpec(Experiment):
     kind: Literal["sweep-rc"] = Field(description="Experiment kind.")
-    lattice: Lattice = Field(description="The lattice (SPEC 1).")
-    grains: Grains = Field(Grains(), description="Grains and the q law (SPEC 2).")
+    lattice: Lattice = Field(description="The lattice (docs/model.md section 1).")
+    grains: Grains = Field(Grains(), description="Grains and the q law (docs/model.md section 2).")
     ensemble: Ensemble = Field(Ensemble(n_silos=10), description="The silos to sweep (0 .. n_silos-1).")
-    sweep: Sweep = Field(description="The R_c range and the mode (SPEC 5).")
+    sweep: Sweep = Field(description="The R_c range and the mode (docs/model.md section 5).")
     _target = field_validator("ensemble")(lambda ensemble: _check_statistic(ensemble, SWEEP_TARGETS))
     histograms: DeltaHistograms = Field(DeltaHistograms(), description="Histogram settings.")
     output: Output = Field(Output(path="results/sweep_rc.h5"), description="Where to write.")
@@ -309,7 +309,7 @@ STEP_MIN, STEP_MAX = 1e-60, 1e60
 
 
 class Piston(Section):
-    alpha: float = Field(0.5, description="Jamming ability of the walls (SPEC 6).", ge=0, le=1)
+    alpha: float = Field(0.5, description="Jamming ability of the walls (docs/model.md section 6).", ge=0, le=1)
     p: float = Field(0.1, description="Probability to redraw the configuration on a stick.", ge=0, le=1)
     dF: float = Field(1.0, description="Force step of a stick or a slip (1e-60 .. 1e60).", gt=0)
     dt: float = Field(1.0, description="Time step of a stick (1e-60 .. 1e60).", gt=0)
@@ -319,7 +319,7 @@ class Piston(Section):
     dynamics: Literal["direct", "two-state"] = Field(
         "direct",
         description="direct: propagate every redrawn configuration; two-state: a redrawn "
-        "configuration is jammed with the measured probability pi (SPEC 7).",
+        "configuration is jammed with the measured probability pi (docs/model.md section 7).",
     )
     trace_every: int = Field(1, description="Keep every k-th step of F(t); 0 keeps no trace.", ge=0)
     tau_fit_min: float = Field(10.0, description="Fit P(tau) ~ tau^-x from here (units of dt).", gt=0)
@@ -375,10 +375,10 @@ class TauHistograms(Section):
 
 class StickslipSpec(Experiment):
     kind: Literal["stickslip"] = Field(description="Experiment kind.")
-    lattice: Lattice = Field(description="The cell (SPEC 1); absorbing walls.")
-    grains: Grains = Field(Grains(weight=0.0), description="The q law; the grain weight is 0 (SPEC 6).")
-    arching: Arching = Field(Arching(enabled=False), description="The slip rule (SPEC 3).")
-    piston: Piston = Field(Piston(), description="The piston dynamics (SPEC 6).")
+    lattice: Lattice = Field(description="The cell (docs/model.md section 1); absorbing walls.")
+    grains: Grains = Field(Grains(weight=0.0), description="The q law; the grain weight is 0 (docs/model.md section 6).")
+    arching: Arching = Field(Arching(enabled=False), description="The slip rule (docs/model.md section 3).")
+    piston: Piston = Field(Piston(), description="The piston dynamics (docs/model.md section 6).")
     scan: Optional[Scan] = Field(None, description="A phase scan: alpha_c(p) or alpha_c(R_c).")
     histograms: TauHistograms = Field(TauHistograms(), description="Histogram settings.")
     output: Output = Field(Output(path="results/stickslip.h5"), description="Where to write.")

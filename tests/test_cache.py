@@ -28,6 +28,13 @@ def test_the_kernels_are_compiled_from_the_package_modules_they_import():
     assert "cli.py" not in names and "spec.py" not in names
 
 
+def test_the_cache_lies_outside_the_package():
+    """So that a read-only or shared install works: nothing is written next
+    to the sources."""
+    assert jit.CACHE_DIR is not None and not jit.CACHE_DIR.is_relative_to(jit.PACKAGE)
+    assert jit.CACHE_DIR.name == f"kernels-{jit.cache_key()}"
+
+
 @pytest.mark.slow
 def test_a_changed_helper_recompiles_the_kernels_and_changes_the_result(tmp_path):
     """Change only rng.py (the draws) in a copy of the package: the next run

@@ -224,9 +224,11 @@ def _no_files_left(folder, out):
     assert [p.name for p in folder.iterdir() if p.name.startswith(".")] == []
 
 
-def test_sigterm_during_a_run_leaves_no_file(tmp_path):
-    """A real SIGTERM once the run has reported its first finished chunk
-    (whatever the machine's speed): exit code 130, no file, no temporary file."""
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_sigterm_or_ctrl_c_during_a_run_leaves_no_file(tmp_path, signum):
+    """A real SIGTERM (or SIGINT, Ctrl-C) once the run has reported its first
+    finished chunk in its log line (whatever the machine's speed): exit code
+    130, no file, no temporary file."""
     out = tmp_path / "big.h5"
     config = tmp_path / "big.toml"
     config.write_text(SMALL.replace("n_silos = 300", "n_silos = 20000000").replace("H = 40", "H = 400").format(out=out))
@@ -234,7 +236,7 @@ def test_sigterm_during_a_run_leaves_no_file(tmp_path):
     line = proc.stderr.readline()  # the first progress line: at least one chunk is done
     assert line.startswith("sam silo: ") and "/20000000" in line, line
     assert proc.poll() is None
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(signum)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "interrupted: nothing written" in err, err
     _no_files_left(tmp_path, out)

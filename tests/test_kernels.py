@@ -1,4 +1,4 @@
-"""The numba kernel against the NumPy reference, and the exact facts of SPEC 7-8."""
+"""The numba kernel against the NumPy reference, and the exact facts of docs/model.md sections 7-8."""
 
 import numpy as np
 import pytest
@@ -55,7 +55,7 @@ def test_mass_conservation_per_silo(R_c, law):
 
 @pytest.mark.parametrize("R_c", [None, 0.5])
 def test_deep_silo_conserves_mass_to_1e_12(R_c):
-    """SPEC 8: H of 1e5 and more."""
+    """docs/model.md section 8: H of 1e5 and more."""
     spec = make_spec(L=3, H=200_000, R_c=R_c, n_silos=4)
     W, absorbed, _, _ = run_chunk(spec, kernel_arguments(spec), 0, 4, False, False)
     mass = total_grains(3, 200_000, False)
@@ -92,7 +92,7 @@ def _incoming(fw, fq, periodic):
 
 @pytest.mark.parametrize("boundary", ["absorbing", "periodic"])
 def test_tie_rule_with_fixed_law_and_zero_threshold(boundary):
-    """SPEC 3 / 8: a site with w+ == w- never slips; with R_c = 0 every other site does."""
+    """docs/model.md sections 3, 8: a site with w+ == w- never slips; with R_c = 0 every other site does."""
     spec = make_spec(L=6, H=40, boundary=boundary, law="fixed", R_c=0.0, n_silos=1)
     _, _, _, fw, fq = fields_of(spec)
     w_plus, w_minus = _incoming(fw, fq, boundary == "periodic")

@@ -1,4 +1,4 @@
-"""Statistical physics oracles of SPEC section 7, with tolerances from error bars."""
+"""Statistical physics oracles of docs/model.md section 7, with tolerances from error bars."""
 
 import numpy as np
 import pytest
@@ -56,7 +56,7 @@ def _screening_length(L, R_c, n_silos=400):
 
 @pytest.mark.slow
 def test_screening_length_is_diffusive_without_arching_and_linear_with_it():
-    """SPEC 7: lambda grows like L^2 for the pure q-model, like L with arching."""
+    """docs/model.md section 7: lambda grows like L^2 for the pure q-model, like L with arching."""
     lam_q = [_screening_length(L, None) for L in (6, 12)]
     lam_a = [_screening_length(L, 0.5) for L in (6, 12)]
 

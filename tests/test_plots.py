@@ -15,6 +15,14 @@ from sam_cli.plots import contacts, figures  # noqa: E402
 runner = CliRunner()
 
 
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
 def run(tmp_path, name, *args):
     out = tmp_path / f"{name}.h5"
     result = runner.invoke(app, [*args, "-o", str(out), "-q"])

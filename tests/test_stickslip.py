@@ -41,7 +41,7 @@ def reference_fresh(spec, alpha, F=1.0):
 
 
 def test_tall_narrow_cell_without_arching_transmits_below_the_smallest_double():
-    """SPEC 8: F_s / F < 1e-308 but a load path exists: a slip, not a jam."""
+    """docs/model.md section 8: F_s / F < 1e-308 but a load path exists: a slip, not a jam."""
     spec = piston_spec(L=2, H=6000, R_c=None, n_fresh=20)
     log_fs, log_fw = kernel_fresh(spec, 0.2)
     log10 = log_fs / math.log(10)

@@ -102,7 +102,7 @@ def exact_W(fw, fq, L, H, w_g=1):
 
 
 def test_tiny_jump_is_computed_without_cancellation():
-    """SPEC 8: a breakpoint that moves W by about 1e-15 relative is measured
+    """docs/model.md section 8: a breakpoint that moves W by about 1e-15 relative is measured
     correctly (checked in exact arithmetic), where W(after) - W(before) is
     rounding noise."""
     L, H = 4, 60

@@ -1,4 +1,4 @@
-"""The silo ensemble (SPEC section 4): spec -> Result."""
+"""The silo ensemble (docs/model.md section 4): spec -> Result."""
 
 import numpy as np
 
@@ -20,7 +20,7 @@ JACKKNIFE_GROUPS = 16
 
 
 def kernel_arguments(spec):
-    """The effect arguments of the silo kernel for a spec (SPEC 1 to 3)."""
+    """The effect arguments of the silo kernel for a spec (docs/model.md sections 1 to 3)."""
     lattice, grains, arching = spec.lattice, spec.grains, spec.arching
     w_g = grains.weight
     # R_c >= 1 with w_g > 0 can never slip (|w+ - w-| < w): compile no slip logic.

@@ -1,4 +1,4 @@
-"""The piston: stick-slip dynamics and the phase scan (SPEC section 6)."""
+"""The piston: stick-slip dynamics and the phase scan (docs/model.md section 6)."""
 
 import math
 
@@ -106,7 +106,7 @@ def dynamics_statistics(dyn, spec):
 
 
 def two_state_predictions(pi, p, dt, dF):
-    """The two-state chain's stick fraction, slope and <tau> (SPEC 7), for
+    """The two-state chain's stick fraction, slope and <tau> (docs/model.md section 7), for
     configurations that jam with probability pi independently. In the
     slipping phase (pi < p/(1+p)) F keeps returning to 0: the stick fraction
     is 1/2 and the slope 0; in the sticking phase <tau> is infinite."""

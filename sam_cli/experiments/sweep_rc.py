@@ -1,4 +1,4 @@
-"""Static avalanches: W(R_c) of silos with fixed draws (SPEC section 5)."""
+"""Static avalanches: W(R_c) of silos with fixed draws (docs/model.md section 5)."""
 
 import numpy as np
 

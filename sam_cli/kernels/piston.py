@@ -1,8 +1,8 @@
-"""The piston (SPEC section 6): transmission of one configuration, and the
+"""The piston (docs/model.md section 6): transmission of one configuration, and the
 stick-slip dynamics of F(t).
 
 Loads are carried as natural logarithms relative to the row's largest load
-(the slip rule with w_g = 0 depends only on ratios, SPEC 3), so nothing
+(the slip rule with w_g = 0 depends only on ratios, docs/model.md section 3), so nothing
 underflows however small F_s / F gets, and a grain carries load iff its log
 load is finite: "jammed" (no load path reaches the free surface) is decided
 exactly, never by comparing a floating-point F_s with zero. Row 0 is
@@ -12,7 +12,7 @@ not depend on F at all.
 Wall grains (i = -L, +L) follow the wall rule instead of the slip rule: with
 their draw alpha_pm(n) < alpha the wall takes the grain's whole load,
 otherwise the grain splits its load with its random q+ and the wall takes the
-outward share (SPEC 6, "as in section 2").
+outward share (docs/model.md section 6, "as in section 2").
 """
 
 import math

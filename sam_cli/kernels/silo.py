@@ -1,4 +1,4 @@
-"""The silo kernel: one top-to-bottom pass per silo (SPEC sections 1 to 3).
+"""The silo kernel: one top-to-bottom pass per silo (docs/model.md sections 1 to 3).
 
 Row buffers hold the load each grain passes down: `right[c+1] = q+ w` (to
 column c+1) and `left[c+1] = w - q+ w` (to column c-1), with one ghost cell
@@ -38,7 +38,7 @@ def draw_q(rk, c, law, q_lo, q_span, beta_a):
 
 @kernel()
 def slip_rule(q, w_plus, w_minus, w, R_c):
-    """q+ of a grain after the slip rule (SPEC 3): 0 (slip left) iff
+    """q+ of a grain after the slip rule (docs/model.md section 3): 0 (slip left) iff
     w- - w+ >= R_c w, 1 (slip right) iff w+ - w- >= R_c w, and the draw q
     otherwise; a tie w- == w+ never slips. min/max compile to selects, so
     random slips cost no branch misses (1.4x faster than if/else)."""
@@ -99,7 +99,7 @@ def silo_chunk(
 ):
     """Propagate the silos with keys `keys` (silo indices first_silo, ...).
 
-    Writes W[s] (the apparent weight, SPEC section 2) and absorbed[s] (the
+    Writes W[s] (the apparent weight, docs/model.md section 2) and absorbed[s] (the
     load taken by the walls); when the literal flags ask for them also
     row_sums[s, n] (the profile W(n)), bottom_rows[s, c] (w(c, H)), and the
     fields w and q+ of global silos below fields_w.shape[0].

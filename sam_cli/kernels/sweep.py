@@ -1,4 +1,4 @@
-"""R_c sweeps of silos with fixed draws: static avalanches (SPEC section 5).
+"""R_c sweeps of silos with fixed draws: static avalanches (docs/model.md section 5).
 
 A silo's state is its fields w(c, n), q+(c, n), the draws and, for every
 slipping grain, `unslip`: the smallest double R at which that grain, with its
