@@ -100,3 +100,43 @@ def test_plot_draws_the_same_figures_from_a_result_and_from_its_file(tmp_path):
         for la, lb in zip(a.get_lines(), b.get_lines()):
             assert np.array_equal(la.get_ydata(), lb.get_ydata())
     assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(f"silo_{n}.png" for n in from_file)
+
+
+FITS = {"janssen_fit": ("W_sat", "lambda"), "w_bottom_tail_fit": ("w_bottom_tail_",),
+        "delta_fit": ("delta_exponent", "delta_fit_min", "delta_fit_max", "delta_min"), "tau_fit": ("tau_exponent", "tau_fit_")}
+
+
+def _explained(key, summary):
+    """Why a summary value may be NaN or inf (docs/results-format.md)."""
+    for status, prefixes in FITS.items():
+        if key.startswith(prefixes) and summary.get(status, "ok") != "ok":
+            return True
+    return key == "tau_mean_two_state" and summary["pi"] >= summary["pi_c"]  # the chain never returns
+
+
+@pytest.mark.parametrize("config,overrides", [
+    ("configs/silo.toml", {"ensemble.n_silos": 500}),
+    ("configs/qmodel_periodic.toml", {"ensemble.n_silos": 50, "lattice.H": 200}),
+    ("configs/arching_paper.toml", {"ensemble.n_silos": 300}),
+    ("configs/sweep_rc.toml", {"ensemble.n_silos": 3}),
+    ("configs/stickslip.toml", {"piston.steps": 3000, "piston.n_fresh": 500}),
+    ("configs/stickslip_scan.toml", {"piston.steps": 2000, "piston.n_fresh": 500, "scan.n_alpha": 5}),
+])
+def test_nan_and_inf_appear_only_where_documented(config, overrides):
+    r = sam.run(sam.load_spec(config, overrides, seed=1))
+    for key, value in r.summary.items():
+        if isinstance(value, (float, np.floating)) and not np.isfinite(value):
+            assert _explained(key, r.summary), key
+    d = r.data
+    for name, value in d.items():
+        if value.dtype.kind != "f" or np.isfinite(value).all():
+            continue
+        if name in ("sweep/dW", "sweep/dW_bound", "sweep/delta"):
+            first = np.r_[True, d["sweep/silo"][1:] != d["sweep/silo"][:-1]]
+            assert np.array_equal(~np.isfinite(value), first), name
+        elif name == "fresh/log10_transmission":
+            assert np.array_equal(np.isnan(value), d["fresh/jammed"]), name
+        elif name.startswith("scan/alpha_c"):
+            assert np.all(d["scan/reason"][~np.isfinite(value)] != "ok"), name
+        else:
+            assert name.startswith("scan/") and "exponent" in name, name  # a fit with too few points
