@@ -30,7 +30,8 @@ def load_spec(source, overrides=None, seed=None, *, kind=None, out=None):
     return specs.resolve(specs.load_spec(source, overrides, kind), seed=seed, out=out)
 
 
-def _set_threads(threads):
+def set_threads(threads):
+    """Set numba's thread count (None: leave it, all cores by default); returns it."""
     import numba
 
     if threads is None:
@@ -59,7 +60,7 @@ def run(spec, threads=None, progress=False):
         spec = load_spec(spec)
     if spec.seed is None:
         spec = specs.resolve(spec)
-    n_threads = _set_threads(threads)
+    n_threads = set_threads(threads)
     memory.check(spec, spec.source, n_threads)
     start = time.perf_counter()
     with reporter(spec.kind, progress) as report:

@@ -7,7 +7,6 @@ numba, h5py and the experiments are imported inside the commands, so that
 import math
 import signal
 import sys
-import time
 from pathlib import Path
 from typing import Annotated, List, Optional
 
@@ -293,7 +292,7 @@ def cost(
 
     try:
         spec = api.load_spec(file, set_)
-        n_threads = api._set_threads(threads)
+        n_threads = api.set_threads(threads)
         from sam_cli.experiments.cost import estimate
 
         est = estimate(spec)

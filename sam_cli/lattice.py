@@ -20,8 +20,8 @@ def grains_in_row(L, n, periodic):
 
 
 def total_grains(L, H, periodic):
-    """Grains in rows 0 .. H."""
-    return int(grains_in_row(L, np.arange(H + 1), periodic).sum())
+    """Grains in rows 0 .. H: H//2 + 1 even rows of L+1, (H+1)//2 odd rows."""
+    return (L + 1) * (H // 2 + 1) + (L + 1 if periodic else L) * ((H + 1) // 2)
 
 
 def on_lattice(L, n, periodic):
