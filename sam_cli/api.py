@@ -42,18 +42,40 @@ def set_threads(threads):
     return threads
 
 
-def run(spec, threads=None, progress=False):
+def module_of(kind):
+    """The experiment module of a kind: axes, compute, finish."""
+    import importlib
+
+    return importlib.import_module("sam_cli.experiments." + {"silo": "silo", "sweep-rc": "sweep_rc", "stickslip": "stickslip"}[kind])
+
+
+class Stopped(Exception):
+    """A run stopped by a signal after writing its checkpoint."""
+
+    def __init__(self, done, total, checkpoint):
+        super().__init__(f"stopped after {done} of {total} units; checkpoint {checkpoint}")
+        self.done, self.total, self.checkpoint = done, total, checkpoint
+
+
+def run(spec, threads=None, progress=False, *, shard=None, checkpoint=None, checkpoint_every=300.0,
+        resume=False, stop=None):
     """Run a spec of any kind and return its Result, with `.kind`, `.summary`
     (dict), `.data` (dataset path -> array), `.spec` (the resolved spec of
     the run, the fixed-size one for a target run) and `.provenance` (what the
     results file's root attributes say). `spec` may also be a path or a dict.
     `threads`: numba threads (default: all cores; the numbers do not depend
     on it). `progress`: True for a bar (plain lines when stderr is no
-    terminal), or a callable progress(done, total, note)."""
+    terminal), or a callable progress(done, total, note).
+
+    Cluster use (docs/cluster.md): `shard=(k, n)` computes shard k of n and
+    returns its mergeable Result (see `merge`); `checkpoint`, a path, keeps
+    the finished work there every `checkpoint_every` seconds and when
+    `stop()` says True (then Stopped is raised); `resume=True` continues
+    from that checkpoint. The numbers never depend on any of these."""
     from sam_cli import memory, store
     from sam_cli import spec as specs
     from sam_cli.experiments import experiment_of
-    from sam_cli.experiments.target import run_to_target
+    from sam_cli.experiments.target import run_to_target, target_of
     from sam_cli.progress import reporter
 
     if not isinstance(spec, specs.Experiment):
@@ -64,10 +86,153 @@ def run(spec, threads=None, progress=False):
     memory.check(spec, spec.source, n_threads)
     start = time.perf_counter()
     with reporter(spec.kind, progress) as report:
-        result, ran = run_to_target(spec, experiment_of(spec.kind), report)
+        if target_of(spec) is not None:
+            result, ran = run_to_target(spec, experiment_of(spec.kind), report)
+        else:
+            result = _compute(spec, report, shard, checkpoint, checkpoint_every, resume, stop)
+            ran = spec
     wall = time.perf_counter() - start
     result.spec = ran
     result.provenance = store.provenance(spec.kind, ran, specs.spec_toml(ran), specs.spec_id(ran), wall, n_threads)
+    if shard is not None:
+        result.provenance.update(shard_index=shard[0], shard_count=shard[1])
+    return result
+
+
+def _compute(spec, report, shard, checkpoint, every, resume, stop):
+    """The segment loop: compute the assigned ranges, keeping a checkpoint."""
+    from sam_cli import shards
+
+    module = module_of(spec.kind)
+    sizes = module.axes(spec)
+    assigned = shards.shard_ranges(sizes, *shard) if shard else [(0, size) for size, _ in sizes]
+    part = _read_checkpoint(spec, checkpoint, shard) if resume else None
+    total = sum(hi - lo for lo, hi in assigned)
+    while True:
+        todo = shards.remaining(assigned, part) if part is not None else assigned
+        if all(hi <= lo for lo, hi in todo):
+            break
+        began = time.perf_counter()
+
+        def pause():
+            signalled = stop is not None and stop()
+            return signalled or (checkpoint is not None and every and time.perf_counter() - began > every)
+
+        new = module.compute(spec, todo, report, pause if (checkpoint is not None or stop is not None) else None)
+        part = new if part is None else shards.combine([part, new])
+        if all(hi <= lo for lo, hi in shards.remaining(assigned, part)):
+            break
+        if checkpoint is not None:
+            write_checkpoint(spec, part, checkpoint, shard)
+        if stop is not None and stop():
+            raise Stopped(sum(part.units()), total, checkpoint)
+    if part is None:  # an empty shard
+        part = module.compute(spec, assigned)
+    result = module.finish(spec, part) if shard is None else _shard_result(spec, part, shard)
+    result.partial = part
+    return result
+
+
+def _shard_result(spec, part, shard):
+    from sam_cli import shards
+    from sam_cli.experiments import Dataset, Result
+
+    datasets = {name: Dataset(data, "", "a shard's finished work, in mergeable form (sam merge)")
+                for name, data in shards.to_datasets(part).items()}
+    summary = dict(shard=f"{shard[0]}/{shard[1]}", units=" ".join(str(u) for u in part.units()))
+    return Result(spec.kind, datasets, summary)
+
+
+def checkpoint_path(path):
+    """Where a run writing `path` keeps its checkpoint."""
+    return Path(f"{path}.partial")
+
+
+def write_checkpoint(spec, part, path, shard):
+    from sam_cli import store
+    from sam_cli import spec as specs
+
+    result = _shard_result(spec, part, shard or (1, 1))
+    attrs = store.provenance(spec.kind, spec, specs.spec_toml(spec), specs.spec_id(spec), 0.0, 0)
+    attrs.update(checkpoint=True, shard_index=(shard or (1, 1))[0], shard_count=(shard or (1, 1))[1],
+                 sharded=shard is not None)
+    store.write_results(path, result, attrs)
+
+
+def _read_checkpoint(spec, path, shard):
+    from sam_cli import __version__, shards, store
+    from sam_cli import spec as specs
+
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(path, "(file)", "no checkpoint to resume from (run without --resume)")
+    root, _, datasets = store.read_results(path)
+    if not root.get("checkpoint"):
+        raise UserError(path, "(file)", "not a sam checkpoint")
+    if root.get("spec_id") != specs.spec_id(spec):
+        raise UserError(path, "spec_id", "the checkpoint is of another spec (or seed): run without --resume")
+    if root.get("software_version") != __version__:
+        raise UserError(path, "software_version", f"the checkpoint was written by sam {root.get('software_version')}, this is {__version__}")
+    if (root.get("shard_index"), root.get("shard_count"), bool(root.get("sharded"))) != (*(shard or (1, 1)), shard is not None):
+        raise UserError(path, "shard", "the checkpoint is of another shard")
+    return shards.from_datasets({name: ds.data for name, ds in datasets.items()})
+
+
+def merge(paths, partial=False, check_memory=None):
+    """The Result of shard files (any order): exactly the unsharded run's.
+    Refuses (UserError) files that are not sam shards, shards of different
+    specs or software versions, a shard given twice, and missing shards
+    unless `partial` (then `.summary["missing_shards"]` lists them)."""
+    import json
+
+    from sam_cli import __version__, shards, store
+    from sam_cli import spec as specs
+    from sam_cli.experiments import Result
+
+    heads = []
+    for path in paths:
+        root, _, _ = store.read_info(path)
+        if "shard_count" not in root or root.get("checkpoint"):
+            raise UserError(path, "(file)", "not a shard: an unsharded results file or a checkpoint (run with --shard K/N)")
+        heads.append((int(root["shard_index"]), Path(path), root))
+    heads.sort(key=lambda head: head[0])
+    first = heads[0][2]
+    for k, path, root in heads:
+        for key in ("spec_id", "software_version", "shard_count"):
+            if root[key] != first[key]:
+                raise UserError(path, key, f"{root[key]} differs from {first[key]} of {heads[0][1]}: not shards of one run")
+    for (k, path, _), (k2, path2, _) in zip(heads, heads[1:]):
+        if k == k2:
+            raise UserError(path2, "shard_index", f"shard {k} is given twice ({path} and {path2})")
+    if first["software_version"] != __version__:
+        raise UserError(heads[0][1], "software_version", f"written by sam {first['software_version']}; merge with that version (this is {__version__})")
+    n = int(first["shard_count"])
+    missing = sorted(set(range(1, n + 1)) - {k for k, _, _ in heads})
+    if missing and not partial:
+        raise UserError(heads[0][1], "shard_count", f"shards {', '.join(map(str, missing))} of {n} are missing (--partial merges what is there)")
+    import tomllib
+
+    spec = specs.validate(tomllib.loads(first["spec_toml"]), heads[0][1])
+    if check_memory is not None:
+        check_memory(spec, heads[0][1])
+
+    def parts():
+        for _, path, _ in heads:
+            _, _, datasets = store.read_results(path)
+            yield shards.from_datasets({name: ds.data for name, ds in datasets.items()})
+
+    part = shards.combine(parts())
+    result = module_of(spec.kind).finish(spec, part)
+    if missing:
+        result.summary.update(missing_shards=" ".join(map(str, missing)), merged_shards=f"{len(heads)} of {n}")
+    result.spec = spec
+    result.provenance = store.provenance(spec.kind, spec, first["spec_toml"], first["spec_id"],
+                                         sum(float(root["wall_seconds"]) for _, _, root in heads), 0)
+    result.provenance.update(
+        seed=first["seed"], threads=max(int(root["threads"]) for _, _, root in heads),
+        shards=json.dumps([dict(shard=f"{k}/{n}", file=str(path), host=root.get("host", ""),
+                                wall_seconds=float(root["wall_seconds"]), software_version=root["software_version"])
+                           for k, path, root in heads]))
     return result
 
 

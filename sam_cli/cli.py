@@ -31,6 +31,11 @@ SetOpt = Annotated[
 ForceOpt = Annotated[bool, typer.Option("--force", "-f", help="Overwrite an existing results file.")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary table.")]
 PlotOpt = Annotated[bool, typer.Option("--plot", help="Draw the figures of the results file after the run.")]
+ShardOpt = Annotated[Optional[str], typer.Option(
+    "--shard", help="Compute shard K/N of the run (or `slurm`: K, N from the array task); join them with sam merge.")]
+CheckpointOpt = Annotated[float, typer.Option(
+    "--checkpoint-every", help="Seconds between checkpoints (OUT.partial); 0: only when signalled.")]
+ResumeOpt = Annotated[bool, typer.Option("--resume", help="Continue from the checkpoint OUT.partial.")]
 
 
 def _version(value: bool):
@@ -55,21 +60,23 @@ def fail(error):
 
 
 class _Signals:
-    """SIGTERM and SIGINT stop a run: while it computes they raise
-    Interrupted at once; while the results file is written they are noted,
-    and the write is abandoned at its next step, so that either the whole
-    file or nothing is left."""
+    """SIGTERM, SIGINT and SIGUSR1 (what SLURM sends before a job's time
+    limit) stop a run. A run with a checkpoint notes them and stops after
+    its current chunk, keeping its work; a run without one (a target run)
+    raises Interrupted at once. While the results file is written they are
+    noted and the write is abandoned at its next step, so that either the
+    whole file or nothing is left."""
 
-    SIGNALS = (signal.SIGTERM, signal.SIGINT)
+    SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1)
 
-    def __init__(self):
+    def __init__(self, keep_work):
+        self.keep_work = keep_work
         self.writing = False
         self.received = None
 
     def _handle(self, signum, frame):
-        if self.writing:
-            self.received = signum
-        else:
+        self.received = signum
+        if not (self.keep_work or self.writing):
             raise Interrupted()
 
     def __enter__(self):
@@ -80,41 +87,91 @@ class _Signals:
         for s, handler in zip(self.SIGNALS, self.previous):
             signal.signal(s, handler)
 
-    def cancelled(self):
+    def stopped(self):
         return self.received is not None
 
 
-def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, plot, report):
+def parse_shard(text):
+    """--shard K/N, or `slurm`: K and N from the array task's environment."""
+    import os
+
+    if text is None:
+        return None
+    if text == "slurm":
+        env = os.environ
+        if "SLURM_ARRAY_TASK_ID" not in env or "SLURM_ARRAY_TASK_COUNT" not in env:
+            raise UserError(COMMAND_LINE, "--shard", "slurm: not inside a SLURM array task (no SLURM_ARRAY_TASK_ID)")
+        step = int(env.get("SLURM_ARRAY_TASK_STEP") or 1)
+        k = (int(env["SLURM_ARRAY_TASK_ID"]) - int(env.get("SLURM_ARRAY_TASK_MIN", 0))) // step + 1
+        n = int(env["SLURM_ARRAY_TASK_COUNT"])
+    else:
+        k_text, sep, n_text = text.partition("/")
+        if not (sep and k_text.isdigit() and n_text.isdigit()):
+            raise UserError(COMMAND_LINE, "--shard", f"{text!r}: expected K/N (for example 3/8) or slurm")
+        k, n = int(k_text), int(n_text)
+    if not 1 <= k <= n:
+        raise UserError(COMMAND_LINE, "--shard", f"shard {k} of {n}: need 1 <= K <= N")
+    return k, n
+
+
+def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, plot, report,
+                   shard=None, checkpoint_every=300.0, resume=False):
     """Shared driver of the run commands: spec -> api.run -> atomic results file."""
     from sam_cli import api, store
+    from sam_cli.experiments.target import target_of
 
     spec = api.load_spec(config, overrides, seed, kind=kind, out=out)
+    shard = parse_shard(shard)
+    target = target_of(spec) is not None
+    if target and (shard or resume):
+        raise UserError(spec.source, "ensemble.target_error" if kind != "stickslip" else "scan.target_error",
+                        "a run to a target error sizes itself: it cannot be sharded or resumed (give a fixed size)")
+    if checkpoint_every < 0:
+        raise UserError(COMMAND_LINE, "--checkpoint-every", "must be >= 0 seconds (0: only when signalled)")
     path = Path(spec.output.path)
     store.check_output_path(path, force)
+    checkpoint = None if target else api.checkpoint_path(path)
     if plot:
         from sam_cli.plots import require_matplotlib
 
         require_matplotlib()  # before the run, so that nothing is computed in vain
-    with _Signals() as signals:
+    with _Signals(keep_work=not target) as signals:
         try:
-            result = api.run(spec, threads, progress=not quiet)
+            result = api.run(spec, threads, progress=not quiet, shard=shard, checkpoint=checkpoint,
+                             checkpoint_every=checkpoint_every, resume=resume, stop=signals.stopped)
             signals.writing = True
-            api.save(result, path, cancel=signals.cancelled)
+            api.save(result, path, cancel=signals.stopped)
         except (KeyboardInterrupt, Interrupted):
+            if checkpoint is not None and signals.writing:  # the work is done: keep it
+                api.write_checkpoint(result.spec, result.partial, checkpoint, shard)
+                _stopped(signals.received, path, checkpoint, "all units done, results file not written")
             typer.echo(f"interrupted: nothing written to {path}", err=True)
             raise typer.Exit(130) from None
+        except api.Stopped as stop:
+            _stopped(signals.received, path, checkpoint, f"{stop.done} of {stop.total} units done")
+    if checkpoint is not None:
+        checkpoint.unlink(missing_ok=True)
     if signals.received is not None:
         typer.echo(f"interrupted after {path} was complete", err=True)
         raise typer.Exit(130)
-    if not quiet:
-        report(result, result.spec, path, result.provenance["wall_seconds"], result.provenance["threads"])
-    else:
+    if quiet:
         typer.echo(str(path))
-    if plot:
+    elif shard:
+        typer.echo(f"sam {kind}: shard {shard[0]}/{shard[1]} ({result.summary['units']} units) -> {path}")
+    else:
+        report(result, result.spec, path, result.provenance["wall_seconds"], result.provenance["threads"])
+    if plot and not shard:
         from sam_cli.plots import plot_file
 
         for figure in plot_file(path):
             typer.echo(str(figure))
+
+
+def _stopped(signum, path, checkpoint, how_far):
+    name = signal.Signals(signum).name if signum else "a signal"
+    typer.echo(f"stopped by {name}: {how_far}, kept in {checkpoint}; resume with the same command and --resume",
+               err=True)
+    raise typer.Exit(130)
 
 
 def _target_rows(summary):
@@ -246,9 +303,13 @@ def _run_command(kind, doc, report):
         force: ForceOpt = False,
         quiet: QuietOpt = False,
         plot: PlotOpt = False,
+        shard: ShardOpt = None,
+        checkpoint_every: CheckpointOpt = 300.0,
+        resume: ResumeOpt = False,
     ):
         try:
-            run_experiment(kind, config, out, seed, threads, set_, force, quiet, plot, report)
+            run_experiment(kind, config, out, seed, threads, set_, force, quiet, plot, report,
+                           shard, checkpoint_every, resume)
         except UserError as error:
             fail(error)
 
@@ -261,6 +322,35 @@ _run_command("sweep-rc", "Sweep R_c over silos with fixed draws (docs/model.md s
              _report_sweep)
 _run_command("stickslip", "The piston (docs/model.md section 6): F(t) traces, return times, and the phase scan.",
              _report_stickslip)
+
+
+@app.command()
+def merge(
+    shards: Annotated[List[Path], typer.Argument(help="Shard files (any order).")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="The merged results file.")],
+    partial: Annotated[bool, typer.Option("--partial", help="Merge the shards that are there; record the missing ones.")] = False,
+    force: ForceOpt = False,
+    quiet: QuietOpt = False,
+):
+    """Join the shards of one run into its results file (identical to the unsharded run's)."""
+    from sam_cli import api, memory, store
+
+    try:
+        store.check_output_path(out, force)
+        result = api.merge(shards, partial=partial, check_memory=memory.check)
+        with _Signals(keep_work=False) as signals:
+            try:
+                signals.writing = True
+                api.save(result, out, cancel=signals.stopped)
+            except Interrupted:
+                typer.echo(f"interrupted: nothing written to {out}", err=True)
+                raise typer.Exit(130) from None
+    except UserError as error:
+        fail(error)
+    if "missing_shards" in result.summary:
+        typer.echo(f"partial merge: {result.summary['merged_shards']} shards; missing: {result.summary['missing_shards']}",
+                   err=True)
+    typer.echo(str(out) if quiet else f"sam merge: {len(shards)} shards -> {out}")
 
 
 @app.command()

@@ -49,6 +49,36 @@ class Moments:
         return self.m2 / (self.count - 1)
 
 
+class MomentTree:
+    """Moments of a sequence of pieces (index 0, 1, ...) merged in a fixed
+    binary tree: piece i joins its sibling as soon as both are there, so the
+    result does not depend on how the sequence was cut into runs that are
+    computed apart (shards, checkpoints) and pushed again in order. `nodes`
+    holds (first piece, number of pieces, Moments) of the unfinished
+    subtrees."""
+
+    def __init__(self, nodes=()):
+        self.nodes = []
+        for node in nodes:
+            self.push(*node)
+
+    def push(self, start, size, moments):
+        """Add the subtree of `size` pieces from `start` (the next ones in order)."""
+        self.nodes.append((start, size, moments))
+        while len(self.nodes) >= 2:
+            (s1, n1, m1), (s2, n2, m2) = self.nodes[-2], self.nodes[-1]
+            if not (n1 == n2 and s1 % (2 * n1) == 0 and s1 + n1 == s2):
+                break
+            self.nodes[-2:] = [(s1, 2 * n1, m1.merge(m2))]
+
+    def total(self, shape):
+        """The moments of all pieces pushed (remaining subtrees merged left to right)."""
+        out = Moments.empty(shape)
+        for _, _, m in self.nodes:
+            out = out.merge(m)
+        return out
+
+
 def weight_statistics(W):
     """Mean, standard deviation and relative standard deviation of the
     apparent weights W, each with its standard error (delta method with the

@@ -20,7 +20,7 @@ FORMAT_VERSION = 1
 PROVENANCE_KEYS = (
     "kind", "sam_format_version", "software_version", "spec_id", "seed", "created",
     "wall_seconds", "threads", "python_version", "numpy_version", "numba_version",
-    "h5py_version", "hdf5_version", "platform", "command",
+    "h5py_version", "hdf5_version", "platform", "host", "command", "shard_index", "shard_count", "shards",
 )
 
 
@@ -61,6 +61,7 @@ def provenance(kind, spec, spec_toml, spec_id, wall_seconds, threads):
         h5py_version=h5py.__version__,
         hdf5_version=h5py.version.hdf5_version,
         platform=platform.platform(),
+        host=platform.node(),
         command=" ".join(sys.argv),
     )
 

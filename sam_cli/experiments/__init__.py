@@ -27,6 +27,7 @@ class Result:
     summary: dict
     spec: object = None
     provenance: dict = field(default_factory=dict)
+    partial: object = field(default=None, repr=False)  # the mergeable work behind it (sam_cli.shards)
 
     @property
     def data(self):

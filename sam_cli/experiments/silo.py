@@ -4,9 +4,11 @@ import numpy as np
 
 from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
+from sam_cli.shards import Partial
 from sam_cli.lattice import grains_in_row, n_columns, on_lattice, total_grains
 from sam_cli.observables import (
     Counts,
+    MomentTree,
     Moments,
     fit_janssen,
     fit_power_tail,
@@ -41,10 +43,13 @@ def kernel_arguments(spec):
     )
 
 
+BLOCK = 64  # silos: kernel chunks, shards and checkpoints start at multiples of it
+
+
 def chunk_size(H, ncols):
-    """Silos per kernel call: a function of the lattice only (never of the
-    thread count), so that merged statistics are identical for any threads."""
-    return int(np.clip(2**22 // (H + 1 + ncols), 64, 16384))
+    """Silos per kernel call: a multiple of BLOCK and a function of the
+    lattice only (never of the thread count)."""
+    return int(np.clip(2**22 // (H + 1 + ncols) // BLOCK * BLOCK, BLOCK, 16384))
 
 
 def run_chunk(spec, args, first, count, profile, bottom, fields_w=None, fields_q=None):
@@ -68,50 +73,97 @@ def run_chunk(spec, args, first, count, profile, bottom, fields_w=None, fields_q
     return W, absorbed, row_sums, bottom_rows
 
 
-def run_silo(spec, progress=None):
-    """Simulate the ensemble of a resolved silo spec and measure what it asks for.
+def axes(spec):
+    """The silo ensemble's one axis of work: (silos, step of shard boundaries)."""
+    return [(spec.ensemble.n_silos, BLOCK)]
 
-    `progress(done, total)` is called after each chunk of silos.
+
+def group_bounds(N):
+    """Silo index where each jackknife group starts (and N at the end)."""
+    groups = min(JACKKNIFE_GROUPS, N)
+    return [g * N // groups for g in range(groups + 1)]
+
+
+def compute(spec, ranges, progress=None, stop=None):
+    """Simulate silos [lo, hi) of a resolved silo spec into a Partial.
+
+    The profile's moments are kept per jackknife group in a MomentTree of
+    pieces (a BLOCK of silos cut at group boundaries), so that shards and
+    checkpoints add up exactly. `progress(done, total)` is called after each
+    chunk; when `stop()` says True the silos done so far are returned.
     """
+    (lo, hi), = ranges
     args = kernel_arguments(spec)
     L, H, periodic = args["L"], args["H"], args["periodic"]
     obs = spec.observables
     N = spec.ensemble.n_silos
     ncols = n_columns(L, periodic)
     chunk = chunk_size(H, ncols)
-    groups = min(JACKKNIFE_GROUPS, N)
-    group_start = [g * N // groups for g in range(groups + 1)]
-    group_moments = [Moments.empty(H + 1) for _ in range(groups)]
+    bounds = group_bounds(N)
+    trees = [MomentTree() for _ in bounds[:-1]]
     bottom_mask = on_lattice(L, H, periodic)
     n_bottom = int(bottom_mask.sum())
     w_edges = histogram_edges(spec.histograms.w_bottom)
     w_counts = Counts(np.zeros(w_edges.size - 1, dtype=np.int64))
-    W = np.zeros(N)
-    absorbed = np.zeros(N)
+    W, absorbed = np.zeros(hi - lo), np.zeros(hi - lo)
     fields_w = fields_q = None
     if obs.fields:
         fields_w = np.zeros((obs.fields, H + 1, ncols))
         fields_q = np.zeros((obs.fields, H + 1, ncols))
-
-    for first in range(0, N, chunk):
-        count = min(chunk, N - first)
+    end = lo
+    for first in range(lo, hi, chunk):
+        count = min(chunk, hi - first)
         W_c, abs_c, row_sums, bottom_rows = run_chunk(
             spec, args, first, count, obs.profile, obs.hist_w_bottom, fields_w, fields_q
         )
-        W[first : first + count] = W_c
-        absorbed[first : first + count] = abs_c
+        W[first - lo : first - lo + count] = W_c
+        absorbed[first - lo : first - lo + count] = abs_c
         if obs.profile:
-            for g in range(groups):
-                lo = max(group_start[g], first) - first
-                hi = min(group_start[g + 1], first + count) - first
-                if hi > lo:
-                    group_moments[g] = group_moments[g].merge(Moments.of(row_sums[lo:hi]))
+            for g in range(len(trees)):
+                # pieces: the blocks of this chunk, cut at the group's bounds
+                for b0 in range(first, first + count, BLOCK):
+                    p0, p1 = max(b0, bounds[g]), min(b0 + BLOCK, first + count, bounds[g + 1])
+                    if p1 > p0:
+                        piece = b0 // BLOCK - bounds[g] // BLOCK
+                        trees[g].push(piece, 1, Moments.of(row_sums[p0 - first : p1 - first]))
         if obs.hist_w_bottom:
             v = bottom_rows[:, bottom_mask] / (W_c[:, None] / n_bottom)
             w_counts = w_counts.merge(Counts.of(v, w_edges))
+        end = first + count
         if progress is not None:
-            progress(first + count, N)
+            progress(end, N)
+        if stop is not None and stop() and end < hi:
+            break
+    part = Partial([[(lo, end)]])
+    part.arrays["W"] = W[: end - lo]
+    part.arrays["absorbed"] = absorbed[: end - lo]
+    if obs.hist_w_bottom:
+        part.counts["w_counts"] = np.r_[w_counts.counts, w_counts.underflow, w_counts.overflow]
+    if obs.profile:
+        for g, tree in enumerate(trees):
+            part.trees[f"profile_{g}"] = tree
+    if obs.fields:
+        k0, k1 = min(lo, obs.fields), min(end, obs.fields)
+        part.arrays["fields_w"], part.arrays["fields_q"] = fields_w[k0:k1], fields_q[k0:k1]
+    return part
 
+
+def run_silo(spec, progress=None):
+    """Simulate the ensemble of a resolved silo spec and measure what it asks for.
+
+    `progress(done, total)` is called after each chunk of silos.
+    """
+    return finish(spec, compute(spec, [(0, spec.ensemble.n_silos)], progress))
+
+
+def finish(spec, part):
+    """The Result of the silos of a Partial (all of the spec's, unless a
+    partial merge left some out)."""
+    args = kernel_arguments(spec)
+    L, H, periodic = args["L"], args["H"], args["periodic"]
+    obs = spec.observables
+    W, absorbed = part.arrays["W"], part.arrays["absorbed"]
+    N = W.size
     grains = total_grains(L, H, periodic)
     mass = spec.grains.weight * grains
     summary = weight_statistics(W)
@@ -126,12 +178,16 @@ def run_silo(spec, progress=None):
         datasets["silo/W"] = Dataset(W, "w_g", "apparent weight W = sum_i w(i, H) of each silo")
         datasets["silo/absorbed"] = Dataset(absorbed, "w_g", "load absorbed by the walls, per silo")
     if obs.profile:
-        _profile(datasets, summary, group_moments, L, H, periodic)
+        groups = [part.trees[name].total(H + 1) for name in sorted(part.trees, key=lambda n: int(n.split("_")[1]))]
+        _profile(datasets, summary, groups, L, H, periodic)
     if obs.hist_W:
         edges = histogram_edges(spec.histograms.W)
         counts = Counts.of(W / summary["W_mean"], edges)
         _histogram(datasets, "W", counts, edges, "W / <W>", "<W>: ensemble mean of W")
     if obs.hist_w_bottom:
+        w_edges = histogram_edges(spec.histograms.w_bottom)
+        packed = part.counts["w_counts"]
+        w_counts = Counts(packed[:-2], int(packed[-2]), int(packed[-1]))
         _histogram(
             datasets, "w_bottom", w_counts, w_edges, "w(i, H) / <w>",
             "<w>: mean of w(i, H) over the bottom row of the same silo",
@@ -140,6 +196,7 @@ def run_silo(spec, progress=None):
         summary.update(w_bottom_tail_exponent=gamma, w_bottom_tail_exponent_err=err,
                        w_bottom_tail_fit_min=lo, w_bottom_tail_fit_max=hi, w_bottom_tail_fit=status)
     if obs.fields:
+        fields_w, fields_q = part.arrays["fields_w"], part.arrays["fields_q"]
         datasets["fields/w"] = Dataset(fields_w, "w_g", "w(i, n) of the first silos, (silo, n, i + L); 0 off the lattice")
         datasets["fields/q"] = Dataset(fields_q, "1", "q+(i, n) after the slip rule, (silo, n, i + L); 0 off the lattice")
     return Result("silo", datasets, summary)

@@ -8,6 +8,7 @@ from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
 from sam_cli.observables import Counts, find_crossing, fit_log_log, fit_power_tail, histogram_edges
+from sam_cli.shards import Partial
 
 # Fresh configurations are silos 0 .. n_fresh-1 of the seed; the runs of the
 # dynamics use silos from RUN_OFFSET on, so the two never share draws.
@@ -37,15 +38,17 @@ def _kernel_args(args):
             args["arching"], args["slip_gap"], args["one_sided"])
 
 
-def fresh_transmission(spec, args, alphas):
-    """log(F_s/F) and log(F_w/F) of the n_fresh fresh configurations at each
-    alpha, with common random numbers: arrays (len(alphas), n_fresh)."""
+def fresh_transmission(spec, args, alphas, first=0, end=None):
+    """log(F_s/F) and log(F_w/F) of fresh configurations first .. end-1
+    (default: all n_fresh) at each alpha, with common random numbers:
+    arrays (len(alphas), end - first)."""
     from sam_cli.kernels.piston import fresh_configurations
 
-    n = spec.piston.n_fresh
-    log_fs = np.zeros((len(alphas), n))
-    log_fw = np.zeros((len(alphas), n))
-    fresh_configurations(rng.silo_keys(spec.seed, 0, n), *_kernel_args(args), np.asarray(alphas, dtype=float), log_fs, log_fw)
+    end = spec.piston.n_fresh if end is None else end
+    log_fs = np.zeros((len(alphas), end - first))
+    log_fw = np.zeros((len(alphas), end - first))
+    fresh_configurations(rng.silo_keys(spec.seed, first, end - first), *_kernel_args(args),
+                         np.asarray(alphas, dtype=float), log_fs, log_fw)
     return log_fs, log_fw
 
 
@@ -57,12 +60,13 @@ def jam_probability(log_fs):
     return pi, np.sqrt(np.maximum(pi * (1 - pi), 1.0 / n) / n)
 
 
-def run_dynamics(spec, args, alpha, p, pi, first_run, keep_trace):
-    """n_runs runs of the stick-slip dynamics; returns the raw kernel output."""
+def run_dynamics(spec, args, alpha, p, pi, first_run, keep_trace, n=None):
+    """n runs (default n_runs) of the stick-slip dynamics from run first_run;
+    returns the raw kernel output."""
     from sam_cli.kernels.piston import stick_slip
 
     pst = spec.piston
-    n, steps = pst.n_runs, pst.steps
+    n, steps = pst.n_runs if n is None else n, pst.steps
     thin = pst.trace_every if keep_trace else 0
     points = -(-steps // thin) if thin else 1
     trace_t = np.zeros((n, points), dtype=np.int64)
@@ -138,17 +142,83 @@ def _tau_histogram(datasets, summary, tau, spec, prefix="hist/tau"):
     return fit_power_tail(counts.counts, edges, spec.piston.tau_fit_min)
 
 
-def run_stickslip(spec, progress=None):
-    """A single stick-slip experiment, or a phase scan when the spec has one."""
+FRESH_CHUNK = 1 << 16  # fresh configurations per kernel call (a checkpoint may follow each)
+
+
+def axes(spec):
+    """The piston's axes of work: fresh configurations and runs, or the
+    points of a scan; (size, step of shard boundaries) each."""
     if spec.scan is not None:
-        return run_scan(spec, progress)
+        return [(len(spec.scan.p or spec.scan.R_c), 1)]
+    return [(spec.piston.n_fresh, 1), (spec.piston.n_runs, 1)]
+
+
+def compute(spec, ranges, progress=None, stop=None):
+    """Fresh configurations and runs (or scan points) of the given ranges into a Partial."""
+    if spec.scan is not None:
+        return compute_scan(spec, ranges, progress, stop)
+    import numba
+
     pst = spec.piston
     args = piston_arguments(spec)
-    log_fs, log_fw = fresh_transmission(spec, args, [pst.alpha])
+    (f0, f1), (r0, r1) = ranges
+    total = (f1 - f0) + (r1 - r0)
+    part = Partial([[], []])
+    fs, fw = [], []
+    for first in range(f0, f1, FRESH_CHUNK):
+        end = min(first + FRESH_CHUNK, f1)
+        log_fs, log_fw = fresh_transmission(spec, args, [pst.alpha], first, end)
+        fs.append(log_fs[0])
+        fw.append(log_fw[0])
+        part.done[0] = [(f0, end)]
+        if progress:
+            progress(end - f0, total)
+        if stop is not None and stop() and (end < f1 or r1 > r0):
+            return _piston_part(spec, part, fs, fw, [])
+    pi = None
+    if pst.dynamics == "two-state" and r1 > r0:  # the reduction needs pi of all fresh configurations
+        pi = float(jam_probability(fresh_transmission(spec, args, [pst.alpha])[0])[0][0])
+    batch = numba.get_num_threads()  # runs are independent: the batch size does not change them
+    dyns = []
+    for first in range(r0, r1, batch):
+        n = min(batch, r1 - first)
+        dyns.append(run_dynamics(spec, args, pst.alpha, pst.p, pi, first, pst.trace_every > 0, n))
+        part.done[1] = [(r0, first + n)]
+        if progress:
+            progress((f1 - f0) + first + n - r0, total)
+        if stop is not None and stop() and first + n < r1:
+            break
+    return _piston_part(spec, part, fs, fw, dyns)
+
+
+def _piston_part(spec, part, fs, fw, dyns):
+    pst = spec.piston
+    part.arrays["log_fs"] = np.concatenate(fs) if fs else np.zeros(0)
+    part.arrays["log_fw"] = np.concatenate(fw) if fw else np.zeros(0)
+    points = -(-pst.steps // pst.trace_every) if pst.trace_every else 1
+    for name, width in (("trace_t", points), ("trace_F", points), ("counts", 5)):
+        part.arrays[name] = np.concatenate([d[name] for d in dyns]) if dyns else np.zeros((0, width), dtype=np.int64)
+    taus = [t for d in dyns for t in d["taus"]]
+    part.arrays["taus"] = np.concatenate(taus) if taus else np.zeros(0, dtype=np.int64)
+    part.arrays["n_taus"] = np.array([t.size for t in taus], dtype=np.int64)
+    return part
+
+
+def run_stickslip(spec, progress=None):
+    """A single stick-slip experiment, or a phase scan when the spec has one."""
+    return finish(spec, compute(spec, [(0, size) for size, _ in axes(spec)], progress))
+
+
+def finish(spec, part):
+    """The Result of a Partial: the experiment, or the scan."""
+    if spec.scan is not None:
+        return finish_scan(spec, part)
+    pst = spec.piston
+    log_fs, log_fw = part.arrays["log_fs"][None], part.arrays["log_fw"][None]
     pi, pi_err = (float(x[0]) for x in jam_probability(log_fs))
-    if progress:
-        progress(1, 2)
-    dyn = run_dynamics(spec, args, pst.alpha, pst.p, pi, 0, pst.trace_every > 0)
+    bounds = np.cumsum(np.r_[0, part.arrays["n_taus"]])
+    dyn = dict(trace_t=part.arrays["trace_t"], trace_F=part.arrays["trace_F"], counts=part.arrays["counts"],
+               taus=[part.arrays["taus"][a:b] for a, b in zip(bounds[:-1], bounds[1:])])
     stats, tau = dynamics_statistics(dyn, spec)
     pi_c = pst.p / (1 + pst.p)
     summary = dict(pi=pi, pi_err=pi_err, pi_c=pi_c, **stats, phase=phase_of(pi, pi_err, pi_c),
@@ -167,8 +237,6 @@ def run_stickslip(spec, progress=None):
         datasets["traces/F"] = Dataset(dyn["trace_F"] * pst.dF, "dF", f"piston force after every {pst.trace_every}-th step, (run, point)", resizable=True)
     x, x_err, lo, hi, status = _tau_histogram(datasets, summary, tau / pst.dt, spec)
     summary.update(tau_exponent=x, tau_exponent_err=x_err, tau_fit_min=lo, tau_fit_max=hi, tau_fit=status)
-    if progress:
-        progress(2, 2)
     return Result("stickslip", datasets, summary)
 
 
@@ -189,57 +257,88 @@ def critical_alpha(spec, args, lo, hi, pi_lo, pi_hi, target, iterations=14):
     return 0.5 * (lo + hi), float(np.sqrt(target * (1 - target) / n) / abs(slope))
 
 
-def run_scan(spec, progress=None):
-    """alpha_c(p) or alpha_c(R_c) at fixed b, each in two independent ways:
-    the root of pi(alpha) = p/(1+p) on fresh configurations (common random
-    numbers over alpha), and the zero of the drift of F in the dynamics."""
+TABLE = ("pi", "pi_err", "drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err")
+POINT = ("p", "R_c", "alpha_c", "alpha_c_err", "alpha_c_dynamics", "alpha_c_dynamics_err", "tau_exponent",
+         "tau_exponent_err", "tau_mean_exponent", "tau_mean_exponent_err", "slope_exponent", "slope_exponent_err")
+
+
+def scan_alphas(scan):
+    return np.linspace(scan.alpha_min, scan.alpha_max, scan.n_alpha)
+
+
+def compute_scan(spec, ranges, progress=None, stop=None):
+    """Scan points [lo, hi) into a Partial. Each point is computed apart from
+    the others: alpha_c(p) or alpha_c(R_c) in two independent ways, the root
+    of pi(alpha) = p/(1+p) on fresh configurations (common random numbers
+    over alpha), and the zero of the drift of F in the dynamics."""
+    (lo, hi), = ranges
     scan, pst = spec.scan, spec.piston
-    alphas = np.linspace(scan.alpha_min, scan.alpha_max, scan.n_alpha)
+    alphas = scan_alphas(scan)
     by_p = scan.p is not None
     values = scan.p if by_p else scan.R_c
     nv, na = len(values), alphas.size
-    table = {name: np.full((nv, na), np.nan) for name in ("pi", "pi_err", "drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err")}
-    per_value = {name: np.full(nv, np.nan) for name in (
-        "p", "R_c", "alpha_c", "alpha_c_err", "alpha_c_dynamics", "alpha_c_dynamics_err", "tau_exponent",
-        "tau_exponent_err", "tau_mean_exponent", "tau_mean_exponent_err", "slope_exponent", "slope_exponent_err")}
+    table = {name: np.full((hi - lo, na), np.nan) for name in TABLE}
+    per_value = {name: np.full(hi - lo, np.nan) for name in POINT}
     reasons = []
-    for i, value in enumerate(values):
+    end = lo
+    for i in range(lo, hi):
+        j, value = i - lo, values[i]
         p = value if by_p else pst.p
         R_c = None if by_p else value
         args = piston_arguments(spec, R_c)
-        per_value["p"][i] = p
-        per_value["R_c"][i] = value if not by_p else (spec.arching.R_c if spec.arching.enabled else np.nan)
+        per_value["p"][j] = p
+        per_value["R_c"][j] = value if not by_p else (spec.arching.R_c if spec.arching.enabled else np.nan)
         pi, pi_err = jam_probability(fresh_transmission(spec, args, alphas)[0])
-        table["pi"][i], table["pi_err"][i] = pi, pi_err
+        table["pi"][j], table["pi_err"][j] = pi, pi_err
         taus = []
         for k, alpha in enumerate(alphas):
             dyn = run_dynamics(spec, args, alpha, p, pi[k], (i * na + k) * pst.n_runs, False)
             stats, tau = dynamics_statistics(dyn, spec)
             taus.append(tau)
             for name in ("drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err"):
-                table[name][i, k] = stats[name]
+                table[name][j, k] = stats[name]
             if progress:
                 progress(i * na + k + 1, nv * na)
         target = p / (1 + p)
         a_c, a_err, k, why = find_crossing(alphas, pi, pi_err, target, "pi(alpha)", "p/(1+p)")
         if k >= 0:
             a_c, a_err = critical_alpha(spec, args, alphas[k], alphas[k + 1], pi[k], pi[k + 1], target)
-        d_c, d_err, _, why_d = find_crossing(alphas, table["drift"][i], table["drift_err"][i], 0.0, "the drift of F", "0")
-        per_value["alpha_c"][i], per_value["alpha_c_err"][i] = a_c, a_err
-        per_value["alpha_c_dynamics"][i], per_value["alpha_c_dynamics_err"][i] = d_c, d_err
+        d_c, d_err, _, why_d = find_crossing(alphas, table["drift"][j], table["drift_err"][j], 0.0, "the drift of F", "0")
+        per_value["alpha_c"][j], per_value["alpha_c_err"][j] = a_c, a_err
+        per_value["alpha_c_dynamics"][j], per_value["alpha_c_dynamics_err"][j] = d_c, d_err
         reasons.append("; ".join(r for r in (why, why_d) if r) or "ok")
         if np.isfinite(a_c):
             below = alphas < a_c
             above = alphas > a_c
-            per_value["tau_mean_exponent"][i], per_value["tau_mean_exponent_err"][i] = fit_log_log(
-                a_c - alphas[below], table["tau_mean"][i][below], table["tau_mean_err"][i][below], negate=True)
-            per_value["slope_exponent"][i], per_value["slope_exponent_err"][i] = fit_log_log(
-                alphas[above] - a_c, table["slope"][i][above], table["slope_err"][i][above])
+            per_value["tau_mean_exponent"][j], per_value["tau_mean_exponent_err"][j] = fit_log_log(
+                a_c - alphas[below], table["tau_mean"][j][below], table["tau_mean_err"][j][below], negate=True)
+            per_value["slope_exponent"][j], per_value["slope_exponent_err"][j] = fit_log_log(
+                alphas[above] - a_c, table["slope"][j][above], table["slope_err"][j][above])
             if below.any():
                 k = int(np.nonzero(below)[0][-1])
                 edges = histogram_edges(spec.histograms.tau)
                 fit = fit_power_tail(Counts.of(taus[k] / pst.dt, edges).counts, edges, pst.tau_fit_min)
-                per_value["tau_exponent"][i], per_value["tau_exponent_err"][i] = fit[0], fit[1]
+                per_value["tau_exponent"][j], per_value["tau_exponent_err"][j] = fit[0], fit[1]
+        end = i + 1
+        if stop is not None and stop() and end < hi:
+            break
+    done = end - lo
+    part = Partial([[(lo, end)]])
+    part.arrays.update({f"table/{name}": data[:done] for name, data in table.items()})
+    part.arrays.update({f"point/{name}": data[:done] for name, data in per_value.items()})
+    part.arrays["reason"] = np.array(reasons, dtype=object)
+    return part
+
+
+def finish_scan(spec, part):
+    """The Result of a scan's points."""
+    scan, pst = spec.scan, spec.piston
+    alphas = scan_alphas(scan)
+    by_p = scan.p is not None
+    table = {name: part.arrays[f"table/{name}"] for name in TABLE}
+    per_value = {name: part.arrays[f"point/{name}"] for name in POINT}
+    reasons = list(part.arrays["reason"])
+    nv, na = len(reasons), alphas.size
     datasets = {
         "scan/alpha": Dataset(alphas, "1", "the alpha grid of the scan"),
         "scan/reason": Dataset(np.array(reasons, dtype=object), "", "ok, or why an alpha_c is NaN"),

@@ -6,6 +6,7 @@ from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
 from sam_cli.observables import Counts, fit_power_tail, histogram_edges
+from sam_cli.shards import Partial
 
 SILOS_PER_CALL = 32
 FIRST_CAPACITY = 1024
@@ -40,19 +41,48 @@ def sweep_silos(spec, first, count, full=False):
     return [{name: arr[s, : counts[s]] for name, arr in zip(names, out)} for s in range(count)]
 
 
+def axes(spec):
+    """A sweep's one axis of work: (silos, step of shard boundaries)."""
+    return [(spec.ensemble.n_silos, 1)]
+
+
+def compute(spec, ranges, progress=None, stop=None):
+    """Sweep silos [lo, hi) into a Partial: their tables, row by row."""
+    (lo, hi), = ranges
+    N = spec.ensemble.n_silos
+    tables, end = [], lo
+    for first in range(lo, hi, SILOS_PER_CALL):
+        count = min(SILOS_PER_CALL, hi - first)
+        tables += sweep_silos(spec, first, count)
+        end = first + count
+        if progress is not None:
+            progress(end, N)
+        if stop is not None and stop() and end < hi:
+            break
+    part = Partial([[(lo, end)]])
+    tables = tables or [dict(R_c=np.zeros(0), W=np.zeros(0), dW=np.zeros(0), dW_bound=np.zeros(0),
+                             flips=np.zeros(0, dtype=np.int64))]
+    for name in ("R_c", "W", "dW", "dW_bound", "flips"):
+        part.arrays[name] = np.concatenate([t[name] for t in tables])
+    part.arrays["silo"] = np.concatenate([np.full(t["R_c"].size, lo + s, dtype=np.int64) for s, t in enumerate(tables)])
+    part.arrays["rows"] = np.array([t["R_c"].size for t in tables if t["R_c"].size], dtype=np.int64)
+    return part
+
+
 def run_sweep(spec, progress=None):
     """Sweep every silo of a resolved sweep-rc spec and measure the jumps."""
-    N = spec.ensemble.n_silos
-    sweep = spec.sweep
-    tables = []
-    for first in range(0, N, SILOS_PER_CALL):
-        tables += sweep_silos(spec, first, min(SILOS_PER_CALL, N - first))
-        if progress is not None:
-            progress(len(tables), N)
+    return finish(spec, compute(spec, [(0, spec.ensemble.n_silos)], progress))
 
-    column = {name: np.concatenate([t[name] for t in tables]) for name in tables[0]}
-    silo = np.concatenate([np.full(t["R_c"].size, s, dtype=np.int64) for s, t in enumerate(tables)])
-    W_before = np.concatenate([np.r_[np.nan, t["W"][:-1]] for t in tables])
+
+def finish(spec, part):
+    """The Result of the silos of a Partial: tables, jumps and their statistics."""
+    sweep = spec.sweep
+    column = {name: part.arrays[name] for name in ("R_c", "W", "dW", "dW_bound", "flips")}
+    silo = part.arrays["silo"]
+    present = np.unique(silo) if silo.size else np.zeros(0, dtype=np.int64)
+    N = part.arrays["rows"].size
+    first_row = np.r_[True, silo[1:] != silo[:-1]] if silo.size else np.zeros(0, dtype=bool)
+    W_before = np.where(first_row, np.nan, np.r_[np.nan, column["W"][:-1]])
     with np.errstate(invalid="ignore", divide="ignore"):
         delta = np.abs(column["dW"]) / W_before
     # A jump counts as a rearrangement when grains flipped and the jump of W
@@ -68,7 +98,8 @@ def run_sweep(spec, progress=None):
     gamma, gamma_err, lo, hi, status = fit_power_tail(counts.counts, edges, sweep.delta_fit_min, sweep.delta_fit_max)
 
     span = sweep.R_c_max - sweep.R_c_min
-    per_silo = np.bincount(silo[resolved], minlength=N) / span if span > 0 else np.full(N, np.nan)
+    per_silo = (np.bincount(np.searchsorted(present, silo[resolved]), minlength=N) / span if span > 0
+                else np.full(N, np.nan))
     summary = dict(
         n_silos=N,
         mode=sweep.mode,
