@@ -228,7 +228,7 @@ def _no_files_left(folder, out):
 def test_sigterm_or_ctrl_c_during_a_run_leaves_no_file(tmp_path, signum):
     """A real SIGTERM (or SIGINT, Ctrl-C) once the run has reported its first
     finished chunk in its log line (whatever the machine's speed): exit code
-    130, no file, no temporary file."""
+    130, no results file, no temporary file; the work done is in the checkpoint."""
     out = tmp_path / "big.h5"
     config = tmp_path / "big.toml"
     config.write_text(SMALL.replace("n_silos = 300", "n_silos = 20000000").replace("H = 40", "H = 400").format(out=out))
@@ -238,13 +238,15 @@ def test_sigterm_or_ctrl_c_during_a_run_leaves_no_file(tmp_path, signum):
     assert proc.poll() is None
     proc.send_signal(signum)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130 and "interrupted: nothing written" in err, err
+    assert proc.returncode == 130 and f"stopped by {signal.Signals(signum).name}" in err, err
     _no_files_left(tmp_path, out)
+    assert (tmp_path / "big.h5.partial").exists()  # the finished work, kept for --resume
 
 
 def test_sigterm_while_the_results_file_is_written_leaves_nothing(tmp_path):
     """SIGTERM once the temporary results file exists (the run is over, the
-    write under way): neither the output nor the temporary file is left."""
+    write under way): neither the output nor the temporary file is left (the
+    finished work goes to the checkpoint)."""
     out = tmp_path / "fields.h5"
     config = tmp_path / "fields.toml"
     config.write_text(SMALL.replace("L = 6", "L = 20").replace("H = 40", "H = 3000")
@@ -256,5 +258,6 @@ def test_sigterm_while_the_results_file_is_written_leaves_nothing(tmp_path):
         time.sleep(0.002)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130 and "interrupted: nothing written" in err, err
+    assert proc.returncode == 130 and "stopped by SIGTERM: all units done, results file not written" in err, err
     _no_files_left(tmp_path, out)
+    assert (tmp_path / "fields.h5.partial").exists()
