@@ -184,10 +184,10 @@ def merge(paths, partial=False, check_memory=None):
     specs or software versions, a shard given twice, and missing shards
     unless `partial` (then `.summary["missing_shards"]` lists them)."""
     import json
+    import tomllib
 
     from sam_cli import __version__, shards, store
     from sam_cli import spec as specs
-    from sam_cli.experiments import Result
 
     heads = []
     for path in paths:
@@ -210,8 +210,6 @@ def merge(paths, partial=False, check_memory=None):
     missing = sorted(set(range(1, n + 1)) - {k for k, _, _ in heads})
     if missing and not partial:
         raise UserError(heads[0][1], "shard_count", f"shards {', '.join(map(str, missing))} of {n} are missing (--partial merges what is there)")
-    import tomllib
-
     spec = specs.validate(tomllib.loads(first["spec_toml"]), heads[0][1])
     if check_memory is not None:
         check_memory(spec, heads[0][1])

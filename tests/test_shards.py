@@ -1,10 +1,7 @@
 """Shards of one run, merged, equal the unsharded run bit for bit."""
 
-import subprocess
-import sys
 
 import h5py
-import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -94,7 +91,7 @@ def test_shard_option_and_its_errors(tmp_path, monkeypatch):
                          ("slurm", "not inside a SLURM array task")):
         monkeypatch.delenv("SLURM_ARRAY_TASK_ID", raising=False)
         result = _cli(*base, "--shard", bad)
-        assert result.exit_code == 2 and f"error: command line: --shard: " in result.stderr and message in result.stderr
+        assert result.exit_code == 2 and "error: command line: --shard: " in result.stderr and message in result.stderr
     result = _cli(*base, "--shard", "1/2", "--set", "ensemble.target_error=0.01")
     assert result.exit_code == 2 and "ensemble.target_error: a run to a target error" in result.stderr
     monkeypatch.setenv("SLURM_ARRAY_TASK_ID", "7")
