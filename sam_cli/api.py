@@ -42,13 +42,6 @@ def set_threads(threads):
     return threads
 
 
-def module_of(kind):
-    """The experiment module of a kind: axes, compute, finish."""
-    import importlib
-
-    return importlib.import_module("sam_cli.experiments." + {"silo": "silo", "sweep-rc": "sweep_rc", "stickslip": "stickslip"}[kind])
-
-
 class Stopped(Exception):
     """A run stopped by a signal after writing its checkpoint."""
 
@@ -102,6 +95,7 @@ def run(spec, threads=None, progress=False, *, shard=None, checkpoint=None, chec
 def _compute(spec, report, shard, checkpoint, every, resume, stop):
     """The segment loop: compute the assigned ranges, keeping a checkpoint."""
     from sam_cli import shards
+    from sam_cli.experiments import module_of
 
     module = module_of(spec.kind)
     sizes = module.axes(spec)
@@ -218,6 +212,8 @@ def merge(paths, partial=False, check_memory=None):
         for _, path, _ in heads:
             _, _, datasets = store.read_results(path)
             yield shards.from_datasets({name: ds.data for name, ds in datasets.items()})
+
+    from sam_cli.experiments import module_of
 
     part = shards.combine(parts())
     result = module_of(spec.kind).finish(spec, part)

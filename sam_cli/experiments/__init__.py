@@ -39,12 +39,17 @@ class Result:
         return f"Result(kind={self.kind!r}, seed={getattr(self.spec, 'seed', None)}, datasets=[{names}])"
 
 
+MODULES = {"silo": ("silo", "run_silo"), "sweep-rc": ("sweep_rc", "run_sweep"), "stickslip": ("stickslip", "run_stickslip")}
+
+
+def module_of(kind):
+    """The module of a kind: `axes`, `compute` (a Partial of some ranges),
+    `finish` (the Result of a Partial) and its run function."""
+    import importlib
+
+    return importlib.import_module(f"sam_cli.experiments.{MODULES[kind][0]}")
+
+
 def experiment_of(kind):
     """The function that runs a spec of this kind: spec, progress -> Result."""
-    if kind == "silo":
-        from sam_cli.experiments.silo import run_silo as run
-    elif kind == "sweep-rc":
-        from sam_cli.experiments.sweep_rc import run_sweep as run
-    else:
-        from sam_cli.experiments.stickslip import run_stickslip as run
-    return run
+    return getattr(module_of(kind), MODULES[kind][1])
