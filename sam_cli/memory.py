@@ -28,7 +28,8 @@ def parts(spec, threads=None):
     if spec.kind == "silo":
         from sam_cli.experiments.silo import chunk_size
 
-        obs, N, chunk = spec.observables, spec.ensemble.n_silos, chunk_size(H, ncols)
+        obs, N = spec.observables, spec.ensemble.n_silos
+        chunk = min(chunk_size(H, ncols), N)
         # W and the wall load per silo, and the temporaries of their statistics
         out = [("per-silo W, wall load and their statistics", 5 * F8 * N, "ensemble.n_silos")]
         if obs.profile:
