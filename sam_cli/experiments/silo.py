@@ -4,7 +4,6 @@ import numpy as np
 
 from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
-from sam_cli.shards import Partial
 from sam_cli.lattice import grains_in_row, n_columns, on_lattice, total_grains
 from sam_cli.observables import (
     Counts,
@@ -16,6 +15,7 @@ from sam_cli.observables import (
     jackknife,
     weight_statistics,
 )
+from sam_cli.shards import Partial
 
 LAWS = {"uniform": 0, "band": 1, "beta": 2, "fixed": 3}
 JACKKNIFE_GROUPS = 16
