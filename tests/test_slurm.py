@@ -101,8 +101,10 @@ def _wait(env, job, states, timeout):
 
 @pytest.mark.slow
 def test_four_shards_and_the_merge_on_a_real_cluster_equal_one_run(cluster, tmp_path):
+    from sam_cli.kernels import jit
+
     env = dict(cluster, SAM=str(Path(os.sys.executable).with_name("sam")),
-               NUMBA_CACHE_DIR=str(Path.home() / ".cache" / "sam"))  # the session's compiled kernels
+               NUMBA_CACHE_DIR=str(jit.CACHE_DIR.parent))  # the kernels this session compiled
     config = tmp_path / "silo.toml"
     config.write_text(Path("configs/silo.toml").read_text().replace("n_silos = 10000", "n_silos = 600000"))
     out = subprocess.run([str(SCRIPTS / "submit.sh"), str(config), "4", str(tmp_path / "run"),
