@@ -59,21 +59,36 @@ def neumaier_add(total, comp, x):
     return t, comp
 
 
-LANES = 16  # silos side by side: one instruction updates the same grain of several silos
-
-
 @kernel()
-def grain(w_plus, w_minus, rk, c, law, q_lo, q_span, beta_a, arching, R_c, weighted, w_g):
-    """The load w of grain (column c) of a row with key rk, fed w+ and w-,
-    and its q+ after the slip rule (docs/model.md sections 2 and 3)."""
-    if weighted:
-        w = w_g + w_plus + w_minus
-    else:
-        w = w_plus + w_minus
-    q = draw_q(rk, c, law, q_lo, q_span, beta_a)
-    if arching:
-        q = slip_rule(q, w_plus, w_minus, w, R_c)
-    return w, q
+def propagate_row(
+    right, left, cur, ncols, rk, law, q_lo, q_span, beta_a, arching, R_c, weighted, w_g,
+    record, w_out, q_out,
+):
+    """Row n (buffer row cur = n & 1) from the shares of row n-1 (1 - cur).
+
+    Returns the row's total load W(n); with `record`, also writes w and q+
+    of its grains into w_out[c], q_out[c] (a loop-invariant test).
+    """
+    up = 1 - cur
+    total = 0.0
+    for c in range(cur, ncols, 2):
+        w_plus = right[up, c]  # from (c-1, n-1), ghost offset +1
+        w_minus = left[up, c + 2]  # from (c+1, n-1)
+        if weighted:
+            w = w_g + w_plus + w_minus
+        else:
+            w = w_plus + w_minus
+        q = draw_q(rk, c, law, q_lo, q_span, beta_a)
+        if arching:
+            q = slip_rule(q, w_plus, w_minus, w, R_c)
+        share = q * w
+        right[cur, c + 1] = share
+        left[cur, c + 1] = w - share
+        total += w
+        if record:
+            w_out[c] = w
+            q_out[c] = q
+    return total
 
 
 @kernel(parallel=True)
@@ -88,12 +103,6 @@ def silo_chunk(
     load taken by the walls); when the literal flags ask for them also
     row_sums[s, n] (the profile W(n)), bottom_rows[s, c] (w(c, H)), and the
     fields w and q+ of global silos below fields_w.shape[0].
-
-    LANES silos go side by side: the row buffers are [parity, column, lane]
-    with the lane contiguous, so that the loop over lanes vectorises (the
-    slip rule is selects). A last, short group is padded with copies that
-    are dropped. Every silo sees exactly the operations of a pass of its own,
-    so the bits do not depend on the lanes, the threads or the chunking.
     """
     literally(periodic)
     literally(law)
@@ -103,72 +112,35 @@ def silo_chunk(
     literally(bottom)
     literally(fields)
     ncols = 2 * L + 2 if periodic else 2 * L + 1
-    count = keys.shape[0]
-    n_fields = fields_w.shape[0] if fields else 0
-    for g in prange((count + LANES - 1) // LANES):
-        s0 = g * LANES
-        live = min(LANES, count - s0)
-        group_keys = np.full(LANES, keys[s0])
-        group_keys[:live] = keys[s0 : s0 + live]
-        right = np.zeros((2, ncols + 2, LANES))  # indexed by row parity
-        left = np.zeros((2, ncols + 2, LANES))
-        rk = np.zeros(LANES, dtype=np.uint64)
-        total = np.zeros(LANES)
-        w_rec = np.zeros((ncols, LANES))
-        q_rec = np.zeros((ncols, LANES))
-        abs_total = np.zeros(LANES)
-        abs_comp = np.zeros(LANES)
-        keep_field = fields and first_silo + s0 < n_fields
+    for s in prange(keys.shape[0]):
+        key = keys[s]
+        gs = first_silo + s
+        keep_field = fields and gs < fields_w.shape[0]
+        right = np.zeros((2, ncols + 2))  # indexed by row parity
+        left = np.zeros((2, ncols + 2))
+        scratch = np.zeros(ncols)
+        abs_total = 0.0
+        abs_comp = 0.0
+        rowsum = 0.0
         for n in range(H + 1):
             cur = n & 1
-            up = 1 - cur
-            for lane in range(LANES):
-                rk[lane] = row_key(group_keys[lane], n, PURPOSE_Q)
-                total[lane] = 0.0
+            rk = row_key(key, n, PURPOSE_Q)
             record = keep_field or (bottom and n == H)
-            for c in range(cur, ncols, 2):
-                from_left = right[up, c]  # from (c-1, n-1), ghost offset +1
-                from_right = left[up, c + 2]  # from (c+1, n-1)
-                to_right = right[cur, c + 1]
-                to_left = left[cur, c + 1]
-                if record:  # two loops, so that the common one has no stores to skip
-                    for lane in range(LANES):
-                        w, q = grain(from_left[lane], from_right[lane], rk[lane], c, law, q_lo, q_span, beta_a,
-                                     arching, R_c, weighted, w_g)
-                        share = q * w
-                        to_right[lane] = share
-                        to_left[lane] = w - share
-                        total[lane] += w
-                        w_rec[c, lane] = w
-                        q_rec[c, lane] = q
-                else:
-                    for lane in range(LANES):
-                        w, q = grain(from_left[lane], from_right[lane], rk[lane], c, law, q_lo, q_span, beta_a,
-                                     arching, R_c, weighted, w_g)
-                        share = q * w
-                        to_right[lane] = share
-                        to_left[lane] = w - share
-                        total[lane] += w
-            if record:
-                for lane in range(live):
-                    gs = first_silo + s0 + lane
-                    for c in range(cur, ncols, 2):
-                        if keep_field and gs < n_fields:
-                            fields_w[gs, n, c] = w_rec[c, lane]
-                            fields_q[gs, n, c] = q_rec[c, lane]
-                        if bottom and n == H:
-                            bottom_rows[s0 + lane, c] = w_rec[c, lane]
+            w_out = fields_w[gs, n] if keep_field else (bottom_rows[s] if bottom and n == H else scratch)
+            q_out = fields_q[gs, n] if keep_field else scratch
+            rowsum = propagate_row(
+                right, left, cur, ncols, rk, law, q_lo, q_span, beta_a, arching, R_c,
+                weighted, w_g, record, w_out, q_out,
+            )
+            if keep_field and bottom and n == H:
+                bottom_rows[s, :] = fields_w[gs, n]
             if periodic:
-                for lane in range(LANES):
-                    right[cur, 0, lane] = right[cur, ncols, lane]
-                    left[cur, ncols + 1, lane] = left[cur, 1, lane]
+                right[cur, 0] = right[cur, ncols]
+                left[cur, ncols + 1] = left[cur, 1]
             elif cur == 0 and n < H:
-                for lane in range(LANES):
-                    t, comp = neumaier_add(abs_total[lane], abs_comp[lane], left[cur, 1, lane])
-                    abs_total[lane], abs_comp[lane] = neumaier_add(t, comp, right[cur, ncols, lane])
+                abs_total, abs_comp = neumaier_add(abs_total, abs_comp, left[cur, 1])
+                abs_total, abs_comp = neumaier_add(abs_total, abs_comp, right[cur, ncols])
             if profile:
-                for lane in range(live):
-                    row_sums[s0 + lane, n] = total[lane]
-        for lane in range(live):
-            W[s0 + lane] = total[lane]
-            absorbed[s0 + lane] = abs_total[lane] + abs_comp[lane]
+                row_sums[s, n] = rowsum
+        W[s] = rowsum
+        absorbed[s] = abs_total + abs_comp
