@@ -200,14 +200,16 @@ def main():
         n = 20000 if H < 100 else 200
         keys = rng.silo_keys(1, 0, n)
         log_fs, log_fw, plain = np.zeros((1, n)), np.zeros((1, n)), np.zeros(n)
-        k = (args["L"], args["H"], args["law"], args["q_lo"], args["q_span"], args["beta_a"], args["arching"])
+        k = (args["L"], args["H"], args["q_lo"], args["q_span"], args["beta_a"])
+        exact = fresh_configurations(args["law"], args["arching"])
+        plain_kernel = fresh_configurations_plain(args["law"], args["arching"])
         times = {}
         for _ in range(2):
             t = time.perf_counter()
-            fresh_configurations(keys, *k, args["slip_gap"], args["one_sided"], np.array([0.9]), log_fs, log_fw)
+            exact(keys, *k, args["slip_gap"], args["one_sided"], np.array([0.9]), log_fs, log_fw)
             times["exact"] = time.perf_counter() - t
             t = time.perf_counter()
-            fresh_configurations_plain(keys, *k, R_c or 0.0, 0.9, plain)
+            plain_kernel(keys, *k, R_c or 0.0, 0.9, plain)
             times["plain"] = time.perf_counter() - t
         wrong = np.mean(np.isneginf(log_fs[0]) != (plain == 0.0))
         rows.append([f"{L} x {H}" + (" R_c = 0.5" if R_c else ", no arching"), f"{n / times['exact']:.3g}",

@@ -130,10 +130,11 @@ def _golden_minimum(f, lo, hi, tol=1e-10):
     return (a + b) / 2
 
 
-def _grid_then_golden(f, lo, hi, points=200):
-    """Locate the global minimum on a grid, then refine between neighbours."""
+def _grid_then_golden(f, lo, hi, points=200, f_grid=None):
+    """Locate the global minimum on a grid (f_grid(grid) evaluates it at
+    once, if given), then refine between neighbours."""
     grid = np.linspace(lo, hi, points)
-    values = np.array([f(x) for x in grid])
+    values = f_grid(grid) if f_grid is not None else np.array([f(x) for x in grid])
     k = int(np.argmin(values))
     x = _golden_minimum(f, grid[max(k - 1, 0)], grid[min(k + 1, points - 1)])
     return x, k in (0, points - 1)
@@ -155,7 +156,12 @@ def fit_janssen(profile):
         w_sat = f @ y / (f @ f)
         return w_sat, np.sum((y - w_sat * f) ** 2)
 
-    log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], np.log(0.05), np.log(1e4 * y.size))
+    def on_grid(log_lams):  # best() of every grid point at once; only the grid's argmin is used
+        f = -np.expm1(-n1 / np.exp(log_lams)[:, None])
+        w_sat = f @ y / np.einsum("ij,ij->i", f, f)
+        return np.sum((y - w_sat[:, None] * f) ** 2, axis=1)
+
+    log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], np.log(0.05), np.log(1e4 * y.size), f_grid=on_grid)
     if at_edge:
         return np.nan, np.nan, "no saturation inside the silo"
     return best(log_lam)[0], float(np.exp(log_lam)), "ok"

@@ -4,7 +4,7 @@ import numpy as np
 
 from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
-from sam_cli.lattice import grains_in_row, n_columns, on_lattice, total_grains
+from sam_cli.lattice import grains_in_row, n_columns, total_grains
 from sam_cli.observables import (
     Counts,
     MomentTree,
@@ -38,12 +38,11 @@ def kernel_arguments(spec):
         beta_a=grains.q_beta_a,
         arching=slips,
         R_c=arching.R_c if slips else 0.0,
-        weighted=w_g != 0.0,
         w_g=w_g,
     )
 
 
-BLOCK = 64  # silos: kernel chunks, shards and checkpoints start at multiples of it
+BLOCK = 64  # silos: the kernel's parallel tasks; chunks, shards and checkpoints start at multiples of it
 
 
 def chunk_size(H, ncols):
@@ -52,25 +51,55 @@ def chunk_size(H, ncols):
     return int(np.clip(2**22 // (H + 1 + ncols) // BLOCK * BLOCK, BLOCK, 16384))
 
 
-def run_chunk(spec, args, first, count, profile, bottom, fields_w=None, fields_q=None):
-    """Run silos first .. first+count-1; returns W, absorbed, row sums, bottom rows."""
+def kernel_pass(spec, args, first, count, pieces=None, w_edges=None, rows=False, bottom=False,
+                fields_w=None, fields_q=None):
+    """One kernel call over silos first .. first+count-1 (first a multiple of BLOCK).
+
+    `pieces`: chunk-relative silo indices where the profile's pieces start
+    (and count at the end) -- returns their Moments; `w_edges`: bin the
+    bottom row's w / <w> -- returns its Counts; `rows`, `bottom`: also return
+    W(n) and w(c, H) per silo. Returns a dict of what was asked for, with W and absorbed.
+    """
     from sam_cli.kernels.silo import silo_chunk
 
-    ncols = n_columns(args["L"], args["periodic"])
-    W = np.zeros(count)
-    absorbed = np.zeros(count)
-    row_sums = np.zeros((count, args["H"] + 1) if profile else (1, 1))
-    bottom_rows = np.zeros((count, ncols) if bottom else (1, 1))
-    fields = fields_w is not None
-    if not fields:
-        fields_w = fields_q = np.zeros((1, 1, 1))
-    silo_chunk(
-        rng.silo_keys(spec.seed, first, count), first,
-        args["L"], args["H"], args["periodic"], args["law"], args["q_lo"], args["q_span"],
-        args["beta_a"], args["arching"], args["R_c"], args["weighted"], args["w_g"],
-        W, absorbed, profile, row_sums, bottom, bottom_rows, fields, fields_w, fields_q,
+    L, H = args["L"], args["H"]
+    ncols = n_columns(L, args["periodic"])
+    blocks = -(-count // BLOCK)
+    out = dict(W=np.zeros(count), absorbed=np.zeros(count))
+    piece_start = np.asarray(pieces if pieces is not None else [0], dtype=np.int64)
+    n_pieces = piece_start.size - 1
+    block_piece = np.searchsorted(piece_start[:-1], np.arange(blocks + 1) * BLOCK).astype(np.int64)
+    piece_mean, piece_m2 = np.zeros((n_pieces, H + 1)), np.zeros((n_pieces, H + 1))
+    edges = np.zeros(1) if w_edges is None else np.asarray(w_edges, dtype=np.float64)
+    w_counts = np.zeros((0 if w_edges is None else blocks, edges.size + 1), dtype=np.int64)
+    row_sums = np.zeros((count, H + 1) if rows else (0, 0))
+    bottom_rows = np.zeros((count, ncols) if bottom else (0, 0))
+    if fields_w is None:
+        fields_w = fields_q = np.zeros((0, 0, 0))
+    silo_chunk(args["law"], args["arching"])(
+        rng.silo_keys(spec.seed, first, count), first, BLOCK, L, H, args["periodic"],
+        args["q_lo"], args["q_span"], args["beta_a"], args["R_c"], args["w_g"], out["W"], out["absorbed"],
+        piece_start, block_piece, piece_mean, piece_m2, edges, w_counts,
+        row_sums, bottom_rows, fields_w, fields_q,
     )
-    return W, absorbed, row_sums, bottom_rows
+    if n_pieces:
+        out["pieces"] = [Moments(int(piece_start[k + 1] - piece_start[k]), piece_mean[k], piece_m2[k])
+                         for k in range(n_pieces)]
+    if w_edges is not None:
+        packed = w_counts.sum(axis=0)
+        out["w_counts"] = Counts(packed[:-2], int(packed[-2]), int(packed[-1]))
+    if rows:
+        out["row_sums"] = row_sums
+    if bottom:
+        out["bottom_rows"] = bottom_rows
+    return out
+
+
+def run_chunk(spec, args, first, count, profile, bottom, fields_w=None, fields_q=None):
+    """Run silos first .. first+count-1; returns W, absorbed, and per silo
+    the row sums W(n) (with `profile`) and the bottom rows w(c, H) (with `bottom`)."""
+    out = kernel_pass(spec, args, first, count, rows=profile, bottom=bottom, fields_w=fields_w, fields_q=fields_q)
+    return out["W"], out["absorbed"], out.get("row_sums"), out.get("bottom_rows")
 
 
 def axes(spec):
@@ -101,10 +130,8 @@ def compute(spec, ranges, progress=None, stop=None):
     chunk = chunk_size(H, ncols)
     bounds = group_bounds(N)
     trees = [MomentTree() for _ in bounds[:-1]]
-    bottom_mask = on_lattice(L, H, periodic)
-    n_bottom = int(bottom_mask.sum())
-    w_edges = histogram_edges(spec.histograms.w_bottom)
-    w_counts = Counts(np.zeros(w_edges.size - 1, dtype=np.int64))
+    w_edges = histogram_edges(spec.histograms.w_bottom) if obs.hist_w_bottom else None
+    w_counts = Counts(np.zeros(w_edges.size - 1, dtype=np.int64)) if obs.hist_w_bottom else None
     W, absorbed = np.zeros(hi - lo), np.zeros(hi - lo)
     fields_w = fields_q = None
     if obs.fields:
@@ -113,22 +140,18 @@ def compute(spec, ranges, progress=None, stop=None):
     end = lo
     for first in range(lo, hi, chunk):
         count = min(chunk, hi - first)
-        W_c, abs_c, row_sums, bottom_rows = run_chunk(
-            spec, args, first, count, obs.profile, obs.hist_w_bottom, fields_w, fields_q
-        )
-        W[first - lo : first - lo + count] = W_c
-        absorbed[first - lo : first - lo + count] = abs_c
+        # pieces: the blocks of this chunk, cut at the jackknife groups' bounds
+        starts = sorted(set(range(first, first + count, BLOCK)) | {g for g in bounds if first < g < first + count})
+        pieces = np.array(starts + [first + count]) - first if obs.profile else None
+        out = kernel_pass(spec, args, first, count, pieces, w_edges, fields_w=fields_w, fields_q=fields_q)
+        W[first - lo : first - lo + count] = out["W"]
+        absorbed[first - lo : first - lo + count] = out["absorbed"]
         if obs.profile:
-            for g in range(len(trees)):
-                # pieces: the blocks of this chunk, cut at the group's bounds
-                for b0 in range(first, first + count, BLOCK):
-                    p0, p1 = max(b0, bounds[g]), min(b0 + BLOCK, first + count, bounds[g + 1])
-                    if p1 > p0:
-                        piece = b0 // BLOCK - bounds[g] // BLOCK
-                        trees[g].push(piece, 1, Moments.of(row_sums[p0 - first : p1 - first]))
+            for p0, moments in zip(starts, out["pieces"]):
+                g = int(np.searchsorted(bounds, p0, side="right")) - 1
+                trees[g].push(p0 // BLOCK - bounds[g] // BLOCK, 1, moments)
         if obs.hist_w_bottom:
-            v = bottom_rows[:, bottom_mask] / (W_c[:, None] / n_bottom)
-            w_counts = w_counts.merge(Counts.of(v, w_edges))
+            w_counts = w_counts.merge(out["w_counts"])
         end = first + count
         if progress is not None:
             progress(end, N)

@@ -34,8 +34,7 @@ def piston_arguments(spec, R_c=None):
 
 
 def _kernel_args(args):
-    return (args["L"], args["H"], args["law"], args["q_lo"], args["q_span"], args["beta_a"],
-            args["arching"], args["slip_gap"], args["one_sided"])
+    return args["L"], args["H"], args["q_lo"], args["q_span"], args["beta_a"], args["slip_gap"], args["one_sided"]
 
 
 def fresh_transmission(spec, args, alphas, first=0, end=None):
@@ -47,8 +46,9 @@ def fresh_transmission(spec, args, alphas, first=0, end=None):
     end = spec.piston.n_fresh if end is None else end
     log_fs = np.zeros((len(alphas), end - first))
     log_fw = np.zeros((len(alphas), end - first))
-    fresh_configurations(rng.silo_keys(spec.seed, first, end - first), *_kernel_args(args),
-                         np.asarray(alphas, dtype=float), log_fs, log_fw)
+    fresh_configurations(args["law"], args["arching"])(
+        rng.silo_keys(spec.seed, first, end - first), *_kernel_args(args), np.asarray(alphas, dtype=float), log_fs, log_fw
+    )
     return log_fs, log_fw
 
 
@@ -74,9 +74,9 @@ def run_dynamics(spec, args, alpha, p, pi, first_run, keep_trace, n=None):
     taus = np.zeros((n, steps // 2 + 1), dtype=np.int64)
     n_taus = np.zeros(n, dtype=np.int64)
     counts = np.zeros((n, 5), dtype=np.int64)
-    stick_slip(
+    stick_slip(pst.dynamics == "two-state", args["law"], args["arching"])(
         rng.silo_keys(spec.seed, RUN_OFFSET + first_run, n), steps, p, thin,
-        pst.dynamics == "two-state", pi if pi is not None else 0.0, *_kernel_args(args), alpha,
+        pi if pi is not None else 0.0, *_kernel_args(args), alpha,
         trace_t, trace_F, taus, n_taus, counts,
     )
     return dict(trace_t=trace_t, trace_F=trace_F, taus=[taus[r, : n_taus[r]] for r in range(n)], counts=counts)

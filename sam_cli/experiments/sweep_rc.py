@@ -29,10 +29,9 @@ def sweep_silos(spec, first, count, full=False):
     while True:
         out = [np.zeros((count, capacity)) for _ in range(4)] + [np.zeros((count, capacity), dtype=np.int64)]
         counts = np.zeros(count, dtype=np.int64)
-        sweep_chunk(
-            keys, lattice.L, lattice.depth, lattice.boundary == "periodic", LAWS[grains.q_law],
-            0.5 - grains.q_delta, 2.0 * grains.q_delta, grains.q_beta_a, grains.weight,
-            R_grid, exact, sweep.R_c_max, full, *out, counts,
+        sweep_chunk(lattice.boundary == "periodic", LAWS[grains.q_law], exact)(
+            keys, lattice.L, lattice.depth, 0.5 - grains.q_delta, 2.0 * grains.q_delta, grains.q_beta_a,
+            grains.weight, R_grid, sweep.R_c_max, full, *out, counts,
         )
         if np.all(counts >= 0):
             break

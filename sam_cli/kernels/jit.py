@@ -17,6 +17,7 @@ With none writable, kernels compile in every process.
 """
 
 import ast
+import functools
 import hashlib
 import os
 import platform
@@ -109,3 +110,13 @@ def kernel(parallel=False):
             config.CACHE_DIR = previous
 
     return decorate
+
+
+def specialised(factory):
+    """A kernel factory memoised on its flags: factory(*flags) returns a
+    kernel that reads the flags as closure constants, so numba compiles (and
+    caches, keyed on the closure's values) one machine code per combination
+    and removes the branches of the effects that are off. Plain calls then
+    dispatch directly; numba's `literally` would re-type the kernel on every
+    call (0.17 s each)."""
+    return functools.cache(factory)

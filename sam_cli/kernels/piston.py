@@ -18,9 +18,9 @@ outward share (docs/model.md section 6, "as in section 2").
 import math
 
 import numpy as np
-from numba import literally, prange
+from numba import prange
 
-from sam_cli.kernels.jit import kernel
+from sam_cli.kernels.jit import kernel, specialised
 from sam_cli.kernels.silo import draw_q
 from sam_cli.rng import PURPOSE_Q, PURPOSE_WALL, row_key, site_draw, to_unit
 
@@ -123,89 +123,96 @@ def transmission(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_si
     return NEG_INF, log_wall
 
 
-@kernel(parallel=True)
-def fresh_configurations(keys, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alphas, log_fs, log_fw):
-    """Transmission of every configuration of `keys` at every alpha of
-    `alphas` (common random numbers): log_fs[k, j], log_fw[k, j]."""
-    literally(law)
-    literally(arching)
-    for j in prange(keys.shape[0]):
-        right = np.full((2, 2 * L + 3), NEG_INF)
-        left = np.full((2, 2 * L + 3), NEG_INF)
-        for k in range(alphas.shape[0]):
-            log_fs[k, j], log_fw[k, j] = transmission(
-                keys[j], L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alphas[k], right, left
-            )
+@specialised
+def fresh_configurations(law, arching):
+    """The fresh-configuration kernel for one q law and slip rule."""
+
+    @kernel(parallel=True)
+    def run(keys, L, H, q_lo, q_span, beta_a, slip_gap, one_sided, alphas, log_fs, log_fw):
+        """Transmission of every configuration of `keys` at every alpha of
+        `alphas` (common random numbers): log_fs[k, j], log_fw[k, j]."""
+        for j in prange(keys.shape[0]):
+            right = np.full((2, 2 * L + 3), NEG_INF)
+            left = np.full((2, 2 * L + 3), NEG_INF)
+            for k in range(alphas.shape[0]):
+                log_fs[k, j], log_fw[k, j] = transmission(
+                    keys[j], L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alphas[k], right, left
+                )
+
+    return run
 
 
-@kernel(parallel=True)
-def stick_slip(
-    run_keys, steps, p, thin, two_state, pi, L, H, law, q_lo, q_span, beta_a, arching, slip_gap,
-    one_sided, alpha, trace_t, trace_F, taus, n_taus, counts,
-):
-    """Stick-slip dynamics of F (in units of dF) and t (in units of dt), one
-    run per key, `steps` steps each (a step is a stick or a slip).
+@specialised
+def stick_slip(two_state, law, arching):
+    """The stick-slip kernel for one kind of dynamics, q law and slip rule."""
 
-    stick (jammed, or F = 0): F += 1, t += 1, redraw with probability p;
-    slip: F -= 1, redraw. With `two_state` a redrawn configuration is jammed
-    with probability pi instead of being propagated (the two-state chain).
-    Writes every thin-th (t, F), the return times to F = 0 (taus[r, :n_taus[r]]),
-    and counts[r] = (sticks, slips, sticks at F > 0, F_end, t_end).
-    """
-    literally(two_state)
-    literally(law)
-    literally(arching)
-    for r in prange(run_keys.shape[0]):
-        right = np.full((2, 2 * L + 3), NEG_INF)
-        left = np.full((2, 2 * L + 3), NEG_INF)
-        config_key = row_key(run_keys[r], 0, PURPOSE_CONFIG)
-        redraw_key = row_key(run_keys[r], 0, PURPOSE_REDRAW)
-        j = 0
-        if two_state:
-            jammed = to_unit(site_draw(config_key, j)) < pi
-        else:
-            jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a, arching,
-                                  slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
-        F = 0
-        t = 0
-        last_zero = 0
-        sticks = 0
-        slips = 0
-        bulk_sticks = 0
-        nt = 0
-        for k in range(steps):
-            redraw = False
-            if F == 0 or jammed:
-                if F > 0:
-                    bulk_sticks += 1
-                F += 1
-                t += 1
-                sticks += 1
-                redraw = to_unit(site_draw(redraw_key, k)) < p
+    @kernel(parallel=True)
+    def run(
+        run_keys, steps, p, thin, pi, L, H, q_lo, q_span, beta_a, slip_gap,
+        one_sided, alpha, trace_t, trace_F, taus, n_taus, counts,
+    ):
+        """Stick-slip dynamics of F (in units of dF) and t (in units of dt), one
+        run per key, `steps` steps each (a step is a stick or a slip).
+
+        stick (jammed, or F = 0): F += 1, t += 1, redraw with probability p;
+        slip: F -= 1, redraw. With `two_state` a redrawn configuration is jammed
+        with probability pi instead of being propagated (the two-state chain).
+        Writes every thin-th (t, F), the return times to F = 0 (taus[r, :n_taus[r]]),
+        and counts[r] = (sticks, slips, sticks at F > 0, F_end, t_end).
+        """
+        for r in prange(run_keys.shape[0]):
+            right = np.full((2, 2 * L + 3), NEG_INF)
+            left = np.full((2, 2 * L + 3), NEG_INF)
+            config_key = row_key(run_keys[r], 0, PURPOSE_CONFIG)
+            redraw_key = row_key(run_keys[r], 0, PURPOSE_REDRAW)
+            j = 0
+            if two_state:
+                jammed = to_unit(site_draw(config_key, j)) < pi
             else:
-                F -= 1
-                slips += 1
-                redraw = True
-                if F == 0:
-                    taus[r, nt] = t - last_zero
-                    nt += 1
-                    last_zero = t
-            if redraw:
-                j += 1
-                if two_state:
-                    jammed = to_unit(site_draw(config_key, j)) < pi
+                jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a, arching,
+                                      slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
+            F = 0
+            t = 0
+            last_zero = 0
+            sticks = 0
+            slips = 0
+            bulk_sticks = 0
+            nt = 0
+            for k in range(steps):
+                redraw = False
+                if F == 0 or jammed:
+                    if F > 0:
+                        bulk_sticks += 1
+                    F += 1
+                    t += 1
+                    sticks += 1
+                    redraw = to_unit(site_draw(redraw_key, k)) < p
                 else:
-                    jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a,
-                                          arching, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
-            if thin > 0 and k % thin == 0:
-                trace_t[r, k // thin] = t
-                trace_F[r, k // thin] = F
-        n_taus[r] = nt
-        counts[r, 0] = sticks
-        counts[r, 1] = slips
-        counts[r, 2] = bulk_sticks
-        counts[r, 3] = F
-        counts[r, 4] = t
+                    F -= 1
+                    slips += 1
+                    redraw = True
+                    if F == 0:
+                        taus[r, nt] = t - last_zero
+                        nt += 1
+                        last_zero = t
+                if redraw:
+                    j += 1
+                    if two_state:
+                        jammed = to_unit(site_draw(config_key, j)) < pi
+                    else:
+                        jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a,
+                                              arching, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
+                if thin > 0 and k % thin == 0:
+                    trace_t[r, k // thin] = t
+                    trace_F[r, k // thin] = F
+            n_taus[r] = nt
+            counts[r, 0] = sticks
+            counts[r, 1] = slips
+            counts[r, 2] = bulk_sticks
+            counts[r, 3] = F
+            counts[r, 4] = t
+
+    return run
 
 
 @kernel()
@@ -254,12 +261,16 @@ def transmission_plain(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha
     return F_s, F_w
 
 
-@kernel(parallel=True)
-def fresh_configurations_plain(keys, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, F_s):
-    """F_s of every configuration by the plain method (for the cost study)."""
-    literally(law)
-    literally(arching)
-    for j in prange(keys.shape[0]):
-        right = np.zeros((2, 2 * L + 3))
-        left = np.zeros((2, 2 * L + 3))
-        F_s[j] = transmission_plain(keys[j], L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left)[0]
+@specialised
+def fresh_configurations_plain(law, arching):
+    """The plain-float fresh-configuration kernel for one q law and slip rule."""
+
+    @kernel(parallel=True)
+    def run(keys, L, H, q_lo, q_span, beta_a, R_c, alpha, F_s):
+        """F_s of every configuration by the plain method (for the cost study)."""
+        for j in prange(keys.shape[0]):
+            right = np.zeros((2, 2 * L + 3))
+            left = np.zeros((2, 2 * L + 3))
+            F_s[j] = transmission_plain(keys[j], L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left)[0]
+
+    return run

@@ -7,17 +7,20 @@ load from one side only and its outward share leaves the lattice (it is
 added to `absorbed`); periodic walls copy the opposite edge into the ghosts.
 Two buffer rows alternate by row parity, so memory per silo is O(L).
 
-The effect flags (`periodic`, `law`, `arching`, `weighted`) and the
-observable flags are compile-time literals: numba compiles one specialised
-kernel per combination and caches it, so an effect or observable that is off
-costs nothing in the hot loop.
+LANES silos are propagated side by side (the buffers are [parity, column,
+lane]), so that one vector instruction updates the same grain of several
+silos. Only the q law and the slip rule change the grain loop; they are
+constants of the kernel's closure (one machine code per pair, compiled once
+and cached). Walls, the grain weight and the observables are decided per row
+or per silo, outside the grain loop, so an observable that is off costs one
+test per row, and w_g = 0 adds an exact zero.
 """
 
 import numpy as np
-from numba import literally, prange
+from numba import prange
 from numba.extending import register_jitable
 
-from sam_cli.kernels.jit import kernel
+from sam_cli.kernels.jit import kernel, specialised
 from sam_cli.rng import PURPOSE_Q, beta_symmetric, row_key, site_draw, to_unit
 
 LAW_UNIFORM, LAW_BAND, LAW_BETA, LAW_FIXED = 0, 1, 2, 3
@@ -59,88 +62,181 @@ def neumaier_add(total, comp, x):
     return t, comp
 
 
-@kernel()
-def propagate_row(
-    right, left, cur, ncols, rk, law, q_lo, q_span, beta_a, arching, R_c, weighted, w_g,
-    record, w_out, q_out,
-):
-    """Row n (buffer row cur = n & 1) from the shares of row n-1 (1 - cur).
+LANES = 16  # silos side by side: one instruction updates the same grain of several silos
 
-    Returns the row's total load W(n); with `record`, also writes w and q+
-    of its grains into w_out[c], q_out[c] (a loop-invariant test).
-    """
-    up = 1 - cur
-    total = 0.0
-    for c in range(cur, ncols, 2):
-        w_plus = right[up, c]  # from (c-1, n-1), ghost offset +1
-        w_minus = left[up, c + 2]  # from (c+1, n-1)
-        if weighted:
-            w = w_g + w_plus + w_minus
+
+@register_jitable
+def bin_of(v, edges):
+    """Bin of v as np.histogram counts it (edges[i] <= v < edges[i+1], the
+    last bin closed): 0 .. nbins-1, nbins for underflow, nbins+1 for
+    overflow, -1 for NaN (counted nowhere, as np.histogram does)."""
+    nbins = edges.shape[0] - 1
+    if v < edges[0]:
+        return nbins
+    if v > edges[nbins]:
+        return nbins + 1
+    if not v >= edges[0]:
+        return -1
+    lo, hi = 0, nbins
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if edges[mid] <= v:
+            lo = mid
         else:
-            w = w_plus + w_minus
-        q = draw_q(rk, c, law, q_lo, q_span, beta_a)
-        if arching:
-            q = slip_rule(q, w_plus, w_minus, w, R_c)
-        share = q * w
-        right[cur, c + 1] = share
-        left[cur, c + 1] = w - share
-        total += w
-        if record:
-            w_out[c] = w
-            q_out[c] = q
-    return total
+            hi = mid
+    return lo
 
 
-@kernel(parallel=True)
-def silo_chunk(
-    keys, first_silo, L, H, periodic, law, q_lo, q_span, beta_a, arching, R_c,
-    weighted, w_g, W, absorbed, profile, row_sums, bottom, bottom_rows,
-    fields, fields_w, fields_q,
-):
-    """Propagate the silos with keys `keys` (silo indices first_silo, ...).
+@register_jitable
+def grain(w_plus, w_minus, rk, c, law, q_lo, q_span, beta_a, arching, R_c, w_g):
+    """The load w of the grain in column c of a row with key rk, fed w+ (from
+    the upper left) and w-, and its q+ after the slip rule (docs/model.md
+    sections 2 and 3). With w_g = 0, w_g + w+ + w- is w+ + w- bit for bit."""
+    w = w_g + w_plus + w_minus
+    q = draw_q(rk, c, law, q_lo, q_span, beta_a)
+    if arching:
+        q = slip_rule(q, w_plus, w_minus, w, R_c)
+    return w, q
 
-    Writes W[s] (the apparent weight, docs/model.md section 2) and absorbed[s] (the
-    load taken by the walls); when the literal flags ask for them also
-    row_sums[s, n] (the profile W(n)), bottom_rows[s, c] (w(c, H)), and the
-    fields w and q+ of global silos below fields_w.shape[0].
-    """
-    literally(periodic)
-    literally(law)
-    literally(arching)
-    literally(weighted)
-    literally(profile)
-    literally(bottom)
-    literally(fields)
-    ncols = 2 * L + 2 if periodic else 2 * L + 1
-    for s in prange(keys.shape[0]):
-        key = keys[s]
-        gs = first_silo + s
-        keep_field = fields and gs < fields_w.shape[0]
-        right = np.zeros((2, ncols + 2))  # indexed by row parity
-        left = np.zeros((2, ncols + 2))
-        scratch = np.zeros(ncols)
-        abs_total = 0.0
-        abs_comp = 0.0
-        rowsum = 0.0
-        for n in range(H + 1):
-            cur = n & 1
-            rk = row_key(key, n, PURPOSE_Q)
-            record = keep_field or (bottom and n == H)
-            w_out = fields_w[gs, n] if keep_field else (bottom_rows[s] if bottom and n == H else scratch)
-            q_out = fields_q[gs, n] if keep_field else scratch
-            rowsum = propagate_row(
-                right, left, cur, ncols, rk, law, q_lo, q_span, beta_a, arching, R_c,
-                weighted, w_g, record, w_out, q_out,
-            )
-            if keep_field and bottom and n == H:
-                bottom_rows[s, :] = fields_w[gs, n]
-            if periodic:
-                right[cur, 0] = right[cur, ncols]
-                left[cur, ncols + 1] = left[cur, 1]
-            elif cur == 0 and n < H:
-                abs_total, abs_comp = neumaier_add(abs_total, abs_comp, left[cur, 1])
-                abs_total, abs_comp = neumaier_add(abs_total, abs_comp, right[cur, ncols])
+
+@specialised
+def silo_chunk(law, arching):
+    """The silo kernel for one q law and slip rule (compiled once per pair)."""
+
+    @kernel(parallel=True)
+    def chunk(
+        keys, first_silo, block, L, H, periodic, q_lo, q_span, beta_a, R_c, w_g,
+        W, absorbed, piece_start, block_piece, piece_mean, piece_m2, w_edges, w_counts,
+        row_sums, bottom_rows, fields_w, fields_q,
+    ):
+        """Propagate the silos with keys `keys` (silo indices first_silo, ...;
+        first_silo a multiple of `block`, the silos of one parallel task).
+
+        Always writes W[s] (the apparent weight, docs/model.md section 2) and
+        absorbed[s] (the load taken by the walls). The observables are filled
+        in the same pass when their arrays are not empty:
+        - the profile W(n): piece k = silos piece_start[k] .. piece_start[k+1]-1
+          of the chunk (pieces of block b: block_piece[b] .. block_piece[b+1]-1)
+          gets the mean and the sum of squared deviations of W(n) over its silos
+          in piece_mean[k, n], piece_m2[k, n], summed in silo order exactly as
+          observables.Moments.of does;
+        - w_counts[b]: the histogram of w(i, H) / (W / grains of row H) over the
+          silos of block b, on w_edges, with underflow and overflow last;
+        - row_sums[s, n] and bottom_rows[s, c]: W(n) and w(c, H) per silo (tests);
+        - fields_w, fields_q: w and q+ of global silos below fields_w.shape[0].
+
+        LANES silos go side by side: the row buffers are [parity, column, lane]
+        with the lane contiguous, so that the loop over lanes vectorises (the
+        slip rule is selects). A last, short group is padded with copies that
+        are dropped. Every silo sees exactly the operations of a pass of its own,
+        so the bits do not depend on the lanes, the threads or the chunking.
+        The law and the slip rule are constants of the closure; everything else
+        is decided per row or per silo, outside the grain loop.
+        """
+        ncols = 2 * L + 2 if periodic else 2 * L + 1
+        count = keys.shape[0]
+        n_fields = fields_w.shape[0]
+        profile = piece_mean.shape[0] > 0
+        rows = row_sums.shape[0] > 0
+        hist = w_counts.shape[0] > 0
+        bottom_out = bottom_rows.shape[0] > 0
+        n_bottom = L + 1 if (H % 2 == 0 or periodic) else L
+        for b in prange((count + block - 1) // block):
+            b0 = b * block
+            b1 = min(b0 + block, count)
+            right = np.zeros((2, ncols + 2, LANES))  # indexed by row parity
+            left = np.zeros((2, ncols + 2, LANES))
+            rk = np.zeros(LANES, dtype=np.uint64)
+            total = np.zeros(LANES)
+            w_rec = np.zeros((ncols, LANES))
+            q_rec = np.zeros((ncols, LANES))
+            abs_total = np.zeros(LANES)
+            abs_comp = np.zeros(LANES)
+            sums = np.zeros((H + 1 if profile else 0, block))  # W(n) of the block's silos
+            for s0 in range(b0, b1, LANES):
+                live = min(LANES, count - s0)
+                group_keys = np.full(LANES, keys[s0])
+                group_keys[:live] = keys[s0 : s0 + live]
+                right[:] = 0.0
+                left[:] = 0.0
+                abs_total[:] = 0.0
+                abs_comp[:] = 0.0
+                keep_field = first_silo + s0 < n_fields
+                for n in range(H + 1):
+                    cur = n & 1
+                    up = 1 - cur
+                    for lane in range(LANES):
+                        rk[lane] = row_key(group_keys[lane], n, PURPOSE_Q)
+                        total[lane] = 0.0
+                    record = keep_field or (n == H and (hist or bottom_out))
+                    if record:  # two loops, so that the common one has no stores to skip
+                        for c in range(cur, ncols, 2):
+                            for lane in range(LANES):
+                                w, q = grain(right[up, c, lane], left[up, c + 2, lane], rk[lane], c, law, q_lo,
+                                             q_span, beta_a, arching, R_c, w_g)
+                                share = q * w
+                                right[cur, c + 1, lane] = share
+                                left[cur, c + 1, lane] = w - share
+                                total[lane] += w
+                                w_rec[c, lane] = w
+                                q_rec[c, lane] = q
+                    else:
+                        for c in range(cur, ncols, 2):
+                            for lane in range(LANES):
+                                w, q = grain(right[up, c, lane], left[up, c + 2, lane], rk[lane], c, law, q_lo,
+                                             q_span, beta_a, arching, R_c, w_g)
+                                share = q * w
+                                right[cur, c + 1, lane] = share
+                                left[cur, c + 1, lane] = w - share
+                                total[lane] += w
+                    if record:
+                        for lane in range(live):
+                            s = s0 + lane
+                            gs = first_silo + s
+                            if gs < n_fields:
+                                for c in range(cur, ncols, 2):
+                                    fields_w[gs, n, c] = w_rec[c, lane]
+                                    fields_q[gs, n, c] = q_rec[c, lane]
+                            if n == H and bottom_out:
+                                for c in range(cur, ncols, 2):
+                                    bottom_rows[s, c] = w_rec[c, lane]
+                            if n == H and hist:
+                                mean = total[lane] / n_bottom
+                                for c in range(cur, ncols, 2):
+                                    k = bin_of(w_rec[c, lane] / mean, w_edges)
+                                    if k >= 0:
+                                        w_counts[b, k] += 1
+                    if periodic:
+                        for lane in range(LANES):
+                            right[cur, 0, lane] = right[cur, ncols, lane]
+                            left[cur, ncols + 1, lane] = left[cur, 1, lane]
+                    elif cur == 0 and n < H:
+                        for lane in range(LANES):
+                            t, comp = neumaier_add(abs_total[lane], abs_comp[lane], left[cur, 1, lane])
+                            abs_total[lane], abs_comp[lane] = neumaier_add(t, comp, right[cur, ncols, lane])
+                    if profile:
+                        for lane in range(live):
+                            sums[n, s0 - b0 + lane] = total[lane]
+                    if rows:
+                        for lane in range(live):
+                            row_sums[s0 + lane, n] = total[lane]
+                for lane in range(live):
+                    W[s0 + lane] = total[lane]
+                    absorbed[s0 + lane] = abs_total[lane] + abs_comp[lane]
             if profile:
-                row_sums[s, n] = rowsum
-        W[s] = rowsum
-        absorbed[s] = abs_total + abs_comp
+                for k in range(block_piece[b], block_piece[b + 1]):
+                    p0, p1 = piece_start[k] - b0, piece_start[k + 1] - b0
+                    for n in range(H + 1):
+                        x = sums[n]
+                        acc = 0.0
+                        for i in range(p0, p1):
+                            acc += x[i]
+                        mean = acc / (p1 - p0)
+                        acc = 0.0
+                        for i in range(p0, p1):
+                            d = x[i] - mean
+                            acc += d * d
+                        piece_mean[k, n] = mean
+                        piece_m2[k, n] = acc
+
+    return chunk

@@ -14,9 +14,9 @@ running bound on its rounding error.
 """
 
 import numpy as np
-from numba import literally, prange
+from numba import prange
 
-from sam_cli.kernels.jit import kernel
+from sam_cli.kernels.jit import kernel, specialised
 from sam_cli.kernels.silo import draw_q, slip_rule
 from sam_cli.rng import PURPOSE_Q, row_key
 
@@ -193,63 +193,66 @@ def advance(H, ncols, periodic, w_g, R_c, full, w, q, draws, unslip, row_min, d_
     return dW, 2.0 * UNIT_ROUNDOFF * bound, flips
 
 
-@kernel(parallel=True)
-def sweep_chunk(
-    keys, L, H, periodic, law, q_lo, q_span, beta_a, w_g, R_grid, exact, R_max, full,
-    out_R, out_W, out_dW, out_bound, out_flips, counts,
-):
-    """Sweep each silo of `keys` from R_grid[0]: through the points of R_grid
-    (grid mode) or through every breakpoint up to R_max (exact mode).
+@specialised
+def sweep_chunk(periodic, law, exact):
+    """The sweep kernel for one boundary, q law and mode (compiled once per combination)."""
 
-    Row k of silo s: (out_R, out_W) means W holds from that R_c on; out_dW
-    and out_bound are the jump from the previous row and its error bound,
-    out_flips the number of grains that changed. counts[s] is the number of
-    rows, or -1 when they exceed the capacity out_R.shape[1].
-    """
-    literally(periodic)
-    literally(law)
-    literally(exact)
-    ncols = 2 * L + 2 if periodic else 2 * L + 1
-    cap = out_R.shape[1]
-    for s in prange(keys.shape[0]):
-        w = np.zeros((H + 1, ncols))
-        q = np.zeros((H + 1, ncols))
-        draws = np.zeros((H + 1, ncols))
-        unslip = np.full((H + 1, ncols), np.inf)
-        row_min = np.full(H + 1, np.inf)
-        d_right = np.zeros((2, ncols))
-        d_left = np.zeros((2, ncols))
-        cleared = np.zeros((2, 2), dtype=np.int64)
-        cleared[:, 1] = -1
-        R_c = R_grid[0]
-        initial_state(keys[s], H, ncols, periodic, law, q_lo, q_span, beta_a, w_g, R_c,
-                      w, q, draws, unslip, row_min)
-        out_R[s, 0] = R_c
-        out_W[s, 0] = bottom_weight(w, H, ncols)
-        out_dW[s, 0] = np.nan
-        out_bound[s, 0] = np.nan
-        out_flips[s, 0] = 0
-        k = 1
-        step = 1
-        while True:
-            if exact:
-                R_c = np.min(row_min)
-                if not R_c <= R_max:
+    @kernel(parallel=True)
+    def run(
+        keys, L, H, q_lo, q_span, beta_a, w_g, R_grid, R_max, full,
+        out_R, out_W, out_dW, out_bound, out_flips, counts,
+    ):
+        """Sweep each silo of `keys` from R_grid[0]: through the points of R_grid
+        (grid mode) or through every breakpoint up to R_max (exact mode).
+
+        Row k of silo s: (out_R, out_W) means W holds from that R_c on; out_dW
+        and out_bound are the jump from the previous row and its error bound,
+        out_flips the number of grains that changed. counts[s] is the number of
+        rows, or -1 when they exceed the capacity out_R.shape[1].
+        """
+        ncols = 2 * L + 2 if periodic else 2 * L + 1
+        cap = out_R.shape[1]
+        for s in prange(keys.shape[0]):
+            w = np.zeros((H + 1, ncols))
+            q = np.zeros((H + 1, ncols))
+            draws = np.zeros((H + 1, ncols))
+            unslip = np.full((H + 1, ncols), np.inf)
+            row_min = np.full(H + 1, np.inf)
+            d_right = np.zeros((2, ncols))
+            d_left = np.zeros((2, ncols))
+            cleared = np.zeros((2, 2), dtype=np.int64)
+            cleared[:, 1] = -1
+            R_c = R_grid[0]
+            initial_state(keys[s], H, ncols, periodic, law, q_lo, q_span, beta_a, w_g, R_c,
+                          w, q, draws, unslip, row_min)
+            out_R[s, 0] = R_c
+            out_W[s, 0] = bottom_weight(w, H, ncols)
+            out_dW[s, 0] = np.nan
+            out_bound[s, 0] = np.nan
+            out_flips[s, 0] = 0
+            k = 1
+            step = 1
+            while True:
+                if exact:
+                    R_c = np.min(row_min)
+                    if not R_c <= R_max:
+                        break
+                else:
+                    if step >= R_grid.shape[0]:
+                        break
+                    R_c = R_grid[step]
+                    step += 1
+                if k >= cap:
+                    k = -1
                     break
-            else:
-                if step >= R_grid.shape[0]:
-                    break
-                R_c = R_grid[step]
-                step += 1
-            if k >= cap:
-                k = -1
-                break
-            dW, bound, flips = advance(H, ncols, periodic, w_g, R_c, full, w, q, draws,
-                                       unslip, row_min, d_right, d_left, cleared)
-            out_R[s, k] = R_c
-            out_W[s, k] = bottom_weight(w, H, ncols)
-            out_dW[s, k] = dW
-            out_bound[s, k] = bound
-            out_flips[s, k] = flips
-            k += 1
-        counts[s] = k
+                dW, bound, flips = advance(H, ncols, periodic, w_g, R_c, full, w, q, draws,
+                                           unslip, row_min, d_right, d_left, cleared)
+                out_R[s, k] = R_c
+                out_W[s, k] = bottom_weight(w, H, ncols)
+                out_dW[s, k] = dW
+                out_bound[s, k] = bound
+                out_flips[s, k] = flips
+                k += 1
+            counts[s] = k
+
+    return run
