@@ -171,3 +171,33 @@ def test_deep_weighted_silo_equals_the_reference_and_sums_the_wall_load_exactly(
         for x in ref.wall_shares:
             plain += x
         assert abs(plain - exact) > 4 * ulp  # a plain sum would not do
+
+
+@pytest.mark.parametrize("N, boundary", [(1, "absorbing"), (5, "periodic"), (17, "absorbing"), (100, "periodic"), (1000, "absorbing")])
+def test_observables_summed_in_the_pass_equal_numpy_on_the_per_silo_rows(N, boundary):
+    """The profile's moments (pieces cut at blocks and jackknife groups) and
+    the w(i, H) histogram, accumulated inside the kernel's pass for any
+    number of silos (fewer than the lanes, not a multiple of them), equal
+    Moments.of and Counts.of on the per-silo rows bit for bit."""
+    from sam_cli.experiments.silo import BLOCK, group_bounds, kernel_pass
+    from sam_cli.observables import Counts, Moments
+
+    L, H = 6, 41
+    spec = make_spec(L=L, H=H, boundary=boundary, R_c=0.4, n_silos=N, seed=3)
+    bounds = group_bounds(N)
+    starts = sorted(set(range(0, N, BLOCK)) | set(bounds[1:-1]))
+    edges = np.linspace(0.3, 1.7, 29)
+    out = kernel_pass(spec, kernel_arguments(spec), 0, N, np.array(starts + [N]), edges, rows=True, bottom=True)
+    assert len(out["pieces"]) == len(starts)
+    for p0, p1, moments in zip(starts, starts[1:] + [N], out["pieces"]):
+        ref = Moments.of(out["row_sums"][p0:p1])
+        assert moments.count == ref.count == p1 - p0
+        assert np.array_equal(moments.mean, ref.mean) and np.array_equal(moments.m2, ref.m2)
+    mask = on_lattice(L, H, boundary == "periodic")
+    ref = Counts.of(out["bottom_rows"][:, mask] / (out["W"][:, None] / mask.sum()), edges)
+    got = out["w_counts"]
+    assert np.array_equal(got.counts, ref.counts) and (got.underflow, got.overflow) == (ref.underflow, ref.overflow)
+    assert N < 100 or (ref.underflow > 0 and ref.overflow > 0)
+    alone = [run_chunk(spec, kernel_arguments(spec), s, 1, True, True) for s in range(0, N, max(1, N // 7))]
+    for s, (W, _, rows, bottom) in zip(range(0, N, max(1, N // 7)), alone):
+        assert W[0] == out["W"][s] and np.array_equal(rows[0], out["row_sums"][s]) and np.array_equal(bottom[0], out["bottom_rows"][s])
