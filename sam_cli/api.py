@@ -13,6 +13,8 @@ sam_cli.UserError, whose message is the command line's error line. A
 walk-through is in docs/notebook.md.
 """
 
+import os
+import sys
 import time
 from pathlib import Path
 
@@ -31,11 +33,16 @@ def load_spec(source, overrides=None, seed=None, *, kind=None, out=None):
 
 
 def set_threads(threads):
-    """Set numba's thread count (None: leave it, all cores by default); returns it."""
+    """Set numba's thread count (None: leave it, all cores by default); returns it.
+    With None and numba not imported yet, it is not imported (small runs never
+    load it): the count is numba's default, $NUMBA_NUM_THREADS or the cores
+    this process may use."""
+    if threads is None:
+        if "numba" in sys.modules:
+            return sys.modules["numba"].get_num_threads()
+        return int(os.environ.get("NUMBA_NUM_THREADS") or len(os.sched_getaffinity(0)))
     import numba
 
-    if threads is None:
-        return numba.get_num_threads()
     if not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
         raise UserError(COMMAND_LINE, "--threads", f"must be between 1 and {numba.config.NUMBA_NUM_THREADS}")
     numba.set_num_threads(threads)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sam_cli import rng
-from sam_cli.kernels.silo import LAW_BAND, LAW_BETA, LAW_FIXED, LAW_UNIFORM, neumaier_add
+from sam_cli.arith import neumaier_add
 from sam_cli.lattice import n_columns
 
 
@@ -30,14 +30,14 @@ class SiloState:
 
 def draw_q(rk, cols, law, q_lo, q_span, beta_a):
     """q+ of the given columns of a row with key rk."""
-    if law == LAW_FIXED:
+    if law == rng.LAW_FIXED:
         return np.full(cols.shape, 0.5)
     d = rng.site_draw(rk, cols)
-    if law == LAW_UNIFORM:
+    if law == rng.LAW_UNIFORM:
         return rng.to_unit(d)
-    if law == LAW_BAND:
+    if law == rng.LAW_BAND:
         return q_lo + q_span * rng.to_unit(d)
-    assert law == LAW_BETA
+    assert law == rng.LAW_BETA
     return np.array([rng.beta_symmetric(x, beta_a) for x in d])
 
 

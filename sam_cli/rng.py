@@ -16,14 +16,15 @@ Laws that need several uniforms at a site (beta) take them from the site's
 own sub-stream mix64(draw(c) + GOLDEN (j + 1)), j = 0, 1, ...
 
 The functions are plain NumPy-compatible Python (they work on uint64 arrays
-and scalars) and are also callable from numba kernels (register_jitable), so
+and scalars) and are also callable from numba kernels (sam_cli.arith.jitable), so
 the reference implementation and the kernels share one definition.
 """
 
 import math
 
 import numpy as np
-from numba.extending import register_jitable
+
+from sam_cli.arith import jitable
 
 GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -35,13 +36,16 @@ _S31 = np.uint64(31)
 SEED_SALT = np.uint64(0x5CA1AB1E0DDBA11)
 _UNIT = 2.0**-53
 
+# The q laws (docs/model.md section 2)
+LAW_UNIFORM, LAW_BAND, LAW_BETA, LAW_FIXED = 0, 1, 2, 3
+
 # Purposes: which random number of a site a draw is. New purposes append.
 PURPOSE_Q = 0  # the q+ draw of a grain (section 2)
 PURPOSE_WALL = 1  # the piston's wall draw alpha_pm(n) (section 6)
 N_PURPOSES = 16
 
 
-@register_jitable
+@jitable
 def mix64(z):
     """SplitMix64 finaliser: a bijective 64-bit hash (uint64 in, uint64 out)."""
     z = (z ^ (z >> _S30)) * _M1
@@ -49,7 +53,7 @@ def mix64(z):
     return z ^ (z >> _S31)
 
 
-@register_jitable
+@jitable
 def to_unit(x):
     """Map a uint64 hash to a double in [0, 1) with 53 random bits."""
     return (x >> _S11) * _UNIT
@@ -63,24 +67,24 @@ def silo_keys(seed, first, count):
         return mix64(seed_key + GOLDEN * index)
 
 
-@register_jitable
+@jitable
 def row_key(silo_key, n, purpose):
     """Key of row n of a silo for one purpose."""
     return mix64(silo_key ^ mix64(GOLDEN * np.uint64(16 * n + purpose + 1)))
 
 
-@register_jitable
+@jitable
 def site_draw(key, c):
     """The hash of column c (int or int array) in a row with key `key`."""
     return mix64(key + GOLDEN * np.uint64(c + 1))
 
 
-@register_jitable
+@jitable
 def _sub_uniform(draw, j):
     return to_unit(mix64(draw + GOLDEN * np.uint64(j + 1)))
 
 
-@register_jitable
+@jitable
 def _std_normal(draw, j):
     """Marsaglia polar method on the site sub-stream; returns (z, next j)."""
     while True:
@@ -92,7 +96,7 @@ def _std_normal(draw, j):
             return x1 * math.sqrt(-2.0 * math.log(s) / s), j
 
 
-@register_jitable
+@jitable
 def _gamma(draw, j, shape):
     """Gamma(shape, 1) by Marsaglia & Tsang (2000); returns (g, next j)."""
     boost = shape < 1.0
@@ -119,7 +123,7 @@ def _gamma(draw, j, shape):
     return g, j
 
 
-@register_jitable
+@jitable
 def beta_symmetric(draw, a):
     """A Beta(a, a) variate from the sub-stream of one site draw (scalar)."""
     g1, j = _gamma(draw, 0, a)

@@ -9,6 +9,7 @@ import os
 import platform
 import sys
 from datetime import datetime, timezone
+from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
@@ -43,7 +44,6 @@ def check_output_path(path, force):
 def provenance(kind, spec, spec_toml, spec_id, wall_seconds, threads):
     """Root attributes: what produced the file, from what, and when."""
     import h5py
-    import numba
 
     return dict(
         kind=kind,
@@ -57,7 +57,7 @@ def provenance(kind, spec, spec_toml, spec_id, wall_seconds, threads):
         threads=int(threads),
         python_version=platform.python_version(),
         numpy_version=np.__version__,
-        numba_version=numba.__version__,
+        numba_version=version("numba"),  # without importing numba
         h5py_version=h5py.__version__,
         hdf5_version=h5py.version.hdf5_version,
         platform=platform.platform(),

@@ -12,12 +12,13 @@ import pytest
 import sam_cli
 from sam_cli.kernels import jit
 
+# 500 silos: enough to load the kernels (smaller runs go through NumPy)
 RUN = """
 import sam_cli as sam
 from sam_cli.kernels import jit
 assert sam.__file__.startswith({package!r}), sam.__file__
 spec = sam.load_spec({{"kind": "silo", "seed": 3, "lattice": {{"L": 4, "H": 30}}, "arching": {{"R_c": 0.4}},
-                      "ensemble": {{"n_silos": 50}}, "observables": {{"hist_W": False, "hist_w_bottom": False, "profile": False}}}})
+                      "ensemble": {{"n_silos": 500}}, "observables": {{"hist_W": False, "hist_w_bottom": False, "profile": False}}}})
 print(repr(float(sam.run(spec).summary["W_mean"])), jit.CACHE_DIR)
 """
 

@@ -201,3 +201,55 @@ def test_observables_summed_in_the_pass_equal_numpy_on_the_per_silo_rows(N, boun
     alone = [run_chunk(spec, kernel_arguments(spec), s, 1, True, True) for s in range(0, N, max(1, N // 7))]
     for s, (W, _, rows, bottom) in zip(range(0, N, max(1, N // 7)), alone):
         assert W[0] == out["W"][s] and np.array_equal(rows[0], out["row_sums"][s]) and np.array_equal(bottom[0], out["bottom_rows"][s])
+
+
+@pytest.mark.parametrize("law, boundary, R_c, w_g", [
+    ("uniform", "absorbing", 0.4, 1.0), ("band", "periodic", 0.2, 1.0), ("fixed", "absorbing", 0.0, 1.0),
+    ("uniform", "periodic", None, 0.37), ("band", "absorbing", 1.0, 2.5),
+])
+def test_small_runs_in_numpy_give_the_kernels_bits(law, boundary, R_c, w_g):
+    """Runs too small to be worth loading numba go through sam_cli.reference:
+    every output of the pass (W, wall load, profile pieces, histogram,
+    per-silo rows, fields) is the kernel's, bit for bit."""
+    from sam_cli.experiments.silo import kernel_pass
+    from sam_cli.lattice import n_columns
+
+    L, H, N = 5, 30, 70
+    spec = make_spec(L=L, H=H, boundary=boundary, law=law, R_c=R_c, w_g=w_g, n_silos=N, seed=11)
+    args = kernel_arguments(spec)
+    ncols = n_columns(L, boundary == "periodic")
+    outs, fields = [], []
+    for numpy in (False, True):
+        fw, fq = np.zeros((3, H + 1, ncols)), np.zeros((3, H + 1, ncols))
+        outs.append(kernel_pass(spec, args, 0, N, np.array([0, 9, 64, N]), np.linspace(0.5, 1.5, 11), True, True,
+                                fw, fq, numpy=numpy))
+        fields.append((fw, fq))
+    kernel, numpy = outs
+    assert kernel.keys() == numpy.keys()
+    for name in ("W", "absorbed", "row_sums", "bottom_rows"):
+        assert np.array_equal(kernel[name], numpy[name]), name
+    for a, b in zip(kernel["pieces"], numpy["pieces"]):
+        assert a.count == b.count and np.array_equal(a.mean, b.mean) and np.array_equal(a.m2, b.m2)
+    assert np.array_equal(kernel["w_counts"].counts, numpy["w_counts"].counts)
+    assert (kernel["w_counts"].underflow, kernel["w_counts"].overflow) == (numpy["w_counts"].underflow, numpy["w_counts"].overflow)
+    assert all(np.array_equal(a, b) for a, b in zip(fields[0], fields[1])) and fields[0][0].any()
+
+
+def test_a_one_silo_run_never_imports_numba(tmp_path):
+    """The start-up of a small run is Python's and the libraries' imports
+    only: numba is not imported, and the thread count recorded is numba's
+    default, as numba itself reports it."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, sam_cli as sam\n"
+        "r = sam.run(dict(kind='silo', seed=1, lattice=dict(L=50, H=500), arching=dict(R_c=0.5),"
+        " ensemble=dict(n_silos=1), output=dict(path='x.h5')))\n"
+        "assert 'numba' not in sys.modules, 'numba imported'\n"
+        "import numba\n"
+        "assert r.provenance['threads'] == numba.get_num_threads(), r.provenance['threads']\n"
+        "assert r.provenance['numba_version'] == numba.__version__\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr

@@ -4,7 +4,7 @@ import numpy as np
 
 from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
-from sam_cli.lattice import grains_in_row, n_columns, total_grains
+from sam_cli.lattice import grains_in_row, n_columns, on_lattice, total_grains
 from sam_cli.observables import (
     Counts,
     MomentTree,
@@ -17,7 +17,7 @@ from sam_cli.observables import (
 )
 from sam_cli.shards import Partial
 
-LAWS = {"uniform": 0, "band": 1, "beta": 2, "fixed": 3}
+LAWS = {"uniform": rng.LAW_UNIFORM, "band": rng.LAW_BAND, "beta": rng.LAW_BETA, "fixed": rng.LAW_FIXED}
 JACKKNIFE_GROUPS = 16
 
 
@@ -51,15 +51,30 @@ def chunk_size(H, ncols):
     return int(np.clip(2**22 // (H + 1 + ncols) // BLOCK * BLOCK, BLOCK, 16384))
 
 
+NUMPY_SECONDS = 0.05  # runs predicted to take less in NumPy skip numba (it takes ~0.5 s to load)
+
+
+def numpy_is_faster(args, count):
+    """Whether `count` silos take less than NUMPY_SECONDS in the NumPy
+    implementation (sam_cli.reference: ~15 us + 0.3 us per column per row,
+    measured; the beta law draws site by site there, so never)."""
+    ncols = n_columns(args["L"], args["periodic"])
+    return args["law"] != rng.LAW_BETA and count * (args["H"] + 1) * (15e-6 + 0.3e-6 * ncols) < NUMPY_SECONDS
+
+
 def kernel_pass(spec, args, first, count, pieces=None, w_edges=None, rows=False, bottom=False,
-                fields_w=None, fields_q=None):
+                fields_w=None, fields_q=None, numpy=False):
     """One kernel call over silos first .. first+count-1 (first a multiple of BLOCK).
 
     `pieces`: chunk-relative silo indices where the profile's pieces start
     (and count at the end) -- returns their Moments; `w_edges`: bin the
     bottom row's w / <w> -- returns its Counts; `rows`, `bottom`: also return
     W(n) and w(c, H) per silo. Returns a dict of what was asked for, with W and absorbed.
+    `numpy`: compute it with sam_cli.reference instead, which gives the same
+    bits (tests/test_kernels.py) without loading numba.
     """
+    if numpy:
+        return _numpy_pass(spec, args, first, count, pieces, w_edges, rows, bottom, fields_w, fields_q)
     from sam_cli.kernels.silo import silo_chunk
 
     L, H = args["L"], args["H"]
@@ -92,6 +107,32 @@ def kernel_pass(spec, args, first, count, pieces=None, w_edges=None, rows=False,
         out["row_sums"] = row_sums
     if bottom:
         out["bottom_rows"] = bottom_rows
+    return out
+
+
+def _numpy_pass(spec, args, first, count, pieces, w_edges, rows, bottom, fields_w, fields_q):
+    """kernel_pass by the NumPy reference, silo by silo, reduced as the kernel does."""
+    from sam_cli.reference import propagate_silo
+
+    L, H, periodic = args["L"], args["H"], args["periodic"]
+    R_c = args["R_c"] if args["arching"] else None
+    silos = [propagate_silo(key, L, H, periodic, args["law"], args["q_lo"], args["q_span"], args["beta_a"], R_c,
+                            args["w_g"]) for key in rng.silo_keys(spec.seed, first, count)]
+    out = dict(W=np.array([s.W for s in silos]), absorbed=np.array([s.absorbed for s in silos]))
+    row_sums = np.array([s.row_sums for s in silos]).reshape(count, H + 1)
+    bottom_rows = np.array([s.w[H] for s in silos]).reshape(count, n_columns(L, periodic))
+    if pieces is not None:
+        out["pieces"] = [Moments.of(row_sums[p0:p1]) for p0, p1 in zip(pieces[:-1], pieces[1:])]
+    if w_edges is not None:
+        mask = on_lattice(L, H, periodic)
+        out["w_counts"] = Counts.of(bottom_rows[:, mask] / (out["W"][:, None] / mask.sum()), w_edges)
+    if rows:
+        out["row_sums"] = row_sums
+    if bottom:
+        out["bottom_rows"] = bottom_rows
+    if fields_w is not None:
+        for s in range(max(0, min(count, fields_w.shape[0] - first))):
+            fields_w[first + s], fields_q[first + s] = silos[s].w, silos[s].q
     return out
 
 
@@ -137,13 +178,15 @@ def compute(spec, ranges, progress=None, stop=None):
     if obs.fields:
         fields_w = np.zeros((obs.fields, H + 1, ncols))
         fields_q = np.zeros((obs.fields, H + 1, ncols))
+    numpy = numpy_is_faster(args, hi - lo)
     end = lo
     for first in range(lo, hi, chunk):
         count = min(chunk, hi - first)
         # pieces: the blocks of this chunk, cut at the jackknife groups' bounds
         starts = sorted(set(range(first, first + count, BLOCK)) | {g for g in bounds if first < g < first + count})
         pieces = np.array(starts + [first + count]) - first if obs.profile else None
-        out = kernel_pass(spec, args, first, count, pieces, w_edges, fields_w=fields_w, fields_q=fields_q)
+        out = kernel_pass(spec, args, first, count, pieces, w_edges, fields_w=fields_w, fields_q=fields_q,
+                          numpy=numpy)
         W[first - lo : first - lo + count] = out["W"]
         absorbed[first - lo : first - lo + count] = out["absorbed"]
         if obs.profile:

@@ -29,6 +29,10 @@ import numpy
 import numba
 from numba import njit
 from numba.core import config
+from numba.extending import register_jitable
+
+import sam_cli.rng  # noqa: F401 (fills JITABLE)
+from sam_cli.arith import JITABLE
 
 PACKAGE = Path(__file__).resolve().parents[1]
 FLAGS = dict(fastmath=False, error_model="numpy", nogil=True)
@@ -94,6 +98,9 @@ def cache_dir():
 
 
 CACHE_DIR = cache_dir()
+
+for _function in JITABLE:
+    register_jitable(_function)
 
 
 def kernel(parallel=False):

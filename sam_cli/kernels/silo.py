@@ -20,10 +20,9 @@ import numpy as np
 from numba import prange
 from numba.extending import register_jitable
 
+from sam_cli.arith import neumaier_add
 from sam_cli.kernels.jit import kernel, specialised
-from sam_cli.rng import PURPOSE_Q, beta_symmetric, row_key, site_draw, to_unit
-
-LAW_UNIFORM, LAW_BAND, LAW_BETA, LAW_FIXED = 0, 1, 2, 3
+from sam_cli.rng import LAW_BAND, LAW_FIXED, LAW_UNIFORM, PURPOSE_Q, beta_symmetric, row_key, site_draw, to_unit
 
 
 @kernel()
@@ -49,17 +48,6 @@ def slip_rule(q, w_plus, w_minus, w, R_c):
     thr = R_c * w
     q = min(q, 0.0 if (d >= thr) & (d > 0.0) else 1.0)
     return max(q, 1.0 if (-d >= thr) & (d < 0.0) else 0.0)
-
-
-@register_jitable
-def neumaier_add(total, comp, x):
-    """Compensated summation step: returns the new (total, compensation)."""
-    t = total + x
-    if abs(total) >= abs(x):
-        comp += (total - t) + x
-    else:
-        comp += (x - t) + total
-    return t, comp
 
 
 LANES = 16  # silos side by side: one instruction updates the same grain of several silos
