@@ -206,7 +206,7 @@ def main():
         times = {}
         for _ in range(2):
             t = time.perf_counter()
-            exact(keys, *k, args["slip_gap"], args["one_sided"], np.array([0.9]), log_fs, log_fw)
+            exact(keys, *k, args["R_c"], args["slip_gap"], args["one_sided"], np.array([0.9]), log_fs, log_fw)
             times["exact"] = time.perf_counter() - t
             t = time.perf_counter()
             plain_kernel(keys, *k, R_c or 0.0, 0.9, plain)

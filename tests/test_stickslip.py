@@ -206,3 +206,41 @@ def test_extreme_force_and_time_steps_stay_finite():
         assert np.isfinite(big[key]) == np.isfinite(base[key]), key
     assert big["slope"] == pytest.approx(base["slope"] * 1e120, rel=1e-12)
     assert big["tau_mean"] == pytest.approx(base["tau_mean"] * 1e-60, rel=1e-12)
+
+
+@pytest.mark.parametrize("L, H, R_c, alpha, n", [(20, 30, 0.5, 0.9, 200_000), (20, 30, 0.0, 0.9, 50_000),
+                                                 (20, 30, 1.0, 0.9, 50_000), (20, 30, None, 0.2, 50_000),
+                                                 (2, 6000, None, 0.9, 50)])
+def test_linear_loads_jam_exactly_where_log_loads_do(L, H, R_c, alpha, n):
+    """The linear transmission (rescaled by powers of two) and the log-space
+    one it falls back on decide the same jams and give the same log(F_s/F),
+    log(F_w/F) to rounding, down to F_s/F = 1e-1000 in the tall cell."""
+    import numba
+
+    from sam_cli.kernels.piston import NEG_INF, SMALL, transmission, transmission_linear, transmission_log
+
+    @numba.njit
+    def both(keys, arching, R_c, gap, one_sided, out, small):
+        right, left = np.zeros((2, 2 * L + 3)), np.zeros((2, 2 * L + 3))
+        for j in range(keys.shape[0]):
+            out[j, 0], out[j, 1] = transmission_log(keys[j], L, H, 0, 0.0, 1.0, 2.0, arching, gap, one_sided, alpha,
+                                                    right, left)
+            out[j, 2], out[j, 3], out[j, 4] = transmission_linear(keys[j], L, H, 0, 0.0, 1.0, 2.0, arching, R_c,
+                                                                  alpha, right, left, small)
+            out[j, 5], out[j, 6] = transmission(keys[j], L, H, 0, 0.0, 1.0, 2.0, arching, R_c, gap, one_sided, alpha,
+                                                right, left, small)
+
+    R = R_c or 0.0
+    gap = math.log1p(R) - math.log1p(-R) if R < 1 else math.inf
+    out = np.zeros((n, 7))
+    both(rng.silo_keys(5, 0, n), R_c is not None, R, gap, R <= 1.0, out, SMALL)
+    assert not out[:, 4].any()  # no share underflowed: no fallback was needed
+    assert np.array_equal(out[:, 5:7], out[:, 2:4])
+    assert np.array_equal(out[:, 0] == NEG_INF, out[:, 2] == NEG_INF)
+    carried = out[:, 0] > NEG_INF
+    assert np.allclose(out[carried, 2], out[carried, 0], rtol=1e-12, atol=1e-12)
+    assert np.allclose(out[:, 3], out[:, 1], rtol=0, atol=1e-14)
+    if H == 6000:
+        assert out[:, 2].max() / math.log(10) < -540
+        both(rng.silo_keys(5, 0, n), False, R, gap, True, out, 0.0)  # never rescaled: the loads underflow
+        assert out[:, 4].all() and np.array_equal(out[:, 5:7], out[:, 0:2])  # lost, so recomputed in log loads

@@ -28,13 +28,15 @@ def piston_arguments(spec, R_c=None):
         q_span=2.0 * grains.q_delta,
         beta_a=grains.q_beta_a,
         arching=on,
+        R_c=R,
         slip_gap=math.log1p(R) - math.log1p(-R) if R < 1 else math.inf,
         one_sided=R <= 1.0,
     )
 
 
 def _kernel_args(args):
-    return args["L"], args["H"], args["q_lo"], args["q_span"], args["beta_a"], args["slip_gap"], args["one_sided"]
+    return (args["L"], args["H"], args["q_lo"], args["q_span"], args["beta_a"], args["R_c"], args["slip_gap"],
+            args["one_sided"])
 
 
 def fresh_transmission(spec, args, alphas, first=0, end=None):

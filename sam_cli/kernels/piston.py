@@ -1,13 +1,17 @@
 """The piston (docs/model.md section 6): transmission of one configuration, and the
 stick-slip dynamics of F(t).
 
-Loads are carried as natural logarithms relative to the row's largest load
-(the slip rule with w_g = 0 depends only on ratios, docs/model.md section 3), so nothing
-underflows however small F_s / F gets, and a grain carries load iff its log
-load is finite: "jammed" (no load path reaches the free surface) is decided
-exactly, never by comparing a floating-point F_s with zero. Row 0 is
-normalised to log load 0 whatever F is, so whether a configuration jams does
-not depend on F at all.
+"Jammed" (no load path reaches the free surface) must be decided exactly,
+never by a floating-point F_s underflowing to zero (F_s / F reaches 1e-540
+in tall cells). Loads are plain float64 in units of F / (L+1) 2^-k: a row
+whose largest load falls below 2^-500 is scaled up by a power of two (exact,
+k counts it), and the slip rule with w_g = 0 depends only on ratios
+(docs/model.md section 3), so nothing underflows through depth and a share
+is zero iff the rules make it zero. Should a share still underflow within
+one row (below 2^-1074 of the row's largest load; never seen in 4e6
+configurations), that configuration is recomputed with loads carried as
+logarithms (transmission_log: exact, 2.2 times slower). Row 0 is the same
+whatever F is, so whether a configuration jams does not depend on F at all.
 
 Wall grains (i = -L, +L) follow the wall rule instead of the slip rule: with
 their draw alpha_pm(n) < alpha the wall takes the grain's whole load,
@@ -21,7 +25,7 @@ import numpy as np
 from numba import prange
 
 from sam_cli.kernels.jit import kernel, specialised
-from sam_cli.kernels.silo import draw_q
+from sam_cli.kernels.silo import draw_q, slip_rule
 from sam_cli.rng import PURPOSE_Q, PURPOSE_WALL, row_key, site_draw, to_unit
 
 NEG_INF = -np.inf
@@ -62,13 +66,15 @@ def piston_slip(q, a, b, slip_gap, one_sided):
 
 
 @kernel()
-def transmission(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alpha, right, left):
-    """Propagate one piston configuration (silo key `key`).
+def transmission_log(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alpha, right, left):
+    """Propagate one piston configuration (silo key `key`) in log loads.
 
     Returns (log(F_s/F), log(F_w/F)), natural logs; the first is -inf iff the
     configuration is jammed. right, left: (2, 2L+3) scratch buffers.
     """
     ncols = 2 * L + 1
+    right[:, 0] = NEG_INF  # the ghost cells: no load from beyond the walls
+    left[:, ncols + 1] = NEG_INF
     offset = -math.log(L + 1.0)  # row 0: F spread equally over L+1 grains
     log_wall = NEG_INF
     for n in range(H + 1):
@@ -123,12 +129,105 @@ def transmission(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_si
     return NEG_INF, log_wall
 
 
+SMALL = 2.0**-500  # a row whose largest load falls below this is scaled up by a power of two
+
+
+@kernel()
+def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left, small):
+    """The configuration of transmission_log in linear loads.
+
+    Loads are in units of F / (L+1) times 2^-k: when a row's largest load
+    falls below `small` (SMALL; tests use 0 to force underflow), the row is multiplied by a power of two (exact) and k
+    grows, so nothing underflows through depth. Loads never exceed the
+    row-0 unit (the walls only take), so only small ones need care. The
+    slip rule is the silo's with w_g = 0 (docs/model.md section 3). A share
+    that is zero in the floats but not in the rules (q w underflows below
+    the largest load of its row by 2^-1074) sets `lost`: then nothing
+    returned is used, and the configuration is recomputed in log loads.
+    Returns (log(F_s/F), log(F_w/F), lost).
+    """
+    ncols = 2 * L + 1
+    right[:, 0] = 0.0  # the ghost cells: no load from beyond the walls
+    left[:, ncols + 1] = 0.0
+    k = 0
+    F_w = 0.0  # in units of F / (L+1)
+    lost = False
+    for n in range(H + 1):
+        cur = n & 1
+        up = 1 - cur
+        rk = row_key(key, n, PURPOSE_Q)
+        row_max = 0.0
+        for c in range(cur, ncols, 2):
+            if n == 0:
+                w_plus = 0.0
+                w_minus = 0.0
+                w = 1.0
+            else:
+                w_plus = right[up, c]  # from (c-1, n-1), ghost offset +1
+                w_minus = left[up, c + 2]  # from (c+1, n-1)
+                w = w_plus + w_minus
+            q = draw_q(rk, c, law, q_lo, q_span, beta_a)  # drawn without a branch, even where w = 0
+            wall = c == 0 or c == ncols - 1
+            if wall and w > 0.0 and to_unit(site_draw(row_key(key, n, PURPOSE_WALL), c)) < alpha:
+                F_w += math.ldexp(w, -k)
+                right[cur, c + 1] = 0.0
+                left[cur, c + 1] = 0.0
+                continue
+            if arching and n > 0 and not wall:
+                q = slip_rule(q, w_plus, w_minus, w, R_c)
+            share = q * w
+            rest = w - share
+            lost |= (w > 0.0) & (((share == 0.0) & (q > 0.0)) | ((rest == 0.0) & (q < 1.0)))
+            if c == 0:
+                F_w += math.ldexp(rest, -k)
+                rest = 0.0
+            if c == ncols - 1:
+                F_w += math.ldexp(share, -k)
+                share = 0.0
+            right[cur, c + 1] = share
+            left[cur, c + 1] = rest
+            row_max = max(row_max, w)
+        if lost:
+            return 0.0, 0.0, True
+        if row_max == 0.0 or n == H:
+            F_s = 0.0
+            for c in range(cur, ncols, 2):
+                F_s += right[cur, c + 1] + left[cur, c + 1]
+            log_fs = math.log(F_s) - math.log(L + 1.0) - k * math.log(2.0) if F_s > 0.0 else NEG_INF
+            return log_fs, (math.log(F_w) - math.log(L + 1.0) if F_w > 0.0 else NEG_INF), False
+        if row_max < small:
+            e = math.frexp(row_max)[1]  # row_max = m 2^e, 1/2 <= m < 1
+            scale = math.ldexp(1.0, -e)
+            for c in range(cur, ncols, 2):
+                right[cur, c + 1] *= scale
+                left[cur, c + 1] *= scale
+            k -= e
+    return NEG_INF, NEG_INF, False
+
+
+@kernel()
+def transmission(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, slip_gap, one_sided, alpha, right, left,
+                 small=SMALL):
+    """Propagate one piston configuration (silo key `key`): linear loads,
+    recomputed in log loads in the rare case that a share underflowed.
+
+    Returns (log(F_s/F), log(F_w/F)), natural logs; the first is -inf iff the
+    configuration is jammed (no load path reaches the free surface), decided
+    exactly. right, left: (2, 2L+3) scratch buffers.
+    """
+    log_fs, log_fw, lost = transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left,
+                                               small)
+    if lost:
+        return transmission_log(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alpha, right, left)
+    return log_fs, log_fw
+
+
 @specialised
 def fresh_configurations(law, arching):
     """The fresh-configuration kernel for one q law and slip rule."""
 
     @kernel(parallel=True)
-    def run(keys, L, H, q_lo, q_span, beta_a, slip_gap, one_sided, alphas, log_fs, log_fw):
+    def run(keys, L, H, q_lo, q_span, beta_a, R_c, slip_gap, one_sided, alphas, log_fs, log_fw):
         """Transmission of every configuration of `keys` at every alpha of
         `alphas` (common random numbers): log_fs[k, j], log_fw[k, j]."""
         for j in prange(keys.shape[0]):
@@ -136,7 +235,7 @@ def fresh_configurations(law, arching):
             left = np.full((2, 2 * L + 3), NEG_INF)
             for k in range(alphas.shape[0]):
                 log_fs[k, j], log_fw[k, j] = transmission(
-                    keys[j], L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alphas[k], right, left
+                    keys[j], L, H, law, q_lo, q_span, beta_a, arching, R_c, slip_gap, one_sided, alphas[k], right, left
                 )
 
     return run
@@ -148,7 +247,7 @@ def stick_slip(two_state, law, arching):
 
     @kernel(parallel=True)
     def run(
-        run_keys, steps, p, thin, pi, L, H, q_lo, q_span, beta_a, slip_gap,
+        run_keys, steps, p, thin, pi, L, H, q_lo, q_span, beta_a, R_c, slip_gap,
         one_sided, alpha, trace_t, trace_F, taus, n_taus, counts,
     ):
         """Stick-slip dynamics of F (in units of dF) and t (in units of dt), one
@@ -170,7 +269,7 @@ def stick_slip(two_state, law, arching):
                 jammed = to_unit(site_draw(config_key, j)) < pi
             else:
                 jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a, arching,
-                                      slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
+                                      R_c, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
             F = 0
             t = 0
             last_zero = 0
@@ -201,7 +300,7 @@ def stick_slip(two_state, law, arching):
                         jammed = to_unit(site_draw(config_key, j)) < pi
                     else:
                         jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a,
-                                              arching, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
+                                              arching, R_c, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
                 if thin > 0 and k % thin == 0:
                     trace_t[r, k // thin] = t
                     trace_F[r, k // thin] = F
