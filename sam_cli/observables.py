@@ -5,6 +5,7 @@ merge in a fixed order, so a run gives the same numbers whatever its thread
 count.
 """
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -140,6 +141,15 @@ def _grid_then_golden(f, lo, hi, points=200, f_grid=None):
     return x, k in (0, points - 1)
 
 
+@functools.lru_cache(maxsize=4)
+def _janssen_shapes(log_lams, size):
+    """1 - exp(-(n+1)/lambda) for n = 0..size-1 at each log(lambda), and their
+    squared norms: the same for every jackknife fit of a profile."""
+    n1 = np.arange(1, size + 1, dtype=np.float64)
+    f = -np.expm1(-n1 / np.exp(np.array(log_lams))[:, None])
+    return f, np.einsum("ij,ij->i", f, f)
+
+
 def fit_janssen(profile):
     """Least-squares fit of W(n) = W_sat (1 - exp(-(n+1)/lambda)), n = 0..H.
 
@@ -157,8 +167,8 @@ def fit_janssen(profile):
         return w_sat, np.sum((y - w_sat * f) ** 2)
 
     def on_grid(log_lams):  # best() of every grid point at once; only the grid's argmin is used
-        f = -np.expm1(-n1 / np.exp(log_lams)[:, None])
-        w_sat = f @ y / np.einsum("ij,ij->i", f, f)
+        f, ff = _janssen_shapes(tuple(log_lams), y.size)
+        w_sat = f @ y / ff
         return np.sum((y - w_sat[:, None] * f) ** 2, axis=1)
 
     log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], np.log(0.05), np.log(1e4 * y.size), f_grid=on_grid)
