@@ -164,7 +164,8 @@ def fit_janssen(profile):
     def best(log_lam):
         f = -np.expm1(-n1 / np.exp(log_lam))
         w_sat = f @ y / (f @ f)
-        return w_sat, np.sum((y - w_sat * f) ** 2)
+        r = y - w_sat * f
+        return w_sat, (r * r).sum()  # as np.sum(r**2), without its Python overhead
 
     def on_grid(log_lams):  # best() of every grid point at once; only the grid's argmin is used
         f, ff = _janssen_shapes(tuple(log_lams), y.size)

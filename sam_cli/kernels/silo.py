@@ -140,7 +140,7 @@ def silo_chunk(law, arching):
             q_rec = np.zeros((ncols, LANES))
             abs_total = np.zeros(LANES)
             abs_comp = np.zeros(LANES)
-            sums = np.zeros((H + 1 if profile else 0, block))  # W(n) of the block's silos
+            sums = np.empty((block if profile else 0, H + 1))  # W(n) of the block's silos (written before read)
             for s0 in range(b0, b1, LANES):
                 live = min(LANES, count - s0)
                 group_keys = np.full(LANES, keys[s0])
@@ -204,27 +204,25 @@ def silo_chunk(law, arching):
                             abs_total[lane], abs_comp[lane] = neumaier_add(t, comp, right[cur, ncols, lane])
                     if profile:
                         for lane in range(live):
-                            sums[n, s0 - b0 + lane] = total[lane]
+                            sums[s0 - b0 + lane, n] = total[lane]
                     if rows:
                         for lane in range(live):
                             row_sums[s0 + lane, n] = total[lane]
                 for lane in range(live):
                     W[s0 + lane] = total[lane]
                     absorbed[s0 + lane] = abs_total[lane] + abs_comp[lane]
-            if profile:
+            if profile:  # silo by silo, each row n summed in silo order (vectorised over n)
                 for k in range(block_piece[b], block_piece[b + 1]):
                     p0, p1 = piece_start[k] - b0, piece_start[k + 1] - b0
+                    mean, m2 = piece_mean[k], piece_m2[k]  # zeros on entry
+                    for i in range(p0, p1):
+                        for n in range(H + 1):
+                            mean[n] += sums[i, n]
                     for n in range(H + 1):
-                        x = sums[n]
-                        acc = 0.0
-                        for i in range(p0, p1):
-                            acc += x[i]
-                        mean = acc / (p1 - p0)
-                        acc = 0.0
-                        for i in range(p0, p1):
-                            d = x[i] - mean
-                            acc += d * d
-                        piece_mean[k, n] = mean
-                        piece_m2[k, n] = acc
+                        mean[n] /= p1 - p0
+                    for i in range(p0, p1):
+                        for n in range(H + 1):
+                            d = sums[i, n] - mean[n]
+                            m2[n] += d * d
 
     return chunk
