@@ -20,22 +20,22 @@ def parts(spec, threads=None):
     """(what, bytes, key to change) of the arrays a run of `spec` holds,
     with `threads` numba threads (default: the current number)."""
     if threads is None:
-        import numba
+        from sam_cli.api import set_threads
 
-        threads = numba.get_num_threads()
+        threads = set_threads(None)
     H = spec.lattice.depth
     ncols = n_columns(spec.lattice.L, spec.lattice.boundary == "periodic")
     if spec.kind == "silo":
-        from sam_cli.experiments.silo import chunk_size
+        from sam_cli.experiments.silo import BLOCK, chunk_size
 
         obs, N = spec.observables, spec.ensemble.n_silos
         chunk = min(chunk_size(H, ncols), N)
         # W and the wall load per silo, and the temporaries of their statistics
         out = [("per-silo W, wall load and their statistics", 5 * F8 * N, "ensemble.n_silos")]
-        if obs.profile:
-            out.append(("profile rows of a chunk", 3 * F8 * chunk * (H + 1), "observables.profile"))
-        if obs.hist_w_bottom:
-            out.append(("bottom rows of a chunk", 3 * F8 * chunk * ncols, "observables.hist_w_bottom"))
+        if obs.profile:  # W(n) of the silos of a block per thread, the moments of a chunk's pieces
+            pieces = chunk // BLOCK + 16
+            out.append(("profile rows and moments of a chunk", F8 * (H + 1) * (threads * BLOCK + 2 * pieces),
+                        "observables.profile"))
         if obs.fields:
             out.append((f"fields w, q+ of {obs.fields} silos", 2 * F8 * obs.fields * (H + 1) * ncols, "observables.fields"))
         return out
