@@ -22,7 +22,7 @@ from numba.extending import register_jitable
 
 from sam_cli.arith import neumaier_add
 from sam_cli.kernels.jit import kernel, specialised
-from sam_cli.rng import LAW_BAND, LAW_FIXED, LAW_UNIFORM, PURPOSE_Q, beta_symmetric, row_key, site_draw, to_unit
+from sam_cli.rng import LAW_BAND, LAW_BETA, LAW_FIXED, LAW_UNIFORM, PURPOSE_Q, beta_symmetric, row_key, site_draw, to_unit
 
 
 @kernel()
@@ -38,7 +38,30 @@ def draw_q(rk, c, law, q_lo, q_span, beta_a):
     return beta_symmetric(d, beta_a)
 
 
-@kernel()
+@register_jitable
+def q_uniform(rk, c, q_lo, q_span, beta_a):
+    return to_unit(site_draw(rk, c))
+
+
+@register_jitable
+def q_band(rk, c, q_lo, q_span, beta_a):
+    return q_lo + q_span * to_unit(site_draw(rk, c))
+
+
+@register_jitable
+def q_beta(rk, c, q_lo, q_span, beta_a):
+    return beta_symmetric(site_draw(rk, c), beta_a)
+
+
+@register_jitable
+def q_fixed(rk, c, q_lo, q_span, beta_a):
+    return 0.5
+
+
+Q_DRAWS = {LAW_UNIFORM: q_uniform, LAW_BAND: q_band, LAW_BETA: q_beta, LAW_FIXED: q_fixed}  # draw_q, law by law
+
+
+@register_jitable
 def slip_rule(q, w_plus, w_minus, w, R_c):
     """q+ of a grain after the slip rule (docs/model.md section 3): 0 (slip left) iff
     w- - w+ >= R_c w, 1 (slip right) iff w+ - w- >= R_c w, and the draw q
@@ -48,6 +71,12 @@ def slip_rule(q, w_plus, w_minus, w, R_c):
     thr = R_c * w
     q = min(q, 0.0 if (d >= thr) & (d > 0.0) else 1.0)
     return max(q, 1.0 if (-d >= thr) & (d < 0.0) else 0.0)
+
+
+@register_jitable
+def no_slip(q, w_plus, w_minus, w, R_c):
+    """q+ without arching: the draw."""
+    return q
 
 
 LANES = 16  # silos side by side: one instruction updates the same grain of several silos
@@ -75,21 +104,12 @@ def bin_of(v, edges):
     return lo
 
 
-@register_jitable
-def grain(w_plus, w_minus, rk, c, law, q_lo, q_span, beta_a, arching, R_c, w_g):
-    """The load w of the grain in column c of a row with key rk, fed w+ (from
-    the upper left) and w-, and its q+ after the slip rule (docs/model.md
-    sections 2 and 3). With w_g = 0, w_g + w+ + w- is w+ + w- bit for bit."""
-    w = w_g + w_plus + w_minus
-    q = draw_q(rk, c, law, q_lo, q_span, beta_a)
-    if arching:
-        q = slip_rule(q, w_plus, w_minus, w, R_c)
-    return w, q
-
-
 @specialised
 def silo_chunk(law, arching):
-    """The silo kernel for one q law and slip rule (compiled once per pair)."""
+    """The silo kernel for one q law and slip rule (compiled once per pair):
+    only that law's draw and, with arching, the slip rule are compiled in."""
+    draw = Q_DRAWS[law]
+    slip = slip_rule if arching else no_slip
 
     @kernel(parallel=True)
     def chunk(
@@ -136,8 +156,6 @@ def silo_chunk(law, arching):
             left = np.zeros((2, ncols + 2, LANES))
             rk = np.zeros(LANES, dtype=np.uint64)
             total = np.zeros(LANES)
-            w_rec = np.zeros((ncols, LANES))
-            q_rec = np.zeros((ncols, LANES))
             abs_total = np.zeros(LANES)
             abs_comp = np.zeros(LANES)
             sums = np.empty((block if profile else 0, H + 1))  # W(n) of the block's silos (written before read)
@@ -156,42 +174,32 @@ def silo_chunk(law, arching):
                     for lane in range(LANES):
                         rk[lane] = row_key(group_keys[lane], n, PURPOSE_Q)
                         total[lane] = 0.0
-                    record = keep_field or (n == H and (hist or bottom_out))
-                    if record:  # two loops, so that the common one has no stores to skip
-                        for c in range(cur, ncols, 2):
-                            for lane in range(LANES):
-                                w, q = grain(right[up, c, lane], left[up, c + 2, lane], rk[lane], c, law, q_lo,
-                                             q_span, beta_a, arching, R_c, w_g)
-                                share = q * w
-                                right[cur, c + 1, lane] = share
-                                left[cur, c + 1, lane] = w - share
-                                total[lane] += w
-                                w_rec[c, lane] = w
-                                q_rec[c, lane] = q
-                    else:
-                        for c in range(cur, ncols, 2):
-                            for lane in range(LANES):
-                                w, q = grain(right[up, c, lane], left[up, c + 2, lane], rk[lane], c, law, q_lo,
-                                             q_span, beta_a, arching, R_c, w_g)
-                                share = q * w
-                                right[cur, c + 1, lane] = share
-                                left[cur, c + 1, lane] = w - share
-                                total[lane] += w
-                    if record:
+                    for c in range(cur, ncols, 2):
+                        for lane in range(LANES):
+                            w_plus, w_minus = right[up, c, lane], left[up, c + 2, lane]
+                            w = w_g + w_plus + w_minus  # with w_g = 0 exactly w+ + w-
+                            q = slip(draw(rk[lane], c, q_lo, q_span, beta_a), w_plus, w_minus, w, R_c)
+                            share = q * w
+                            right[cur, c + 1, lane] = share
+                            left[cur, c + 1, lane] = w - share
+                            total[lane] += w
+                    if keep_field or (n == H and (hist or bottom_out)):
+                        # the row's w and q+ again, by the same operations, from the row above (still intact)
                         for lane in range(live):
                             s = s0 + lane
                             gs = first_silo + s
-                            if gs < n_fields:
-                                for c in range(cur, ncols, 2):
-                                    fields_w[gs, n, c] = w_rec[c, lane]
-                                    fields_q[gs, n, c] = q_rec[c, lane]
-                            if n == H and bottom_out:
-                                for c in range(cur, ncols, 2):
-                                    bottom_rows[s, c] = w_rec[c, lane]
-                            if n == H and hist:
-                                mean = total[lane] / n_bottom
-                                for c in range(cur, ncols, 2):
-                                    k = bin_of(w_rec[c, lane] / mean, w_edges)
+                            mean = total[lane] / n_bottom
+                            for c in range(cur, ncols, 2):
+                                w_plus, w_minus = right[up, c, lane], left[up, c + 2, lane]
+                                w = w_g + w_plus + w_minus
+                                q = slip(draw(rk[lane], c, q_lo, q_span, beta_a), w_plus, w_minus, w, R_c)
+                                if gs < n_fields:
+                                    fields_w[gs, n, c] = w
+                                    fields_q[gs, n, c] = q
+                                if n == H and bottom_out:
+                                    bottom_rows[s, c] = w
+                                if n == H and hist:
+                                    k = bin_of(w / mean, w_edges)
                                     if k >= 0:
                                         w_counts[b, k] += 1
                     if periodic:
