@@ -214,7 +214,7 @@ def main():
         wrong = np.mean(np.isneginf(log_fs[0]) != (plain == 0.0))
         rows.append([f"{L} x {H}" + (" R_c = 0.5" if R_c else ", no arching"), f"{n / times['exact']:.3g}",
                      f"{n / times['plain']:.3g}", f"{times['exact'] / times['plain']:.2f}", f"{wrong:.0%}"])
-    report += ["", "Exact jam detection (log space) against plain float64 (`F_s == 0.0`), fresh configurations at "
+    report += ["", "Exact jam detection (linear loads rescaled by powers of two, log loads if a share underflows) against plain float64 (`F_s == 0.0`), fresh configurations at "
                "alpha = 0.9:", "",
                table(["cell (L x H)", "exact configs/s", "plain configs/s", "cost of exactness", "plain floats wrong"], rows)]
     (out / "accuracy.md").write_text("\n".join(report) + "\n")

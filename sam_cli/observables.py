@@ -243,7 +243,17 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
         log_norm = top + np.log(np.sum(np.exp(log_mass - top)))
         return -np.sum(k * (log_mass - log_norm))
 
-    gamma, at_edge = _grid_then_golden(negloglike, -5.0, 20.0, points=251)
+    def on_grid(gammas):  # negloglike at every grid point at once; only the grid's argmin is used
+        s = 1.0 - gammas[:, None]
+        flat = np.abs(s) <= 1e-12
+        safe = np.where(flat, 1.0, s)
+        log_mass = np.where(flat, np.log(width), safe * x[:-1] + np.log(np.expm1(safe * width) / safe))
+        top = log_mass.max(axis=1, keepdims=True)
+        log_norm = top + np.log(np.sum(np.exp(log_mass - top), axis=1, keepdims=True))
+        return -np.sum(k * (log_mass - log_norm), axis=1)
+
+    with np.errstate(over="ignore", invalid="ignore"):
+        gamma, at_edge = _grid_then_golden(negloglike, -5.0, 20.0, points=251, f_grid=on_grid)
     if at_edge:
         return np.nan, np.nan, float(e[0]), float(e[-1]), "best exponent outside [-5, 20]: no power-law tail"
     h = 1e-4
