@@ -45,7 +45,7 @@ def main():
     for threads in (1, 2):
         numba.set_num_threads(threads)
         rate = spec.piston.n_fresh / best_time(lambda: fresh_transmission(spec, args, [0.9]))
-        print(f"| numba, log space (exact jams) | {threads} | {rate:.3g} |")
+        print(f"| numba, linear loads (exact jams) | {threads} | {rate:.3g} |")
 
     print("\n| dynamics (4 runs of 500 000 steps, 2 threads) | steps/s | configurations propagated per step |")
     print("|---|---|---|")

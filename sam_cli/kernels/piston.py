@@ -150,6 +150,7 @@ def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alph
     right[:, 0] = 0.0  # the ghost cells: no load from beyond the walls
     left[:, ncols + 1] = 0.0
     k = 0
+    unit = 1.0  # 2^-k (0 once k > 1074): w * unit is ldexp(w, -k) exactly, loads being at most 1
     F_w = 0.0  # in units of F / (L+1)
     lost = False
     for n in range(H + 1):
@@ -169,7 +170,7 @@ def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alph
             q = draw_q(rk, c, law, q_lo, q_span, beta_a)  # drawn without a branch, even where w = 0
             wall = c == 0 or c == ncols - 1
             if wall and w > 0.0 and to_unit(site_draw(row_key(key, n, PURPOSE_WALL), c)) < alpha:
-                F_w += math.ldexp(w, -k)
+                F_w += w * unit
                 right[cur, c + 1] = 0.0
                 left[cur, c + 1] = 0.0
                 continue
@@ -179,10 +180,10 @@ def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alph
             rest = w - share
             lost |= (w > 0.0) & (((share == 0.0) & (q > 0.0)) | ((rest == 0.0) & (q < 1.0)))
             if c == 0:
-                F_w += math.ldexp(rest, -k)
+                F_w += rest * unit
                 rest = 0.0
             if c == ncols - 1:
-                F_w += math.ldexp(share, -k)
+                F_w += share * unit
                 share = 0.0
             right[cur, c + 1] = share
             left[cur, c + 1] = rest
@@ -202,6 +203,7 @@ def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alph
                 right[cur, c + 1] *= scale
                 left[cur, c + 1] *= scale
             k -= e
+            unit = math.ldexp(1.0, -k)
     return NEG_INF, NEG_INF, False
 
 
