@@ -353,11 +353,77 @@ def merge(
     typer.echo(str(out) if quiet else f"sam merge: {len(shards)} shards -> {out}")
 
 
+campaign_app = typer.Typer(help="One experiment across a grid of parameters (docs/campaign.md).", no_args_is_help=True)
+app.add_typer(campaign_app, name="campaign")
+CampaignOpt = Annotated[Path, typer.Option("--config", "-c", help="Campaign spec (TOML, kind = \"campaign\").")]
+
+
+def _no_report(*args):
+    pass
+
+
+@campaign_app.command("run")
+def campaign_run(
+    config: CampaignOpt,
+    task: Annotated[Optional[str], typer.Option("--task", help="Run point K only (0-based), or `slurm`: K from the array task.")] = None,
+    threads: ThreadsOpt = None,
+    checkpoint_every: CheckpointOpt = 300.0,
+):
+    """Run every point of a campaign (or one), skipping points whose results are already there."""
+    from sam_cli import campaign as campaigns
+
+    try:
+        plan = campaigns.load_campaign(config)
+        points = [plan.points[campaigns.task_index(task, plan)]] if task is not None else plan.points
+        for point in points:
+            where = f"sam campaign: point {point.index} of {len(plan.points)} ({point.label})"
+            state = campaigns.status(point)
+            if state == "done":
+                typer.echo(f"{where}: already done, {point.path}")
+                continue
+            data = campaigns.specs.spec_dict(point.spec)
+            resume = Path(f"{point.path}.partial").exists()
+            run_experiment(point.spec.kind, data, None, None, threads, None, True, False, False, _no_report,
+                           None, checkpoint_every, resume)
+            typer.echo(f"{where}: {'resumed and ' if resume else ''}done, {point.path}")
+    except UserError as error:
+        fail(error)
+
+
+@campaign_app.command("gather")
+def campaign_gather(
+    config: CampaignOpt,
+    out: Annotated[Path, typer.Option("--out", "-o", help="The table (HDF5); its CSV is written next to it.")],
+    force: ForceOpt = False,
+):
+    """Gather the points' summaries into one table (HDF5 and CSV); points not done are listed, with NaN."""
+    from sam_cli import api, store
+    from sam_cli import campaign as campaigns
+    from sam_cli.store import atomic_text
+
+    try:
+        plan = campaigns.load_campaign(config)
+        store.check_output_path(out, force)
+        result = campaigns.gather(plan)
+        result.provenance = store.provenance("campaign", plan.points[0].spec, plan.text, campaigns.campaign_id(plan),
+                                             0.0, 1)
+        api.save(result, out)
+        atomic_text(out.with_suffix(".csv"), campaigns.table_csv(result))
+    except UserError as error:
+        fail(error)
+    s = result.summary
+    if s["not_done"]:
+        typer.echo(f"sam campaign: points not done: {s['not_done']} (NaN in the table; status says why)", err=True)
+    typer.echo(f"sam campaign: {s['n_done']} of {s['n_points']} points -> {out}, {out.with_suffix('.csv')}")
+
+
 @app.command()
 def plot(
     file: Annotated[Path, typer.Argument(help="A sam results file (HDF5).")],
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Folder for the figures (default: the file's).")] = None,
     fmt: Annotated[str, typer.Option("--format", help="png, pdf or svg.")] = "png",
+    x: Annotated[Optional[str], typer.Option("--x", help="Campaign table: the grid parameter on the x axis.")] = None,
+    y: Annotated[Optional[str], typer.Option("--y", help="Campaign table: the statistic drawn (with its _err).")] = None,
 ):
     """Draw the figures that fit a results file's kind, and print their paths."""
     try:
@@ -365,7 +431,7 @@ def plot(
             raise UserError(COMMAND_LINE, "--format", f"{fmt!r} is not one of png, pdf, svg")
         from sam_cli.plots import plot_file
 
-        for figure in plot_file(file, out, fmt):
+        for figure in plot_file(file, out, fmt, x=x, y=y):
             typer.echo(str(figure))
     except UserError as error:
         fail(error)
@@ -377,10 +443,13 @@ def cost(
     set_: SetOpt = None,
     threads: ThreadsOpt = None,
 ):
-    """Estimate time, memory and error of a spec from a short pilot run."""
+    """Estimate time, memory and error of a spec (or of every point of a campaign) from short pilot runs."""
     from sam_cli import api
+    from sam_cli import spec as specs
 
     try:
+        if specs.read_toml(file).get("kind") == "campaign":
+            return _campaign_cost(file, threads)
         spec = api.load_spec(file, set_)
         n_threads = api.set_threads(threads)
         from sam_cli.experiments.cost import estimate
@@ -391,6 +460,23 @@ def cost(
     rows = [(name, value, None) for name, value in est.rows]
     rows += [(f"without {name}: seconds (saves)", f"{t:.3g} ({saving:+.0%})", None) for name, t, saving in est.toggles]
     _summary_table(f"sam cost: {file} ({n_threads} threads; pilot of the same spec, times scale with size)", rows)
+
+
+def _campaign_cost(file, threads):
+    from sam_cli import api
+    from sam_cli import campaign as campaigns
+    from sam_cli.experiments.cost import estimate
+
+    plan = campaigns.load_campaign(file)
+    n_threads = api.set_threads(threads)
+    rows, total = [], 0.0
+    for point in plan.points:
+        state = campaigns.status(point)
+        seconds = 0.0 if state == "done" else estimate(point.spec).predicted_seconds
+        total += seconds
+        rows.append((f"point {point.index} ({point.label}): seconds", "done" if state == "done" else seconds, None))
+    rows.append(("predicted seconds for the points not done", total, None))
+    _summary_table(f"sam cost: {file} ({len(plan.points)} points, {n_threads} threads; a pilot of each)", rows)
 
 
 @app.command("validate")

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sam_cli.errors import UserError
+from sam_cli.errors import COMMAND_LINE, UserError
 
 INSTALL_HINT = 'sam plot needs matplotlib: pip install "sam-cli[plot]" (or pip install matplotlib)'
 
@@ -276,7 +276,53 @@ def save_figures(pairs, out_dir, stem, fmt="png", close=True):
     return written
 
 
-def plot_file(path, out_dir=None, fmt="png"):
-    """Draw and save every figure of a results file; returns the paths."""
+def campaign_figure(root, summary, data, x, y, source="table"):
+    """A statistic against a grid parameter of a campaign table, with error
+    bars (from its _err column), one line per value of the other parameters."""
+    plt = require_matplotlib()
+    keys = str(summary.get("grid_keys", "")).split()
+    if x not in keys:
+        raise UserError(COMMAND_LINE, "--x", f"{x!r} is not a grid parameter of {source}; it has {', '.join(keys)}")
+    stats = sorted(n.removeprefix("campaign/") for n in data if n.startswith("campaign/"))
+    if y is None or f"campaign/{y}" not in data or y in keys or y in ("point", "file", "status"):
+        raise UserError(COMMAND_LINE, "--y", f"{y!r} is not a statistic of {source}; it has {', '.join(stats)}")
+    others = [k for k in keys if k != x]
+    xs, ys = np.asarray(data[f"campaign/{x}"], dtype=float), np.asarray(data[f"campaign/{y}"], dtype=float)
+    errs = np.asarray(data.get(f"campaign/{y}_err", np.full(ys.shape, np.nan)), dtype=float)
+    groups = {}
+    for i in range(xs.size):
+        groups.setdefault(tuple(data[f"campaign/{k}"][i] for k in others), []).append(i)
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    ax.set_title(f"{y} against {x}\n{summary.get('base_kind')} campaign, {summary.get('n_done')} of "
+                 f"{summary.get('n_points')} points, seed {root['seed']}", fontsize=9)
+    for values, rows in groups.items():
+        rows = sorted((i for i in rows if np.isfinite(ys[i])), key=lambda i: xs[i])
+        label = ", ".join(f"{k} = {_text(v)}" for k, v in zip(others, values)) or None
+        ax.errorbar(xs[rows], ys[rows], yerr=np.where(np.isfinite(errs[rows]), errs[rows], 0.0), marker="o",
+                    capsize=3, label=label)
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    if others:
+        ax.legend(fontsize=8)
+    return [(f"{y}_vs_{x}", fig)]
+
+
+def _text(value):
+    return value.decode() if isinstance(value, bytes) else f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def plot_file(path, out_dir=None, fmt="png", x=None, y=None):
+    """Draw and save every figure of a results file (for a campaign table,
+    the statistic y against the parameter x); returns the paths."""
     path = Path(path)
-    return save_figures(figures(path), out_dir if out_dir is not None else path.parent, path.stem, fmt)
+    root, summary, data = _read(path)
+    if root.get("kind") == "campaign":
+        if x is None or y is None:
+            raise UserError(COMMAND_LINE, "--x" if x is None else "--y",
+                            "a campaign table needs --x PARAMETER and --y STATISTIC")
+        pairs = campaign_figure(root, summary, data, x, y, path)
+    elif x is not None or y is not None:
+        raise UserError(COMMAND_LINE, "--x" if x is not None else "--y", "only for a campaign table")
+    else:
+        pairs = figures_of(root, summary, data, source=path)
+    return save_figures(pairs, out_dir if out_dir is not None else path.parent, path.stem, fmt)

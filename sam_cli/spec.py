@@ -443,6 +443,8 @@ def validate(data, source, kind=None):
     """Validate a raw spec dict; errors name `source` and the key. With
     `kind`, a spec of another kind is refused as that (naming its command)."""
     given = data.get("kind")
+    if given == "campaign":
+        raise SpecError(source, "kind", "this is a campaign: run it with `sam campaign run -c FILE`")
     if given not in SPEC_KINDS:
         raise SpecError(source, "kind", f"unknown kind {given!r}; expected one of {', '.join(SPEC_KINDS)}")
     if kind is not None and given != kind:

@@ -66,6 +66,17 @@ def provenance(kind, spec, spec_toml, spec_id, wall_seconds, threads):
     )
 
 
+def atomic_text(path, text):
+    """Write a text file atomically (a temporary file in its folder, then a rename)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def _attr(value):
     return "" if value is None else value
 

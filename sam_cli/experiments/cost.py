@@ -60,6 +60,7 @@ class Estimate:
     pilot_seconds: float
     full_size: int
     pilot_error: float
+    predicted_seconds: float = math.nan  # of the spec as given
     rows: list = field(default_factory=list)  # (quantity, value)
     toggles: list = field(default_factory=list)  # (what is turned off, seconds, saving)
 
@@ -144,6 +145,7 @@ def estimate(spec):
         statistic = "pi" if spec.kind == "stickslip" and spec.scan is None else DEFAULT_STATISTIC[spec.kind]
     size, seconds, result = pilot(spec)
     est = Estimate(spec.kind, statistic, size, seconds, size_of(spec), error_of(result, statistic))
+    est.predicted_seconds = est.seconds_for(est.full_size)
     unit = "fresh configuration (with its share of the dynamics)" if spec.kind == "stickslip" else "silo"
     est.rows += [
         (f"pilot: {unit}s", size),
@@ -175,7 +177,7 @@ def estimate_piston(spec):
     alphas = scan.n_alpha + 14 if scan else 1  # the grid, then the bisection
     runs_per_value = scan.n_alpha if scan else 1
     seconds = values * (per_config * p.n_fresh * alphas + per_step * p.steps * p.n_runs * runs_per_value)
-    est = Estimate("stickslip", "alpha_c" if scan else "pi", 1, 0.0, p.n_fresh, math.nan)
+    est = Estimate("stickslip", "alpha_c" if scan else "pi", 1, 0.0, p.n_fresh, math.nan, seconds)
     est.rows += [
         ("seconds per fresh configuration (one alpha)", per_config),
         ("seconds per dynamics step (one run; runs go in parallel)", per_step),

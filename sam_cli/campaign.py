@@ -1,0 +1,190 @@
+"""Parameter campaigns: one experiment across a grid of parameters (docs/campaign.md).
+
+A campaign spec names a base spec (a file relative to it, or a [base]
+table) and a grid of overrides in the `--set` key syntax:
+
+    kind = "campaign"
+    base = "silo.toml"
+    [grid]
+    "arching.R_c" = [0.3, 0.5, 0.7]
+    "lattice.L" = [10, 20]
+    zip = false                  # true pairs the lists instead of taking their product
+    [output]
+    dir = "results/rc_by_L"      # default: results/<campaign file's stem>
+
+Point K (0, 1, ...) runs over the grid in the order of the product (the
+last key fastest) and writes DIR/point-KKK.h5. Every point is validated
+before anything runs. All points share the base's seed (common random
+numbers across parameters), which a campaign therefore requires.
+"""
+
+import csv
+import hashlib
+import io
+import itertools
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from sam_cli import spec as specs
+from sam_cli.errors import COMMAND_LINE, SpecError, UserError
+
+
+@dataclass
+class Point:
+    index: int
+    overrides: dict  # key -> value
+    spec: object  # the resolved spec of the point
+    path: Path
+
+    @property
+    def label(self):
+        return ", ".join(f"{k}={v}" for k, v in self.overrides.items())
+
+
+@dataclass
+class Campaign:
+    source: Path
+    keys: list
+    points: list
+    base_kind: str
+    text: str  # the campaign file as given
+
+
+def load_campaign(path):
+    """Read and validate a campaign and every one of its points."""
+    path = Path(path)
+    data = specs.read_toml(path)
+    if data.get("kind") != "campaign":
+        raise SpecError(path, "kind", f"this is a {data.get('kind')!r} spec, not a campaign (kind = \"campaign\")")
+    unknown = sorted(set(data) - {"kind", "base", "grid", "output"})
+    if unknown:
+        raise SpecError(path, unknown[0], "unknown key; a campaign has kind, base, grid and output")
+    base = data.get("base")
+    if isinstance(base, str):
+        base_data = specs.read_toml(path.parent / base)
+    elif isinstance(base, dict):
+        base_data = base
+    else:
+        raise SpecError(path, "base", "required: a spec file (relative to this one) or a [base] table")
+    grid = dict(data.get("grid") or {})
+    pair = grid.pop("zip", False)
+    if not isinstance(pair, bool):
+        raise SpecError(path, "grid.zip", "must be true or false")
+    if not grid:
+        raise SpecError(path, "grid", "needs at least one key with a list of values")
+    for key, values in grid.items():
+        if not isinstance(values, list) or not values:
+            raise SpecError(path, f"grid.{key}", "must be a non-empty list of values")
+    lengths = {len(v) for v in grid.values()}
+    if pair and len(lengths) > 1:
+        raise SpecError(path, "grid.zip", f"zip = true needs lists of one length; got {sorted(lengths)}")
+    output = data.get("output") or {}
+    if not isinstance(output, dict) or set(output) - {"dir"}:
+        raise SpecError(path, "output", "takes one key, dir")
+    folder = Path(output.get("dir") or Path("results") / path.stem)
+    keys = list(grid)
+    combos = zip(*grid.values()) if pair else itertools.product(*grid.values())
+    points = []
+    for k, values in enumerate(combos):
+        overrides = dict(zip(keys, values))
+        label = ", ".join(f"{key}={value}" for key, value in overrides.items())
+        try:
+            spec = specs.load_spec(base_data, overrides)
+        except UserError as error:
+            raise SpecError(path, f"grid point {k} ({label}): {error.key}", error.reason) from None
+        if spec.seed is None:
+            raise SpecError(path, "base.seed", "a campaign needs a fixed seed (every point uses it), so that a rerun "
+                                               "skips the points already done")
+        points.append(Point(k, overrides, specs.resolve(spec, out=folder / f"point-{k:03d}.h5"), folder / f"point-{k:03d}.h5"))
+    return Campaign(path, keys, points, points[0].spec.kind, path.read_text())
+
+
+def campaign_id(campaign):
+    """SHA-256 of the points' spec ids, in order: the same id, the same table."""
+    return hashlib.sha256(" ".join(specs.spec_id(p.spec) for p in campaign.points).encode()).hexdigest()
+
+
+def status(point):
+    """'done' when the point's results file holds this point's run, else why not."""
+    from sam_cli import store
+
+    if not point.path.exists():
+        return "missing"
+    try:
+        root, summary, _ = store.read_info(point.path)
+    except UserError as error:
+        return f"invalid: {error.reason}"
+    if root.get("spec_id") != specs.spec_id(point.spec):
+        return "invalid: the file holds another spec (the campaign or its base changed)"
+    if "missing_shards" in summary or "shard" in summary:
+        return "invalid: a shard or a partial merge, not the point's complete run"
+    return "done"
+
+
+def task_index(text, campaign):
+    """--task K, or `slurm`: K from the array task (0-based from the array's first index)."""
+    n = len(campaign.points)
+    if text == "slurm":
+        env = os.environ
+        if "SLURM_ARRAY_TASK_ID" not in env:
+            raise UserError(COMMAND_LINE, "--task", "slurm: not inside a SLURM array task (no SLURM_ARRAY_TASK_ID)")
+        step = int(env.get("SLURM_ARRAY_TASK_STEP") or 1)
+        k = (int(env["SLURM_ARRAY_TASK_ID"]) - int(env.get("SLURM_ARRAY_TASK_MIN", 0))) // step
+    elif text.isdigit():
+        k = int(text)
+    else:
+        raise UserError(COMMAND_LINE, "--task", f"{text!r}: expected a point index K or slurm")
+    if not 0 <= k < n:
+        raise UserError(COMMAND_LINE, "--task", f"point {k}: the campaign has points 0 to {n - 1}")
+    return k
+
+
+def gather(campaign):
+    """The campaign's table: a Result of kind 'campaign' with one row per
+    point (missing or invalid points kept, with NaN and their status)."""
+    from sam_cli import store
+    from sam_cli.experiments import Dataset, Result
+
+    rows, stats = [], []
+    for point in campaign.points:
+        state = status(point)
+        summary = store.read_info(point.path)[1] if state == "done" else {}
+        numbers = {k: float(v) for k, v in summary.items()
+                   if isinstance(v, (int, float, np.number)) and not isinstance(v, bool)}
+        stats += [k for k in numbers if k not in stats]
+        rows.append((point, state, numbers))
+    datasets = {
+        "campaign/point": Dataset(np.arange(len(rows)), "1", "point index K (file point-KKK.h5)"),
+        "campaign/file": Dataset(np.array([str(p.path) for p, _, _ in rows], dtype=object), "", "results file of each point"),
+        "campaign/spec_id": Dataset(np.array([specs.spec_id(p.spec) for p, _, _ in rows], dtype=object), "",
+                                    "spec id of each point (its file's spec_id; its resolved spec is in that file)"),
+        "campaign/status": Dataset(np.array([s for _, s, _ in rows], dtype=object), "",
+                                   "done, missing, or invalid: why (then every statistic is NaN)"),
+    }
+    for key in campaign.keys:
+        values = [p.overrides[key] for p, _, _ in rows]
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+        data = np.array(values, dtype=float) if numeric else np.array([str(v) for v in values], dtype=object)
+        datasets[f"campaign/{key}"] = Dataset(data, "", f"grid parameter {key} of each point")
+    for name in stats:
+        datasets[f"campaign/{name}"] = Dataset(np.array([n.get(name, np.nan) for _, _, n in rows]), "",
+                                               f"summary statistic {name} of each point")
+    missing = [p.index for p, s, _ in rows if s != "done"]
+    summary = dict(n_points=len(rows), n_done=len(rows) - len(missing), base_kind=campaign.base_kind,
+                   grid_keys=" ".join(campaign.keys), not_done=" ".join(map(str, missing)))
+    return Result("campaign", datasets, summary)
+
+
+def table_csv(result):
+    """The table as CSV text: a column per dataset of /campaign."""
+    names = [n for n in result.datasets]
+    columns = [np.asarray(result.datasets[n].data) for n in names]
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow([n.removeprefix("campaign/") for n in names])
+    for i in range(columns[0].size):
+        writer.writerow([repr(float(c[i])) if c.dtype.kind == "f" else str(c[i]) for c in columns])
+    return out.getvalue()
