@@ -262,7 +262,7 @@ def open(path):
 
     root, summary, datasets = store.read_results(path)
     spec = None
-    if root.get("spec_toml"):
+    if root.get("spec_toml") and root.get("kind") != "campaign":  # a campaign table holds the campaign's TOML
         import tomllib
 
         spec = specs.validate(tomllib.loads(root["spec_toml"]), path)

@@ -390,6 +390,20 @@ def campaign_run(
         fail(error)
 
 
+@campaign_app.command("show")
+def campaign_show(config: CampaignOpt):
+    """Validate a campaign and list its points, each with its file and whether it is done."""
+    from sam_cli import campaign as campaigns
+
+    try:
+        plan = campaigns.load_campaign(config)
+    except UserError as error:
+        fail(error)
+    typer.echo(f"{config}: {len(plan.points)} points of sam {plan.base_kind} -> {plan.points[0].path.parent}")
+    for point in plan.points:
+        typer.echo(f"  {point.index}: {point.label} -> {point.path} ({campaigns.status(point)})")
+
+
 @campaign_app.command("gather")
 def campaign_gather(
     config: CampaignOpt,

@@ -129,3 +129,29 @@ def test_four_shards_and_the_merge_on_a_real_cluster_equal_one_run(cluster, tmp_
     single = sam.run(sam.load_spec(config, {"lattice.H": 400}))
     assert_same_results(merged, single)
     assert all(f"{k}/4" in merged.provenance["shards"] for k in range(1, 5))
+
+
+@pytest.mark.slow
+def test_a_four_point_campaign_on_a_real_cluster(cluster, tmp_path):
+    """campaign.sh: one array task per point, then the gather; every point
+    equals its direct run and the table lists all four."""
+    from sam_cli.kernels import jit
+
+    env = dict(cluster, SAM=str(Path(os.sys.executable).with_name("sam")), NUMBA_CACHE_DIR=str(jit.CACHE_DIR.parent))
+    base = tmp_path / "base.toml"
+    base.write_text(Path("configs/silo.toml").read_text().replace("n_silos = 10000", "n_silos = 3000"))
+    config = tmp_path / "c.toml"
+    config.write_text(f'kind = "campaign"\nbase = "base.toml"\n[grid]\n"arching.R_c" = [0.3, 0.7]\n'
+                      f'"lattice.L" = [10, 20]\n[output]\ndir = "{tmp_path / "camp"}"\n')
+    out = subprocess.run([str(SCRIPTS / "campaign.sh"), str(config)], env=env, capture_output=True, text=True,
+                         cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    array, gather = re.match(r"array (\d+), gather (\d+): 4 points -> ", out.stdout).groups()
+    assert _wait(cluster, gather, {"COMPLETED", "FAILED", "CANCELLED", "TIMEOUT"}, 300) == "COMPLETED"
+    table = sam.open(tmp_path / "camp" / "table.h5")
+    assert list(table.data["campaign/status"]) == ["done"] * 4
+    assert (tmp_path / "camp" / "table.csv").exists()
+    for k, (R_c, L) in enumerate([(0.3, 10), (0.3, 20), (0.7, 10), (0.7, 20)]):
+        point = sam.open(tmp_path / "camp" / f"point-{k:03d}.h5")
+        assert_same_results(point, sam.run(sam.load_spec(base, {"arching.R_c": R_c, "lattice.L": L})))
+        assert table.data["campaign/W_relstd"][k] == point.summary["W_relstd"]
