@@ -1,6 +1,7 @@
 """`sam campaign`: one experiment across a grid of parameters (docs/campaign.md)."""
 
 import csv
+import re
 
 import h5py
 import numpy as np
@@ -116,3 +117,18 @@ def test_a_campaign_needs_a_seed_and_is_not_a_spec(campaign, tmp_path):
     assert out.exit_code == 2 and out.output.startswith(f"error: {config}: base.seed: a campaign needs a fixed seed")
     out = sam("silo", "-c", config)
     assert out.exit_code == 2 and "this is a campaign: run it with `sam campaign run -c FILE`" in out.output
+
+
+def test_the_shipped_campaign_validates_and_cost_counts_the_points_not_done(campaign, tmp_path):
+    from sam_cli.campaign import load_campaign
+
+    shipped = load_campaign("configs/campaign_rc_by_L.toml")
+    assert len(shipped.points) == 12 and shipped.base_kind == "silo"
+    assert shipped.points[5].overrides == {"arching.R_c": 0.5, "lattice.L": 40}
+    config = campaign()
+    assert sam("campaign", "run", "-c", config).exit_code == 0
+    (tmp_path / "out" / "point-003.h5").unlink()
+    out = sam("cost", config)
+    assert out.exit_code == 0 and len(re.findall(r"│\s+done\s+│", out.output)) == 3, out.output
+    total = [line for line in out.output.splitlines() if "points not done" in line][0]
+    assert float(total.split("│")[2]) > 0
