@@ -249,7 +249,8 @@ def _report_sweep(result, spec, path, wall, threads):
         ("configuration changes", s["n_configuration_changes"], None),
         ("rearrangements (|dW| > rounding bound)", s["n_rearrangements"], None),
         ("rearrangements per silo per unit R_c", s["rearrangements_per_unit_Rc"], s["rearrangements_per_unit_Rc_err"]),
-        ("exponent of P(Delta)", s["delta_exponent"], s["delta_exponent_err"]),
+        ("exponent of P(Delta) (error: jackknife over silos)", s["delta_exponent"], s["delta_exponent_err"]),
+        ("rank correlation of Delta with the step of R_c", s["delta_dRc_correlation"], s["delta_dRc_correlation_err"]),
         ("fit range of Delta", f"{s['delta_fit_min']:.3g} .. {s['delta_fit_max']:.3g}", None),
         ("smallest resolved Delta", s["delta_min"], None),
     ]

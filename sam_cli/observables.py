@@ -178,6 +178,49 @@ def fit_janssen(profile):
     return best(log_lam)[0], float(np.exp(log_lam)), "ok"
 
 
+def truncated_power_law_mle(x, lo, hi):
+    """Exponent g of p(x) ~ x^-g on [lo, hi) by maximum likelihood from the
+    samples x (those inside are used), and its error from the likelihood's
+    curvature; NaN with fewer than 30 samples inside."""
+    x = np.asarray(x, dtype=np.float64)
+    x = x[(x >= lo) & (x < hi)]
+    n = x.size
+    if n < 30:
+        return np.nan, np.nan
+    mean_log = np.mean(np.log(x / lo))
+    top = np.log(hi / lo)
+
+    def negloglike(g):  # per sample, with x in units of lo: -log p = g log x + log Z(g)
+        s = 1.0 - g
+        log_z = np.log(top) if abs(s) < 1e-9 else np.log(np.expm1(s * top) / s)
+        return g * mean_log + log_z
+
+    g = _golden_minimum(negloglike, -10.0, 30.0)
+    h = 1e-4
+    curvature = n * (negloglike(g + h) - 2 * negloglike(g) + negloglike(g - h)) / h**2
+    return g, (1 / np.sqrt(curvature) if curvature > 0 else np.nan)
+
+
+def rank_correlation(x, y):
+    """Spearman's rank correlation of x and y (average ranks for ties); NaN
+    with fewer than 3 pairs or a constant variable."""
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    if x.size < 3:
+        return np.nan
+    rx, ry = _ranks(x), _ranks(y)
+    rx, ry = rx - rx.mean(), ry - ry.mean()
+    norm = np.sqrt((rx @ rx) * (ry @ ry))
+    return float(rx @ ry / norm) if norm > 0 else np.nan
+
+
+def _ranks(x):
+    order = np.argsort(x, kind="stable")
+    ranks = np.empty(x.size)
+    ranks[order] = np.arange(x.size)
+    _, inverse, counts = np.unique(x, return_inverse=True, return_counts=True)
+    return (np.bincount(inverse, ranks) / counts)[inverse]
+
+
 def jackknife(estimates, full):
     """Jackknife standard error from leave-one-group-out estimates."""
     estimates = np.asarray(estimates, dtype=np.float64)

@@ -179,6 +179,16 @@ def _sweep(plt, root, s, d):
         ax.plot(grid, amp * grid ** (1 - x), "-", color="C3", label=rf"fit $\Delta^{{-{x:.2f} \pm {s['delta_exponent_err']:.2f}}}$")
         ax.axvspan(lo, hi, color="C3", alpha=0.06)
     _log_axes(ax, r"$\Delta = |\delta W| / W$", r"$\Delta\,P(\Delta)$")
+    local = d.get("delta/local_exponent")
+    if local is not None and np.isfinite(local).any():  # the local exponent per decade, on a twin axis
+        decades = d["delta/decade_edges"]
+        centre = np.sqrt(decades[:-1] * decades[1:])
+        err = np.where(np.isfinite(d["delta/local_exponent_err"]), d["delta/local_exponent_err"], 0.0)
+        twin = ax.twinx()
+        twin.errorbar(centre, local, yerr=err, fmt="s", ms=3, color="C2", capsize=2, label="local exponent per decade")
+        twin.axhline(1.0, color="C2", lw=0.8, ls=":")
+        twin.set_ylabel("local exponent $x$ of $\\Delta^{-x}$", color="C2")
+        twin.legend(fontsize=8, loc="lower right")
     out.append(("delta", fig))
     return out
 

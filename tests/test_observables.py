@@ -54,3 +54,34 @@ def test_counts_keep_what_falls_outside_the_edges():
     assert c.counts.tolist() == [1, 1, 1] and c.underflow == 1 and c.overflow == 1
     both = c.merge(c)
     assert both.counts.sum() + both.underflow + both.overflow == 10
+
+
+@pytest.mark.parametrize("g", [0.5, 1.0, 1.7])
+def test_truncated_power_law_fit_recovers_the_exponent_within_its_error(g):
+    """Samples of p(x) ~ x^-g on one decade: over 40 replicates the mean
+    estimate is g within 4 standard errors, and the stated error matches
+    the scatter within 4 standard errors of it."""
+    from sam_cli.observables import truncated_power_law_mle
+
+    rng = np.random.default_rng(7)
+    lo, hi = 1e-3, 1e-2
+    fits = []
+    for _ in range(40):
+        u = rng.random(400)
+        x = lo * (hi / lo) ** u if g == 1.0 else (lo ** (1 - g) + u * (hi ** (1 - g) - lo ** (1 - g))) ** (1 / (1 - g))
+        fits.append(truncated_power_law_mle(np.r_[x, [0.5 * lo, 2 * hi]], lo, hi))  # two outside, ignored
+    est, err = np.array(fits).T
+    assert abs(est.mean() - g) < 4 * est.std(ddof=1) / np.sqrt(est.size)
+    assert abs(err.mean() / est.std(ddof=1) - 1) < 4 / np.sqrt(2 * 39)
+    assert np.isnan(truncated_power_law_mle(np.full(29, 2 * lo), lo, hi)[0])
+
+
+def test_rank_correlation_on_known_cases():
+    from sam_cli.observables import rank_correlation
+
+    x = np.arange(10.0)
+    assert rank_correlation(x, x**3) == 1.0 and rank_correlation(x, -np.exp(x)) == -1.0
+    assert rank_correlation([1, 2, 2, 3], [1, 2, 2, 3]) == pytest.approx(1.0)  # ties: average ranks
+    assert np.isnan(rank_correlation([1, 2], [2, 1])) and np.isnan(rank_correlation(x, np.ones(10)))
+    rng = np.random.default_rng(3)
+    assert abs(rank_correlation(rng.random(10000), rng.random(10000))) < 4 / np.sqrt(10000)

@@ -207,3 +207,38 @@ def test_jumps_have_the_sign_and_size_of_the_change_of_W():
     counts = d["hist/delta/counts"]
     attrs = result.datasets["hist/delta/counts"].attrs
     assert counts.sum() + attrs["underflow"] + attrs["overflow"] == resolved.sum() == result.summary["n_rearrangements"]
+
+
+def test_jackknife_errors_of_the_delta_statistics_match_the_scatter_over_seeds():
+    """delta_exponent_err (jackknife over silos: one silo's jumps are
+    correlated) and the rank correlation's error against the scatter of 30
+    independent runs: the ratio within 4 standard errors of that scatter
+    (its relative error is 1/sqrt(2 x 29)); the correlation is 0 within
+    4 standard errors of its mean (the paper: Delta does not depend on the
+    step of R_c)."""
+    import sam_cli as sam
+
+    runs = [sam.run(sam.load_spec("configs/sweep_rc.toml", {"seed": seed, "ensemble.n_silos": 8, "lattice.L": 10,
+                                                             "lattice.H": 100})).summary for seed in range(30)]
+    band = 4 / np.sqrt(2 * 29)
+    for name in ("delta_exponent", "delta_dRc_correlation"):
+        values = np.array([r[name] for r in runs])
+        errors = np.array([r[f"{name}_err"] for r in runs])
+        assert np.all(np.isfinite(values)) and np.all(np.isfinite(errors))
+        ratio = errors.mean() / values.std(ddof=1)
+        assert abs(ratio - 1) < band, (name, ratio)
+    rho = np.array([r["delta_dRc_correlation"] for r in runs])
+    assert abs(rho.mean()) < 4 * rho.std(ddof=1) / np.sqrt(rho.size)
+
+
+def test_local_exponents_cover_the_jumps_decade_by_decade(tmp_path):
+    import sam_cli as sam
+
+    result = sam.run(sam.load_spec("configs/sweep_rc.toml", {"ensemble.n_silos": 6}))
+    d = result.data
+    jumps = d["sweep/delta"][d["sweep/resolved"]]
+    edges = d["delta/decade_edges"]
+    assert edges[0] <= jumps.min() and jumps.max() < edges[-1] and np.allclose(np.diff(np.log10(edges)), 1)
+    inside = np.histogram(jumps, edges)[0]
+    local = d["delta/local_exponent"]
+    assert np.array_equal(np.isfinite(local), inside >= 30)

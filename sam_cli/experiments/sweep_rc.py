@@ -5,7 +5,9 @@ import numpy as np
 from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
-from sam_cli.observables import Counts, fit_power_tail, histogram_edges
+from sam_cli.observables import (
+    Counts, fit_power_tail, histogram_edges, jackknife, rank_correlation, truncated_power_law_mle,
+)
 from sam_cli.shards import Partial
 
 SILOS_PER_CALL = 32
@@ -73,6 +75,37 @@ def run_sweep(spec, progress=None):
     return finish(spec, compute(spec, [(0, spec.ensemble.n_silos)], progress))
 
 
+JACKKNIFE_GROUPS = 16
+
+
+def silo_groups(silo):
+    """Jackknife group (0 .. G-1) of each row, by its silo: G = min(16, silos) groups of consecutive silos."""
+    present = np.unique(silo)
+    if present.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    groups = min(JACKKNIFE_GROUPS, present.size)
+    return (np.arange(present.size) * groups // present.size)[np.searchsorted(present, silo)]
+
+
+def jackknife_error(estimate, group, full):
+    """Jackknife error of estimate(rows kept) leaving out one group of silos at a time (elementwise for arrays)."""
+    full = np.asarray(full, dtype=np.float64)
+    groups = int(group.max()) + 1 if group.size else 0
+    if groups < 2:
+        return np.full(full.shape, np.nan)[()]
+    leave_out = np.array([estimate(group != g) for g in range(groups)], dtype=np.float64).reshape(groups, -1)
+    errors = [jackknife(leave_out[:, k], full.reshape(-1)[k]) for k in range(leave_out.shape[1])]
+    return np.array(errors).reshape(full.shape)[()]
+
+
+def decade_edges(values):
+    """10^k, 10^(k+1), ... covering the positive values (empty without any)."""
+    values = values[values > 0]
+    if values.size == 0:
+        return np.zeros(0)
+    return 10.0 ** np.arange(np.floor(np.log10(values.min())), np.floor(np.log10(values.max())) + 2)
+
+
 def finish(spec, part):
     """The Result of the silos of a Partial: tables, jumps and their statistics."""
     sweep = spec.sweep
@@ -94,7 +127,32 @@ def finish(spec, part):
     counts = Counts.of(delta[resolved], edges)
     total = max(int(resolved.sum()), 1)
     density = counts.counts / (total * np.diff(edges))
-    gamma, gamma_err, lo, hi, status = fit_power_tail(counts.counts, edges, sweep.delta_fit_min, sweep.delta_fit_max)
+    gamma, gamma_err_independent, lo, hi, status = fit_power_tail(counts.counts, edges, sweep.delta_fit_min,
+                                                                 sweep.delta_fit_max)
+    # The jumps of one silo are correlated: errors by jackknife over groups of silos.
+    jumps, jump_silo = delta[resolved], silo[resolved]
+    group = silo_groups(jump_silo)
+
+    def exponent(keep):
+        return fit_power_tail(Counts.of(jumps[keep], edges).counts, edges, sweep.delta_fit_min, sweep.delta_fit_max)[0]
+
+    gamma_err = jackknife_error(exponent, group, gamma)
+    decades = decade_edges(jumps)
+
+    def local(keep):
+        return np.array([truncated_power_law_mle(jumps[keep], a, b)[0] for a, b in zip(decades[:-1], decades[1:])])
+
+    local_exponent = local(np.ones(jumps.size, dtype=bool))
+    local_err = jackknife_error(local, group, local_exponent)
+    # Delta against the distance in R_c to the silo's previous breakpoint (row)
+    dRc = np.where(first_row, np.nan, column["R_c"] - np.r_[np.nan, column["R_c"][:-1]])[resolved]
+    paired = np.isfinite(dRc)
+
+    def correlation(keep):
+        return rank_correlation(jumps[keep & paired], dRc[keep & paired])
+
+    rho = correlation(np.ones(jumps.size, dtype=bool))
+    rho_err = jackknife_error(correlation, group, rho)
 
     span = sweep.R_c_max - sweep.R_c_min
     per_silo = (np.bincount(np.searchsorted(present, silo[resolved]), minlength=N) / span if span > 0
@@ -110,6 +168,9 @@ def finish(spec, part):
         rearrangements_per_unit_Rc_err=float(per_silo.std(ddof=1) / np.sqrt(N)) if N > 1 else np.nan,
         delta_exponent=gamma,
         delta_exponent_err=gamma_err,
+        delta_exponent_err_independent=gamma_err_independent,
+        delta_dRc_correlation=rho,
+        delta_dRc_correlation_err=rho_err,
         delta_fit_min=lo,
         delta_fit_max=hi,
         delta_fit=status,
@@ -129,5 +190,9 @@ def finish(spec, part):
         "hist/delta/counts": Dataset(counts.counts, "1", "counts of Delta (rearrangements) per bin", attrs),
         "hist/delta/edges": Dataset(edges, "1", "bin edges of Delta"),
         "hist/delta/density": Dataset(density, "1", "P(Delta): counts / (rearrangements x bin width)"),
+        "delta/decade_edges": Dataset(decades, "1", "decades [10^k, 10^(k+1)) of Delta spanning the rearrangements"),
+        "delta/local_exponent": Dataset(local_exponent, "1",
+                                        "maximum-likelihood x of P(Delta) ~ Delta^-x truncated to each decade (NaN below 30 jumps)"),
+        "delta/local_exponent_err": Dataset(local_err, "1", "its error, jackknife over groups of silos"),
     }
     return Result("sweep-rc", datasets, summary)
