@@ -111,7 +111,17 @@ def _explained(key, summary):
     for status, prefixes in FITS.items():
         if key.startswith(prefixes) and summary.get(status, "ok") != "ok":
             return True
-    return key == "tau_mean_two_state" and summary["pi"] >= summary["pi_c"]  # the chain never returns
+    if key.startswith("tau_mean_two_state") and summary["pi"] >= summary["pi_c"]:
+        return True  # the chain never returns
+    if key.startswith("slope_free_two_state"):
+        return summary["pi"] == 0  # never jams: the free process falls at once
+    if key.startswith("slope_free"):
+        return summary["n_returns"] == 0 or summary["pi"] == 0  # no change of configuration at F > 0 seen
+    if key.startswith("tau_mean_censored"):
+        return summary["n_returns"] < 2
+    if key.startswith("delta_dRc_correlation"):
+        return summary["mode"] == "grid" or summary["n_rearrangements"] < 3
+    return False
 
 
 @pytest.mark.parametrize("config,overrides", [
@@ -136,6 +146,10 @@ def test_nan_and_inf_appear_only_where_documented(config, overrides):
             assert np.array_equal(~np.isfinite(value), first), name
         elif name == "fresh/log10_transmission":
             assert np.array_equal(np.isnan(value), d["fresh/jammed"]), name
+        elif name.startswith("delta/local_exponent"):  # decades with fewer than 30 jumps
+            decades = d["delta/decade_edges"]
+            jumps = d["sweep/delta"][d["sweep/resolved"]]
+            assert np.all(np.histogram(jumps, decades)[0][~np.isfinite(value)] < 30 * (1 + (name[-4:] == "_err") * 15)), name
         elif name.startswith("scan/alpha_c"):
             assert np.all(d["scan/reason"][~np.isfinite(value)] != "ok"), name
         else:

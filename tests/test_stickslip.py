@@ -244,3 +244,23 @@ def test_linear_loads_jam_exactly_where_log_loads_do(L, H, R_c, alpha, n):
         assert out[:, 2].max() / math.log(10) < -540
         both(rng.silo_keys(5, 0, n), False, R, gap, True, out, 0.0)  # never rescaled: the loads underflow
         assert out[:, 4].all() and np.array_equal(out[:, 5:7], out[:, 0:2])  # lost, so recomputed in log loads
+
+
+def test_censored_mean_return_time_and_bulk_slope_are_unbiased_where_the_direct_ones_are_not():
+    """Runs of 60 steps near alpha_c (two-state chain, whose <tau> and free
+    slope are known exactly from its pi): the mean of completed excursions
+    is biased low by many errors, the survival (Kaplan-Meier) estimate with
+    the censored last excursions agrees within 4 errors; so does the free
+    process's slope from the configuration changes at F > 0 (negative here),
+    while F/t at the end stays >= 0."""
+    import sam_cli as sam
+
+    s = sam.run(sam.load_spec("configs/stickslip.toml", {"piston.alpha": 0.875, "piston.dynamics": "two-state",
+                                                          "piston.steps": 60, "piston.n_runs": 4000,
+                                                          "piston.trace_every": 0})).summary
+    exact = s["tau_mean_two_state"]
+    assert s["n_censored"] > 1000
+    assert exact - s["tau_mean"] > 10 * s["tau_mean_err"]
+    assert abs(s["tau_mean_censored"] - exact) < 4 * s["tau_mean_censored_err"]
+    assert abs(s["slope_free"] - s["slope_free_two_state"]) < 4 * s["slope_free_err"] and s["slope_free"] < 0 <= s["slope"]
+    assert s["tau_mean_two_state_err"] > 0 and s["slope_free_two_state_err"] > 0

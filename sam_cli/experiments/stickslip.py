@@ -7,7 +7,7 @@ import numpy as np
 from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
-from sam_cli.observables import Counts, find_crossing, fit_log_log, fit_power_tail, histogram_edges
+from sam_cli.observables import Counts, find_crossing, fit_log_log, fit_power_tail, histogram_edges, jackknife
 from sam_cli.shards import Partial
 
 # Fresh configurations are silos 0 .. n_fresh-1 of the seed; the runs of the
@@ -75,7 +75,7 @@ def run_dynamics(spec, args, alpha, p, pi, first_run, keep_trace, n=None):
     trace_F = np.zeros((n, points), dtype=np.int64)
     taus = np.zeros((n, steps // 2 + 1), dtype=np.int64)
     n_taus = np.zeros(n, dtype=np.int64)
-    counts = np.zeros((n, 5), dtype=np.int64)
+    counts = np.zeros((n, 7), dtype=np.int64)
     stick_slip(pst.dynamics == "two-state", args["law"], args["arching"])(
         rng.silo_keys(spec.seed, RUN_OFFSET + first_run, n), steps, p, thin,
         pi if pi is not None else 0.0, *_kernel_args(args), alpha,
@@ -97,7 +97,7 @@ def dynamics_statistics(dyn, spec):
     """Stick fraction, slope F/t, drift per step at F > 0 and <tau>, with errors
     (errors from the scatter between runs; for <tau>, between return times)."""
     pst = spec.piston
-    sticks, slips, bulk, F_end, t_end = dyn["counts"].T.astype(float)
+    sticks, slips, bulk, F_end, t_end, jam_to_free, free_to_jam = dyn["counts"].T.astype(float)
     with np.errstate(invalid="ignore", divide="ignore"):
         drift = (bulk - slips) / (bulk + slips)
     tau = np.concatenate(dyn["taus"]).astype(float) * pst.dt
@@ -108,7 +108,65 @@ def dynamics_statistics(dyn, spec):
     stats["tau_mean"] = float(tau.mean()) if tau.size else np.nan
     stats["tau_mean_err"] = float(tau.std(ddof=1) / np.sqrt(tau.size)) if tau.size > 1 else np.nan
     stats["n_returns"] = int(tau.size)
+    # The last excursion of a run that ends at F > 0 is censored: its length so far is t_end - (sum of its taus).
+    censored = [(t_end[r] - dyn["taus"][r].sum()) * pst.dt if F_end[r] > 0 else 0.0 for r in range(t_end.size)]
+    runs = [(dyn["taus"][r] * pst.dt, censored[r]) for r in range(t_end.size)]
+    stats["tau_mean_censored"], stats["tau_mean_censored_err"] = _jackknife_runs(runs, survival_mean)
+    stats["n_censored"] = int(sum(c > 0 for c in censored))
+    # F >= 0 biases F/t upwards near alpha_c. Away from F = 0 the configuration changes as a free chain:
+    # jammed -> free with probability a, free -> jammed with b, so the free process moves at dF/dt (1 - a / b).
+    chain = [(bulk[r], jam_to_free[r], slips[r], free_to_jam[r]) for r in range(t_end.size)]
+    stats["slope_free"], stats["slope_free_err"] = _jackknife_runs(chain, lambda rs: free_slope(rs) * pst.dF / pst.dt)
     return stats, tau
+
+
+def survival_mean(runs):
+    """Mean return time from completed excursions and one censored excursion
+    per run (Kaplan-Meier), restricted to the longest one observed; `runs`:
+    (completed taus, censored length or 0) per run."""
+    done = np.concatenate([np.asarray(t, dtype=float) for t, _ in runs]) if runs else np.zeros(0)
+    cut = np.array([c for _, c in runs if c > 0], dtype=float)
+    if done.size == 0:
+        return np.nan
+    times = np.unique(np.r_[done, cut])
+    events = np.searchsorted(np.sort(done), times, side="right") - np.searchsorted(np.sort(done), times, side="left")
+    everything = np.sort(np.r_[done, cut])
+    at_risk = everything.size - np.searchsorted(everything, times, side="left")
+    survival = np.cumprod(1.0 - events / at_risk)
+    before = np.r_[1.0, survival[:-1]]
+    return float(np.sum(before * np.diff(np.r_[0.0, times])))
+
+
+def free_slope(runs):
+    """1 - a / b from the configuration changes at F > 0 of all runs: a =
+    jammed -> free per jammed step, b = free -> jammed per free step (the
+    steps at F > 0 alone are no estimate: leaving F = 0 favours free
+    configurations)."""
+    jammed, to_free, free, to_jam = (sum(r[k] for r in runs) for k in range(4))
+    if jammed == 0 or free == 0 or to_jam == 0:
+        return np.nan
+    return 1.0 - (to_free / jammed) / (to_jam / free)
+
+
+def _jackknife_runs(runs, estimate):
+    """estimate(runs) and its jackknife error over 16 groups of runs (runs are independent)."""
+    full = estimate(runs)
+    groups = min(16, len(runs))
+    if groups < 2 or not np.isfinite(full):
+        return float(full), np.nan
+    members = np.arange(len(runs)) * groups // len(runs)
+    leave_out = [estimate([r for r, g in zip(runs, members) if g != k]) for k in range(groups)]
+    return float(full), jackknife(leave_out, full)
+
+
+def two_state_errors(pi, pi_err, p, dt, dF):
+    """Errors of the two-state <tau> and free slope propagated from pi's:
+    d<tau>/dpi = dt p / (p (1 - pi) - pi)^2, d slope/dpi = p dF / (dt pi^2)."""
+    free = p * (1 - pi)
+    return dict(
+        tau_mean_two_state_err=dt * p / (free - pi) ** 2 * pi_err if free > pi else np.nan,
+        slope_free_two_state_err=p * dF / (dt * pi**2) * pi_err if pi > 0 else np.nan,
+    )
 
 
 def two_state_predictions(pi, p, dt, dF):
@@ -122,6 +180,7 @@ def two_state_predictions(pi, p, dt, dF):
         stick_fraction_two_state=pi / (pi + free) if sticking else 0.5,
         slope_two_state=(1 - free / pi) * dF / dt if sticking else 0.0,
         tau_mean_two_state=dt * (1 + pi / (free - pi)) if free > pi else np.inf,
+        slope_free_two_state=(1 - free / pi) * dF / dt if pi > 0 else -np.inf,
         drift_two_state=(pi - free) / (pi + free) if pi + free > 0 else np.nan,
     )
 
@@ -198,7 +257,7 @@ def _piston_part(spec, part, fs, fw, dyns):
     part.arrays["log_fs"] = np.concatenate(fs) if fs else np.zeros(0)
     part.arrays["log_fw"] = np.concatenate(fw) if fw else np.zeros(0)
     points = -(-pst.steps // pst.trace_every) if pst.trace_every else 1
-    for name, width in (("trace_t", points), ("trace_F", points), ("counts", 5)):
+    for name, width in (("trace_t", points), ("trace_F", points), ("counts", 7)):
         part.arrays[name] = np.concatenate([d[name] for d in dyns]) if dyns else np.zeros((0, width), dtype=np.int64)
     taus = [t for d in dyns for t in d["taus"]]
     part.arrays["taus"] = np.concatenate(taus) if taus else np.zeros(0, dtype=np.int64)
@@ -226,6 +285,7 @@ def finish(spec, part):
     summary = dict(pi=pi, pi_err=pi_err, pi_c=pi_c, **stats, phase=phase_of(pi, pi_err, pi_c),
                    dynamics=pst.dynamics, balance_max_relerr=float(np.max(np.abs(np.expm1(np.logaddexp(log_fs, log_fw))))))
     summary.update(two_state_predictions(pi, pst.p, pst.dt, pst.dF))
+    summary.update(two_state_errors(pi, pi_err, pst.p, pst.dt, pst.dF))
     log10 = np.where(np.isneginf(log_fs[0]), np.nan, log_fs[0] / math.log(10))
     summary["log10_transmission_min"] = float(np.nanmin(log10)) if np.isfinite(log10).any() else np.nan
     datasets = {

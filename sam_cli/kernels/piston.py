@@ -259,7 +259,8 @@ def stick_slip(two_state, law, arching):
         slip: F -= 1, redraw. With `two_state` a redrawn configuration is jammed
         with probability pi instead of being propagated (the two-state chain).
         Writes every thin-th (t, F), the return times to F = 0 (taus[r, :n_taus[r]]),
-        and counts[r] = (sticks, slips, sticks at F > 0, F_end, t_end).
+        and counts[r] = (sticks, slips, sticks at F > 0, F_end, t_end, then over the steps at F > 0:
+        jammed -> not jammed and not jammed -> jammed changes of the configuration).
         """
         for r in prange(run_keys.shape[0]):
             right = np.full((2, 2 * L + 3), NEG_INF)
@@ -278,9 +279,13 @@ def stick_slip(two_state, law, arching):
             sticks = 0
             slips = 0
             bulk_sticks = 0
+            jam_to_free = 0
+            free_to_jam = 0
             nt = 0
             for k in range(steps):
                 redraw = False
+                bulk = F > 0
+                was_jammed = jammed
                 if F == 0 or jammed:
                     if F > 0:
                         bulk_sticks += 1
@@ -303,6 +308,9 @@ def stick_slip(two_state, law, arching):
                     else:
                         jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a,
                                               arching, R_c, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
+                if bulk:  # the configuration chain away from F = 0
+                    jam_to_free += was_jammed and not jammed
+                    free_to_jam += jammed and not was_jammed
                 if thin > 0 and k % thin == 0:
                     trace_t[r, k // thin] = t
                     trace_F[r, k // thin] = F
@@ -312,6 +320,8 @@ def stick_slip(two_state, law, arching):
             counts[r, 2] = bulk_sticks
             counts[r, 3] = F
             counts[r, 4] = t
+            counts[r, 5] = jam_to_free
+            counts[r, 6] = free_to_jam
 
     return run
 
