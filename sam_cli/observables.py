@@ -201,6 +201,31 @@ def truncated_power_law_mle(x, lo, hi):
     return g, (1 / np.sqrt(curvature) if curvature > 0 else np.nan)
 
 
+def fit_discrete_power_law(k, k_min, k_max):
+    """Exponent x of P(k) ~ k^-x on the integers k_min .. k_max (an explicit
+    cutoff: the law is normalised on that window only), by maximum likelihood
+    from the samples k inside it, and its error from the likelihood's
+    curvature. Returns (x, err, n used); NaN with fewer than 30 samples or a
+    window of fewer than 3 integers."""
+    k = np.asarray(k)
+    k = k[(k >= k_min) & (k <= k_max)].astype(np.float64)
+    support = np.arange(int(k_min), int(k_max) + 1, dtype=np.float64)
+    if k.size < 30 or support.size < 3:
+        return np.nan, np.nan, int(k.size)
+    mean_log = np.mean(np.log(k))
+    log_support = np.log(support)
+
+    def negloglike(x):  # per sample
+        a = -x * log_support
+        top = a.max()
+        return x * mean_log + top + np.log(np.sum(np.exp(a - top)))
+
+    x = _golden_minimum(negloglike, -5.0, 10.0)
+    h = 1e-4
+    curvature = k.size * (negloglike(x + h) - 2 * negloglike(x) + negloglike(x - h)) / h**2
+    return x, (1 / np.sqrt(curvature) if curvature > 0 else np.nan), int(k.size)
+
+
 def rank_correlation(x, y):
     """Spearman's rank correlation of x and y (average ranks for ties); NaN
     with fewer than 3 pairs or a constant variable."""

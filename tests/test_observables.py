@@ -85,3 +85,28 @@ def test_rank_correlation_on_known_cases():
     assert np.isnan(rank_correlation([1, 2], [2, 1])) and np.isnan(rank_correlation(x, np.ones(10)))
     rng = np.random.default_rng(3)
     assert abs(rank_correlation(rng.random(10000), rng.random(10000))) < 4 / np.sqrt(10000)
+
+
+def test_discrete_power_law_fit_recovers_the_exponent_where_the_binned_fit_does_not():
+    """Return times are integers: samples of P(k) ~ k^-1.5 on k = 1 .. 200
+    (a cutoff at 200). Over 20 replicates of 3000 samples the discrete
+    maximum-likelihood fit gives 1.5 within 4 standard errors and its stated
+    error matches the scatter within 4 standard errors of it; the binned
+    continuous fit on log bins is off by more than 10 of its errors."""
+    from sam_cli.observables import fit_discrete_power_law
+
+    rng = np.random.default_rng(2)
+    k = np.arange(1, 201)
+    p = k**-1.5 / np.sum(k**-1.5)
+    fits, binned = [], []
+    edges = np.geomspace(1, 1e4, 41)
+    for _ in range(20):
+        sample = rng.choice(k, size=3000, p=p)
+        fits.append(fit_discrete_power_law(np.r_[sample, [500, 1000]], 1, 200)[:2])  # beyond the cutoff: ignored
+        binned.append(fit_power_tail(np.histogram(sample, edges)[0], edges, 1.0)[:2])
+    est, err = np.array(fits).T
+    assert abs(est.mean() - 1.5) < 4 * est.std(ddof=1) / np.sqrt(est.size)
+    assert abs(err.mean() / est.std(ddof=1) - 1) < 4 / np.sqrt(2 * 19)
+    b, b_err = np.array(binned).T
+    assert abs(b.mean() - 1.5) > 10 * b_err.mean()
+    assert np.isnan(fit_discrete_power_law(np.ones(29, dtype=int), 1, 200)[0])

@@ -7,7 +7,9 @@ import numpy as np
 from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
-from sam_cli.observables import Counts, find_crossing, fit_log_log, fit_power_tail, histogram_edges, jackknife
+from sam_cli.observables import (
+    Counts, find_crossing, fit_discrete_power_law, fit_log_log, histogram_edges, jackknife,
+)
 from sam_cli.shards import Partial
 
 # Fresh configurations are silos 0 .. n_fresh-1 of the seed; the runs of the
@@ -194,13 +196,27 @@ def phase_of(pi, pi_err, pi_c):
     return "critical (pi within 2 errors of p/(1+p))"
 
 
-def _tau_histogram(datasets, summary, tau, spec, prefix="hist/tau"):
+def _tau_histogram(datasets, tau, spec, prefix="hist/tau"):
     edges = histogram_edges(spec.histograms.tau)
     counts = Counts.of(tau, edges)
     attrs = dict(underflow=counts.underflow, overflow=counts.overflow, quantity="tau (units of dt)")
     datasets[f"{prefix}/counts"] = Dataset(counts.counts, "1", "counts of return times per bin", attrs)
     datasets[f"{prefix}/edges"] = Dataset(edges * spec.piston.dt, "dt", "bin edges of tau")
-    return fit_power_tail(counts.counts, edges, spec.piston.tau_fit_min)
+
+
+def tau_exponent(tau, run_length, k_min):
+    """x of P(tau) ~ tau^-x: tau counts steps of dt, so the discrete law on
+    k_min .. k_max by maximum likelihood (observables.fit_discrete_power_law),
+    with the explicit cutoff k_max = run_length / 10 (median run length in
+    dt): longer excursions are cut off by the runs' end. Returns (x, err,
+    k_min, k_max, status)."""
+    k_min = int(math.ceil(k_min))
+    k_max = int(run_length // 10) if np.isfinite(run_length) else 0
+    if k_max < k_min + 2:
+        return np.nan, np.nan, float(k_min), float(k_max), f"runs too short: cutoff {k_max} below {k_min} + 2 steps"
+    x, err, n = fit_discrete_power_law(np.rint(tau).astype(np.int64), k_min, k_max)
+    status = "ok" if np.isfinite(x) else f"{n} return times in {k_min} .. {k_max}, fewer than 30"
+    return x, err, float(k_min), float(k_max), status
 
 
 FRESH_CHUNK = 1 << 16  # fresh configurations per kernel call (a checkpoint may follow each)
@@ -297,7 +313,9 @@ def finish(spec, part):
     if pst.trace_every > 0:
         datasets["traces/t"] = Dataset(dyn["trace_t"] * pst.dt, "dt", f"time after every {pst.trace_every}-th step, (run, point)", resizable=True)
         datasets["traces/F"] = Dataset(dyn["trace_F"] * pst.dF, "dF", f"piston force after every {pst.trace_every}-th step, (run, point)", resizable=True)
-    x, x_err, lo, hi, status = _tau_histogram(datasets, summary, tau / pst.dt, spec)
+    _tau_histogram(datasets, tau / pst.dt, spec)
+    run_length = float(np.median(part.arrays["counts"][:, 4])) if part.arrays["counts"].size else np.nan
+    x, x_err, lo, hi, status = tau_exponent(tau / pst.dt, run_length, pst.tau_fit_min)
     summary.update(tau_exponent=x, tau_exponent_err=x_err, tau_fit_min=lo, tau_fit_max=hi, tau_fit=status)
     return Result("stickslip", datasets, summary)
 
@@ -352,11 +370,12 @@ def compute_scan(spec, ranges, progress=None, stop=None):
         per_value["R_c"][j] = value if not by_p else (spec.arching.R_c if spec.arching.enabled else np.nan)
         pi, pi_err = jam_probability(fresh_transmission(spec, args, alphas)[0])
         table["pi"][j], table["pi_err"][j] = pi, pi_err
-        taus = []
+        taus, run_lengths = [], []
         for k, alpha in enumerate(alphas):
             dyn = run_dynamics(spec, args, alpha, p, pi[k], (i * na + k) * pst.n_runs, False)
             stats, tau = dynamics_statistics(dyn, spec)
             taus.append(tau)
+            run_lengths.append(float(np.median(dyn["counts"][:, 4])))
             for name in ("drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err"):
                 table[name][j, k] = stats[name]
             if progress:
@@ -378,8 +397,7 @@ def compute_scan(spec, ranges, progress=None, stop=None):
                 alphas[above] - a_c, table["slope"][j][above], table["slope_err"][j][above])
             if below.any():
                 k = int(np.nonzero(below)[0][-1])
-                edges = histogram_edges(spec.histograms.tau)
-                fit = fit_power_tail(Counts.of(taus[k] / pst.dt, edges).counts, edges, pst.tau_fit_min)
+                fit = tau_exponent(taus[k] / pst.dt, run_lengths[k], pst.tau_fit_min)
                 per_value["tau_exponent"][j], per_value["tau_exponent_err"][j] = fit[0], fit[1]
         end = i + 1
         if stop is not None and stop() and end < hi:
