@@ -264,3 +264,24 @@ def test_censored_mean_return_time_and_bulk_slope_are_unbiased_where_the_direct_
     assert abs(s["tau_mean_censored"] - exact) < 4 * s["tau_mean_censored_err"]
     assert abs(s["slope_free"] - s["slope_free_two_state"]) < 4 * s["slope_free_err"] and s["slope_free"] < 0 <= s["slope"]
     assert s["tau_mean_two_state_err"] > 0 and s["slope_free_two_state_err"] > 0
+
+
+def test_critical_exponents_use_only_the_asymptotic_points_and_carry_the_error_of_alpha_c():
+    """y = (alpha_c - alpha)^-1 near alpha_c, bent far from it: the fit on
+    the points within 0.1 of alpha_c gives 1; moving alpha_c by its error
+    enters the error; fewer than 3 points there give NaN."""
+    from sam_cli.experiments.stickslip import critical_exponent
+
+    a_c = 0.8
+    alphas = np.linspace(0.5, 0.79, 30)
+    d = a_c - alphas
+    y = 1 / d * np.where(d > 0.1, np.exp(3 * (d - 0.1)), 1.0)
+    err = 1e-3 * y
+    x, x_err = critical_exponent(alphas, y, err, a_c, 0.0, -1)
+    assert abs(x - 1) < 4 * x_err and x_err < 0.01
+    x2, x2_err = critical_exponent(alphas, y, err, a_c, 0.005, -1)
+    assert x2 == x and x2_err > 5 * x_err
+    s_alpha = np.linspace(0.81, 1.0, 20)
+    s, s_err = critical_exponent(s_alpha, (s_alpha - a_c) ** 0.5, np.full(20, 1e-4), a_c, 0.0, +1)
+    assert abs(s - 0.5) < 4 * s_err
+    assert np.isnan(critical_exponent(np.array([0.75, 0.78, 0.6]), np.ones(3), np.ones(3), a_c, 0.0, -1)[0])

@@ -337,9 +337,33 @@ def critical_alpha(spec, args, lo, hi, pi_lo, pi_hi, target, iterations=14):
     return 0.5 * (lo + hi), float(np.sqrt(target * (1 - target) / n) / abs(slope))
 
 
-TABLE = ("pi", "pi_err", "drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err")
+TABLE = ("pi", "pi_err", "drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err",
+         "tau_mean_censored", "tau_mean_censored_err", "slope_free", "slope_free_err")
+ASYMPTOTIC = 0.1  # exponents near alpha_c are fitted on the grid points within this distance of it
+MIN_POINTS = 3  # ... and only with at least this many there
 POINT = ("p", "R_c", "alpha_c", "alpha_c_err", "alpha_c_dynamics", "alpha_c_dynamics_err", "tau_exponent",
          "tau_exponent_err", "tau_mean_exponent", "tau_mean_exponent_err", "slope_exponent", "slope_exponent_err")
+
+
+def critical_exponent(alphas, y, y_err, a_c, a_err, side):
+    """e in y ~ |alpha - alpha_c|^e on one side of alpha_c (side -1: below,
+    for <tau> ~ (alpha_c - alpha)^-x, returned as x; +1: above, for <s>):
+    weighted log-log least squares on the grid points within ASYMPTOTIC of
+    alpha_c where y > 0, NaN with fewer than MIN_POINTS. The error adds the
+    fit's and the shift of the exponent when alpha_c moves by its error."""
+    def fit(centre):
+        d = side * (alphas - centre)
+        near = (d > 0) & (d <= ASYMPTOTIC) & (np.asarray(y) > 0)
+        if near.sum() < MIN_POINTS:
+            return np.nan, np.nan
+        return fit_log_log(d[near], y[near], y_err[near], negate=side < 0)
+
+    e, err = fit(a_c)
+    if not np.isfinite(e):
+        return np.nan, np.nan
+    shifted = [fit(a_c + a_err)[0], fit(a_c - a_err)[0]] if np.isfinite(a_err) else [np.nan]
+    spread = 0.5 * abs(shifted[0] - shifted[1]) if np.all(np.isfinite(shifted)) else np.nan
+    return e, float(np.hypot(err, spread))
 
 
 def scan_alphas(scan):
@@ -376,7 +400,7 @@ def compute_scan(spec, ranges, progress=None, stop=None):
             stats, tau = dynamics_statistics(dyn, spec)
             taus.append(tau)
             run_lengths.append(float(np.median(dyn["counts"][:, 4])))
-            for name in ("drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err"):
+            for name in TABLE[2:]:
                 table[name][j, k] = stats[name]
             if progress:
                 progress(i * na + k + 1, nv * na)
@@ -390,11 +414,10 @@ def compute_scan(spec, ranges, progress=None, stop=None):
         reasons.append("; ".join(r for r in (why, why_d) if r) or "ok")
         if np.isfinite(a_c):
             below = alphas < a_c
-            above = alphas > a_c
-            per_value["tau_mean_exponent"][j], per_value["tau_mean_exponent_err"][j] = fit_log_log(
-                a_c - alphas[below], table["tau_mean"][j][below], table["tau_mean_err"][j][below], negate=True)
-            per_value["slope_exponent"][j], per_value["slope_exponent_err"][j] = fit_log_log(
-                alphas[above] - a_c, table["slope"][j][above], table["slope_err"][j][above])
+            per_value["tau_mean_exponent"][j], per_value["tau_mean_exponent_err"][j] = critical_exponent(
+                alphas, table["tau_mean_censored"][j], table["tau_mean_censored_err"][j], a_c, a_err, -1)
+            per_value["slope_exponent"][j], per_value["slope_exponent_err"][j] = critical_exponent(
+                alphas, table["slope_free"][j], table["slope_free_err"][j], a_c, a_err, +1)
             if below.any():
                 k = int(np.nonzero(below)[0][-1])
                 fit = tau_exponent(taus[k] / pst.dt, run_lengths[k], pst.tau_fit_min)
@@ -429,12 +452,15 @@ def finish_scan(spec, part):
         alpha_c="alpha where pi(alpha) = p/(1+p), fresh configurations", alpha_c_err="its error",
         alpha_c_dynamics="alpha where the drift of F vanishes, dynamics", alpha_c_dynamics_err="its error",
         tau_exponent="exponent of P(tau) at the grid alpha just below alpha_c", tau_exponent_err="its error",
-        tau_mean_exponent="x in <tau> ~ (alpha_c - alpha)^-x below alpha_c", tau_mean_exponent_err="its error",
-        slope_exponent="y in <s> ~ (alpha - alpha_c)^y above alpha_c", slope_exponent_err="its error",
+        tau_mean_exponent="x in <tau> ~ (alpha_c - alpha)^-x below alpha_c (censored <tau>, points within 0.1)",
+        tau_mean_exponent_err="its error, with that of alpha_c propagated",
+        slope_exponent="y in <s> ~ (alpha - alpha_c)^y above alpha_c (free slope, points within 0.1)",
+        slope_exponent_err="its error, with that of alpha_c propagated",
     )
     for name, data in per_value.items():
         datasets[f"scan/{name}"] = Dataset(data, units.get(name, "1"), describe[name])
-    table_units = dict(tau_mean="dt", tau_mean_err="dt", slope="dF/dt", slope_err="dF/dt")
+    table_units = dict(tau_mean="dt", tau_mean_err="dt", slope="dF/dt", slope_err="dF/dt", tau_mean_censored="dt",
+                       tau_mean_censored_err="dt", slope_free="dF/dt", slope_free_err="dF/dt")
     for name, data in table.items():
         datasets[f"scan/{name}"] = Dataset(data, table_units.get(name, "1"), f"{name} on the (scan value, alpha) grid")
     summary = dict(scan_over="p" if by_p else "R_c", n_values=nv, n_alpha=na, dynamics=pst.dynamics,
