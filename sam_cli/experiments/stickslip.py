@@ -337,6 +337,32 @@ def critical_alpha(spec, args, lo, hi, pi_lo, pi_hi, target, iterations=14):
     return 0.5 * (lo + hi), float(np.sqrt(target * (1 - target) / n) / abs(slope))
 
 
+def critical_alpha_dynamics(spec, args, p, lo, hi, first_run, iterations=8):
+    """Zero of the drift of F in [lo, hi] by bisection, the dynamics run at
+    each midpoint on the same runs (common random numbers), instead of a
+    linear interpolation between grid points. Error: the drift's error at
+    the last midpoint over the drift's slope across the grid's bracket, and
+    half the final bracket, added in quadrature."""
+    def drift(alpha):
+        pi = jam_probability(fresh_transmission(spec, args, [alpha])[0])[0][0] if spec.piston.dynamics == "two-state" else None
+        stats = dynamics_statistics(run_dynamics(spec, args, alpha, p, pi, first_run, False), spec)[0]
+        return stats["drift"], stats["drift_err"]
+
+    d_lo, _ = drift(lo)
+    d_hi, _ = drift(hi)
+    if not (np.isfinite(d_lo) and np.isfinite(d_hi)) or (d_lo > 0) == (d_hi > 0):
+        return 0.5 * (lo + hi), 0.5 * (hi - lo)  # the common runs do not bracket it: the grid's bracket
+    slope = (d_hi - d_lo) / (hi - lo)  # across the grid's bracket, as for pi
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        d_mid, d_err = drift(mid)
+        if (d_mid > 0) == (d_hi > 0):
+            hi, d_hi = mid, d_mid
+        else:
+            lo, d_lo = mid, d_mid
+    return 0.5 * (lo + hi), float(np.hypot(d_err / abs(slope), 0.5 * (hi - lo)))
+
+
 TABLE = ("pi", "pi_err", "drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err",
          "tau_mean_censored", "tau_mean_censored_err", "slope_free", "slope_free_err")
 ASYMPTOTIC = 0.1  # exponents near alpha_c are fitted on the grid points within this distance of it
@@ -408,7 +434,10 @@ def compute_scan(spec, ranges, progress=None, stop=None):
         a_c, a_err, k, why = find_crossing(alphas, pi, pi_err, target, "pi(alpha)", "p/(1+p)")
         if k >= 0:
             a_c, a_err = critical_alpha(spec, args, alphas[k], alphas[k + 1], pi[k], pi[k + 1], target)
-        d_c, d_err, _, why_d = find_crossing(alphas, table["drift"][j], table["drift_err"][j], 0.0, "the drift of F", "0")
+        d_c, d_err, kd, why_d = find_crossing(alphas, table["drift"][j], table["drift_err"][j], 0.0, "the drift of F", "0")
+        if kd >= 0:
+            d_c, d_err = critical_alpha_dynamics(spec, args, p, alphas[kd], alphas[kd + 1],
+                                                 (i * na + na) * pst.n_runs + RUN_OFFSET // 2)
         per_value["alpha_c"][j], per_value["alpha_c_err"][j] = a_c, a_err
         per_value["alpha_c_dynamics"][j], per_value["alpha_c_dynamics_err"][j] = d_c, d_err
         reasons.append("; ".join(r for r in (why, why_d) if r) or "ok")
@@ -450,7 +479,8 @@ def finish_scan(spec, part):
     describe = dict(
         p="p of each scan point", R_c="R_c of each scan point (NaN: no arching)",
         alpha_c="alpha where pi(alpha) = p/(1+p), fresh configurations", alpha_c_err="its error",
-        alpha_c_dynamics="alpha where the drift of F vanishes, dynamics", alpha_c_dynamics_err="its error",
+        alpha_c_dynamics="alpha where the drift of F vanishes, dynamics (bisection on common runs inside the grid's bracket)",
+        alpha_c_dynamics_err="its error (the drift's error over its slope, and the final bracket)",
         tau_exponent="exponent of P(tau) at the grid alpha just below alpha_c", tau_exponent_err="its error",
         tau_mean_exponent="x in <tau> ~ (alpha_c - alpha)^-x below alpha_c (censored <tau>, points within 0.1)",
         tau_mean_exponent_err="its error, with that of alpha_c propagated",
