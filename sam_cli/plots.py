@@ -193,6 +193,45 @@ def _sweep(plt, root, s, d):
     return out
 
 
+def _critical(plt, root, d, over):
+    """<tau> below alpha_c and <s> above it against |alpha - alpha_c|, with
+    the fitted exponents (on the points within 0.1) and the two-state
+    predictions from the measured pi."""
+    import tomllib
+
+    piston = tomllib.loads(root["spec_toml"]).get("piston", {})
+    dt, dF = piston.get("dt", 1.0), piston.get("dF", 1.0)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.8))
+    fig.suptitle(f"Near the critical point\n{root['kind']} spec {root['spec_id'][:10]}, seed {root['seed']}", fontsize=9)
+    alpha = d["scan/alpha"]
+    for i, value in enumerate(d[f"scan/{over}"]):
+        a_c, p, pi = d["scan/alpha_c"][i], d["scan/p"][i], d["scan/pi"][i]
+        if not np.isfinite(a_c):
+            continue
+        free = p * (1 - pi)
+        for ax, side, name, exponent, sign in ((left, alpha < a_c, "tau_mean_censored", "tau_mean_exponent", -1),
+                                               (right, alpha > a_c, "slope_free", "slope_exponent", 1)):
+            x, y, err = np.abs(alpha - a_c)[side], d[f"scan/{name}"][i][side], d[f"scan/{name}_err"][i][side]
+            keep = np.isfinite(y) & (y > 0)
+            line = ax.errorbar(x[keep], y[keep], yerr=np.nan_to_num(err[keep]), fmt="o", ms=3, capsize=2,
+                               label=f"{over} = {value:g}")
+            with np.errstate(divide="ignore", invalid="ignore"):
+                two = dt * (1 + pi / (free - pi)) if sign < 0 else (1 - free / pi) * dF / dt
+            two = two[side]
+            ok = np.isfinite(two) & (two > 0)
+            ax.plot(x[ok], two[ok], ":", color=line[0].get_color(), lw=1)
+            e = d[f"scan/{exponent}"][i]
+            near = keep & (x <= 0.1)
+            if np.isfinite(e) and near.any():
+                grid = np.geomspace(x[near].min(), x[near].max(), 20)
+                amp = np.exp(np.mean(np.log(y[near]) - sign * e * np.log(x[near])))
+                ax.plot(grid, amp * grid ** (sign * e), "-", color=line[0].get_color(), lw=1,
+                        label=f"fit: exponent {e:.2f} ± {d[f'scan/{exponent}_err'][i]:.2f}")
+    _log_axes(left, r"$\alpha_c - \alpha$", r"$\langle\tau\rangle$ (censored; dotted: two-state)")
+    _log_axes(right, r"$\alpha - \alpha_c$", r"$\langle s\rangle$ (free slope; dotted: two-state)")
+    return fig
+
+
 def _stickslip(plt, root, s, d):
     out = []
     if "scan/alpha" in d:
@@ -219,6 +258,7 @@ def _stickslip(plt, root, s, d):
         ax.set_ylabel(r"$\alpha_c$")
         ax.legend(fontsize=8, loc="center right")
         out.append(("phase_diagram", fig))
+        out.append(("critical", _critical(plt, root, d, over)))
         return out
     if "traces/F" in d:
         fig, (ax, zoom) = plt.subplots(1, 2, figsize=(9, 3.8))
