@@ -270,6 +270,10 @@ def _report_stickslip(result, spec, path, wall, threads):
         for i, value in enumerate(d[f"scan/{over}"]):
             rows.append((f"{over} = {value:g}: alpha_c from pi", d["scan/alpha_c"][i], d["scan/alpha_c_err"][i]))
             rows.append((f"{over} = {value:g}: alpha_c from the drift", d["scan/alpha_c_dynamics"][i], d["scan/alpha_c_dynamics_err"][i]))
+            for name, label in (("tau_mean_exponent", "x of <tau> ~ (alpha_c - alpha)^-x"),
+                                ("slope_exponent", "y of <s> ~ (alpha - alpha_c)^y"),
+                                ("tau_exponent", "exponent of P(tau) below alpha_c")):
+                rows.append((f"{over} = {value:g}: {label}", d[f"scan/{name}"][i], d[f"scan/{name}_err"][i]))
             if d["scan/reason"][i] != "ok":
                 rows.append((f"{over} = {value:g}", str(d["scan/reason"][i]), None))
         _summary_table(title, rows + _target_rows(s))
@@ -282,10 +286,13 @@ def _report_stickslip(result, spec, path, wall, threads):
         ("  two-state prediction", s["stick_fraction_two_state"], None),
         ("slope F / t", s["slope"], s["slope_err"]),
         ("  two-state prediction", s["slope_two_state"], None),
+        ("free slope (changes of configuration at F > 0)", s["slope_free"], s["slope_free_err"]),
+        ("  two-state prediction", s["slope_free_two_state"], s["slope_free_two_state_err"]),
         ("drift per step at F > 0", s["drift"], s["drift_err"]),
-        ("<tau>", s["tau_mean"], s["tau_mean_err"]),
-        ("  two-state prediction", s["tau_mean_two_state"], None),
-        ("returns to F = 0", s["n_returns"], None),
+        ("<tau>, completed excursions", s["tau_mean"], s["tau_mean_err"]),
+        ("<tau>, with the censored last ones", s["tau_mean_censored"], s["tau_mean_censored_err"]),
+        ("  two-state prediction", s["tau_mean_two_state"], s["tau_mean_two_state_err"]),
+        ("returns to F = 0 (runs censored)", f"{s['n_returns']} ({s['n_censored']})", None),
         ("exponent of P(tau)", s["tau_exponent"], s["tau_exponent_err"]),
         ("smallest log10(F_s/F), fresh", s["log10_transmission_min"], None),
     ]

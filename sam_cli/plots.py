@@ -259,6 +259,26 @@ def _stickslip(plt, root, s, d):
         ax.legend(fontsize=8, loc="center right")
         out.append(("phase_diagram", fig))
         out.append(("critical", _critical(plt, root, d, over)))
+        if "scan/tau_hist/counts" in d and np.isfinite(d["scan/tau_alpha"]).any():
+            fig, ax = _new(plt, root, r"$P(\tau)$ just below $\alpha_c$")
+            edges = d["scan/tau_hist/edges"]
+            centre = np.sqrt(edges[:-1] * edges[1:])
+            for i, value in enumerate(x):
+                if not np.isfinite(d["scan/tau_alpha"][i]):
+                    continue
+                p_tau = _density(d["scan/tau_hist/counts"][i], edges)
+                keep = p_tau > 0
+                line = ax.plot(centre[keep], p_tau[keep], "o", ms=3,
+                               label=f"{over} = {value:g}, alpha = {d['scan/tau_alpha'][i]:.3f}")
+                e, lo, hi = d["scan/tau_exponent"][i], d["scan/tau_fit_min"][i], d["scan/tau_fit_max"][i]
+                sel = keep & (centre >= lo) & (centre <= hi)
+                if np.isfinite(e) and sel.any():
+                    grid = np.geomspace(lo, hi, 20)
+                    amp = np.exp(np.mean(np.log(p_tau[sel]) + e * np.log(centre[sel])))
+                    ax.plot(grid, amp * grid**-e, "-", color=line[0].get_color(),
+                            label=rf"$\tau^{{-{e:.2f} \pm {d['scan/tau_exponent_err'][i]:.2f}}}$ on [{lo:g}, {hi:g}]")
+            _log_axes(ax, r"$\tau$ ($dt$)", r"$P(\tau)$")
+            out.append(("P_tau_critical", fig))
         return out
     if "traces/F" in d:
         fig, (ax, zoom) = plt.subplots(1, 2, figsize=(9, 3.8))

@@ -150,6 +150,9 @@ def test_nan_and_inf_appear_only_where_documented(config, overrides):
             decades = d["delta/decade_edges"]
             jumps = d["sweep/delta"][d["sweep/resolved"]]
             assert np.all(np.histogram(jumps, decades)[0][~np.isfinite(value)] < 30 * (1 + (name[-4:] == "_err") * 15)), name
+        elif name in ("scan/tau_alpha", "scan/tau_fit_min", "scan/tau_fit_max"):  # no grid alpha below alpha_c
+            bad = ~np.isfinite(value)
+            assert np.all(~np.isfinite(d["scan/alpha_c"][bad]) | (d["scan/alpha"].min() >= d["scan/alpha_c"][bad])), name
         elif name.startswith("scan/alpha_c"):
             assert np.all(d["scan/reason"][~np.isfinite(value)] != "ok"), name
         else:

@@ -368,7 +368,8 @@ TABLE = ("pi", "pi_err", "drift", "drift_err", "tau_mean", "tau_mean_err", "slop
 ASYMPTOTIC = 0.1  # exponents near alpha_c are fitted on the grid points within this distance of it
 MIN_POINTS = 3  # ... and only with at least this many there
 POINT = ("p", "R_c", "alpha_c", "alpha_c_err", "alpha_c_dynamics", "alpha_c_dynamics_err", "tau_exponent",
-         "tau_exponent_err", "tau_mean_exponent", "tau_mean_exponent_err", "slope_exponent", "slope_exponent_err")
+         "tau_exponent_err", "tau_mean_exponent", "tau_mean_exponent_err", "slope_exponent", "slope_exponent_err",
+         "tau_alpha", "tau_fit_min", "tau_fit_max")
 
 
 def critical_exponent(alphas, y, y_err, a_c, a_err, side):
@@ -409,6 +410,8 @@ def compute_scan(spec, ranges, progress=None, stop=None):
     nv, na = len(values), alphas.size
     table = {name: np.full((hi - lo, na), np.nan) for name in TABLE}
     per_value = {name: np.full(hi - lo, np.nan) for name in POINT}
+    tau_edges = histogram_edges(spec.histograms.tau)
+    tau_counts = np.zeros((hi - lo, tau_edges.size - 1), dtype=np.int64)
     reasons = []
     end = lo
     for i in range(lo, hi):
@@ -451,6 +454,8 @@ def compute_scan(spec, ranges, progress=None, stop=None):
                 k = int(np.nonzero(below)[0][-1])
                 fit = tau_exponent(taus[k] / pst.dt, run_lengths[k], pst.tau_fit_min)
                 per_value["tau_exponent"][j], per_value["tau_exponent_err"][j] = fit[0], fit[1]
+                per_value["tau_alpha"][j], per_value["tau_fit_min"][j], per_value["tau_fit_max"][j] = alphas[k], fit[2], fit[3]
+                tau_counts[j] = Counts.of(taus[k] / pst.dt, tau_edges).counts
         end = i + 1
         if stop is not None and stop() and end < hi:
             break
@@ -458,6 +463,7 @@ def compute_scan(spec, ranges, progress=None, stop=None):
     part = Partial([[(lo, end)]])
     part.arrays.update({f"table/{name}": data[:done] for name, data in table.items()})
     part.arrays.update({f"point/{name}": data[:done] for name, data in per_value.items()})
+    part.arrays["tau_counts"] = tau_counts[:done]
     part.arrays["reason"] = np.array(reasons, dtype=object)
     return part
 
@@ -486,9 +492,14 @@ def finish_scan(spec, part):
         tau_mean_exponent_err="its error, with that of alpha_c propagated",
         slope_exponent="y in <s> ~ (alpha - alpha_c)^y above alpha_c (free slope, points within 0.1)",
         slope_exponent_err="its error, with that of alpha_c propagated",
+        tau_alpha="the grid alpha just below alpha_c where P(tau) is measured (NaN: none)",
+        tau_fit_min="first tau (units of dt) of the P(tau) fit", tau_fit_max="its explicit cutoff (a tenth of the run length)",
     )
     for name, data in per_value.items():
         datasets[f"scan/{name}"] = Dataset(data, units.get(name, "1"), describe[name])
+    datasets["scan/tau_hist/counts"] = Dataset(part.arrays["tau_counts"], "1",
+                                               "counts of return times per bin at tau_alpha, (scan value, bin)")
+    datasets["scan/tau_hist/edges"] = Dataset(histogram_edges(spec.histograms.tau) * pst.dt, "dt", "bin edges of tau")
     table_units = dict(tau_mean="dt", tau_mean_err="dt", slope="dF/dt", slope_err="dF/dt", tau_mean_censored="dt",
                        tau_mean_censored_err="dt", slope_free="dF/dt", slope_free_err="dF/dt")
     for name, data in table.items():
