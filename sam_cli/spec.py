@@ -444,7 +444,7 @@ def validate(data, source, kind=None):
     `kind`, a spec of another kind is refused as that (naming its command)."""
     given = data.get("kind")
     if given == "campaign":
-        raise SpecError(source, "kind", "this is a campaign: run it with `sam campaign run -c FILE`")
+        raise SpecError(source, "kind", "this is a campaign: run it with `sam campaign run -c FILE` (list it with `sam campaign show`)")
     if given not in SPEC_KINDS:
         raise SpecError(source, "kind", f"unknown kind {given!r}; expected one of {', '.join(SPEC_KINDS)}")
     if kind is not None and given != kind:
