@@ -379,6 +379,7 @@ def campaign_run(
 ):
     """Run every point of a campaign (or one), skipping points whose results are already there."""
     from sam_cli import campaign as campaigns
+    from sam_cli import spec as specs
 
     try:
         plan = campaigns.load_campaign(config)
@@ -389,7 +390,7 @@ def campaign_run(
             if state == "done":
                 typer.echo(f"{where}: already done, {point.path}")
                 continue
-            data = campaigns.specs.spec_dict(point.spec)
+            data = specs.spec_dict(point.spec)
             resume = Path(f"{point.path}.partial").exists()
             run_experiment(point.spec.kind, data, None, None, threads, None, True, False, False, _no_report,
                            None, checkpoint_every, resume)
@@ -421,7 +422,6 @@ def campaign_gather(
     """Gather the points' summaries into one table (HDF5 and CSV); points not done are listed, with NaN."""
     from sam_cli import api, store
     from sam_cli import campaign as campaigns
-    from sam_cli.store import atomic_text
 
     try:
         plan = campaigns.load_campaign(config)
@@ -430,7 +430,7 @@ def campaign_gather(
         result.provenance = store.provenance("campaign", plan.points[0].spec, plan.text, campaigns.campaign_id(plan),
                                              0.0, 1)
         api.save(result, out)
-        atomic_text(out.with_suffix(".csv"), campaigns.table_csv(result))
+        store.atomic_text(out.with_suffix(".csv"), campaigns.table_csv(result))
     except UserError as error:
         fail(error)
     s = result.summary
