@@ -6,6 +6,7 @@ count.
 """
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -187,13 +188,15 @@ def truncated_power_law_mle(x, lo, hi):
     n = x.size
     if n < 30:
         return np.nan, np.nan
-    mean_log = np.mean(np.log(x / lo))
-    top = np.log(hi / lo)
+    mean_log = float(np.mean(np.log(x / lo)))
+    top = math.log(hi / lo)
 
-    def negloglike(g):  # per sample, with x in units of lo: -log p = g log x + log Z(g)
+    def negloglike(g):  # per sample, with x in units of lo: -log p = g log x + log Z(g); scalar math (fast)
         s = 1.0 - g
-        log_z = np.log(top) if abs(s) < 1e-9 else np.log(np.expm1(s * top) / s)
-        return g * mean_log + log_z
+        if abs(s) < 1e-9:
+            return g * mean_log + math.log(top)
+        z = math.expm1(s * top) / s if s * top < 700 else math.inf
+        return g * mean_log + (math.log(z) if math.isfinite(z) else s * top - math.log(s))
 
     g = _golden_minimum(negloglike, -10.0, 30.0)
     h = 1e-4
