@@ -182,26 +182,47 @@ def fit_janssen(profile):
 def truncated_power_law_mle(x, lo, hi):
     """Exponent g of p(x) ~ x^-g on [lo, hi) by maximum likelihood from the
     samples x (those inside are used), and its error from the likelihood's
-    curvature; NaN with fewer than 30 samples inside."""
+    curvature; NaN with fewer than 30 samples inside.
+
+    With u = log(x / lo) on [0, T), T = log(hi / lo), u is a truncated
+    exponential of rate r = g - 1: the likelihood is maximal where its mean
+    1/r - T/(e^(rT) - 1) equals the samples' mean of u (a decreasing function
+    of r, solved by bisection), and the curvature is n Var(u) =
+    n (1/r^2 - T^2 e^(rT) / (e^(rT) - 1)^2)."""
     x = np.asarray(x, dtype=np.float64)
     x = x[(x >= lo) & (x < hi)]
     n = x.size
     if n < 30:
         return np.nan, np.nan
-    mean_log = float(np.mean(np.log(x / lo)))
-    top = math.log(hi / lo)
+    mean_u = float(np.mean(np.log(x / lo)))
+    T = math.log(hi / lo)
 
-    def negloglike(g):  # per sample, with x in units of lo: -log p = g log x + log Z(g); scalar math (fast)
-        s = 1.0 - g
-        if abs(s) < 1e-9:
-            return g * mean_log + math.log(top)
-        z = math.expm1(s * top) / s if s * top < 700 else math.inf
-        return g * mean_log + (math.log(z) if math.isfinite(z) else s * top - math.log(s))
+    def mean_of(r):  # mean of u at rate r (T/2 at r = 0)
+        rt = r * T
+        if abs(rt) < 1e-6:
+            return T / 2 - r * T * T / 12
+        if rt > 700:
+            return 1 / r
+        return 1 / r - T / math.expm1(rt)
 
-    g = _golden_minimum(negloglike, -10.0, 30.0)
-    h = 1e-4
-    curvature = n * (negloglike(g + h) - 2 * negloglike(g) + negloglike(g - h)) / h**2
-    return g, (1 / np.sqrt(curvature) if curvature > 0 else np.nan)
+    lo_r, hi_r = -1000.0 / T, 1000.0 / T  # mean_of falls from T to 0 across this bracket
+    for _ in range(200):
+        mid = 0.5 * (lo_r + hi_r)
+        if mean_of(mid) > mean_u:
+            lo_r = mid
+        else:
+            hi_r = mid
+        if hi_r - lo_r < 1e-12 * (1 + abs(mid)):
+            break
+    r = 0.5 * (lo_r + hi_r)
+    rt = r * T
+    if abs(rt) < 1e-6:
+        var = T * T / 12
+    elif abs(rt) > 700:
+        var = 1 / (r * r)
+    else:
+        var = 1 / (r * r) - T * T * math.exp(rt) / math.expm1(rt) ** 2
+    return 1.0 + r, (1 / math.sqrt(n * var) if var > 0 else np.nan)
 
 
 def fit_discrete_power_law(k, k_min, k_max):
@@ -301,18 +322,20 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
     x = np.log(e / e[0])
 
     width = np.diff(x)
+    x0, log_width = x[:-1], np.log(width)
 
     def negloglike(gamma):
         # log of the integral of v^-gamma over each bin (up to a constant),
         # in log space so that steep laws neither underflow nor cancel.
+        # (Array methods rather than np.sum: the same reductions, less overhead.)
         s = 1.0 - gamma
         if abs(s) > 1e-12:
-            log_mass = s * x[:-1] + np.log(np.expm1(s * width) / s)
+            log_mass = s * x0 + np.log(np.expm1(s * width) / s)
         else:
-            log_mass = np.log(width)
+            log_mass = log_width
         top = log_mass.max()
-        log_norm = top + np.log(np.sum(np.exp(log_mass - top)))
-        return -np.sum(k * (log_mass - log_norm))
+        log_norm = top + np.log(np.exp(log_mass - top).sum())
+        return -(k * (log_mass - log_norm)).sum()
 
     def on_grid(gammas):  # negloglike at every grid point at once; only the grid's argmin is used
         s = 1.0 - gammas[:, None]
