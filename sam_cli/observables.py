@@ -279,6 +279,28 @@ def jackknife(estimates, full):
     return float(np.sqrt((g - 1) / g * np.sum((estimates - estimates.mean()) ** 2)))
 
 
+def unit_groups(units, groups=16):
+    """Jackknife group (0 .. G-1) of each entry by its unit (a silo, a run):
+    G = min(groups, units) groups of consecutive units."""
+    present = np.unique(units)
+    if present.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    groups = min(groups, present.size)
+    return (np.arange(present.size) * groups // present.size)[np.searchsorted(present, units)]
+
+
+def jackknife_groups(estimate, group, full):
+    """Jackknife error of estimate(entries kept), leaving out one group at a
+    time (elementwise for an array-valued estimate); NaN with fewer than 2 groups."""
+    full = np.asarray(full, dtype=np.float64)
+    groups = int(group.max()) + 1 if group.size else 0
+    if groups < 2:
+        return np.full(full.shape, np.nan)[()]
+    leave_out = np.array([estimate(group != g) for g in range(groups)], dtype=np.float64).reshape(groups, -1)
+    errors = [jackknife(leave_out[:, k], full.reshape(-1)[k]) for k in range(leave_out.shape[1])]
+    return np.array(errors).reshape(full.shape)[()]
+
+
 def histogram_edges(hist):
     """Bin edges of a Histogram spec section."""
     if hist.scale == "log":

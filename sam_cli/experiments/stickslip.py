@@ -8,7 +8,7 @@ from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
 from sam_cli.observables import (
-    Counts, find_crossing, fit_discrete_power_law, fit_log_log, histogram_edges, jackknife,
+    Counts, find_crossing, fit_discrete_power_law, fit_log_log, histogram_edges, jackknife_groups, unit_groups,
 )
 from sam_cli.shards import Partial
 
@@ -152,13 +152,11 @@ def free_slope(runs):
 
 def _jackknife_runs(runs, estimate):
     """estimate(runs) and its jackknife error over 16 groups of runs (runs are independent)."""
+    def kept(keep):
+        return estimate([r for r, k in zip(runs, keep) if k])
+
     full = estimate(runs)
-    groups = min(16, len(runs))
-    if groups < 2 or not np.isfinite(full):
-        return float(full), np.nan
-    members = np.arange(len(runs)) * groups // len(runs)
-    leave_out = [estimate([r for r, g in zip(runs, members) if g != k]) for k in range(groups)]
-    return float(full), jackknife(leave_out, full)
+    return float(full), float(jackknife_groups(kept, unit_groups(np.arange(len(runs))), full))
 
 
 def two_state_errors(pi, pi_err, p, dt, dF):

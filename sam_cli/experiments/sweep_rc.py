@@ -6,7 +6,7 @@ from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
 from sam_cli.observables import (
-    Counts, fit_power_tail, histogram_edges, jackknife, rank_correlation, truncated_power_law_mle,
+    Counts, fit_power_tail, histogram_edges, jackknife_groups, rank_correlation, truncated_power_law_mle, unit_groups,
 )
 from sam_cli.shards import Partial
 
@@ -75,29 +75,6 @@ def run_sweep(spec, progress=None):
     return finish(spec, compute(spec, [(0, spec.ensemble.n_silos)], progress))
 
 
-JACKKNIFE_GROUPS = 16
-
-
-def silo_groups(silo):
-    """Jackknife group (0 .. G-1) of each row, by its silo: G = min(16, silos) groups of consecutive silos."""
-    present = np.unique(silo)
-    if present.size == 0:
-        return np.zeros(0, dtype=np.int64)
-    groups = min(JACKKNIFE_GROUPS, present.size)
-    return (np.arange(present.size) * groups // present.size)[np.searchsorted(present, silo)]
-
-
-def jackknife_error(estimate, group, full):
-    """Jackknife error of estimate(rows kept) leaving out one group of silos at a time (elementwise for arrays)."""
-    full = np.asarray(full, dtype=np.float64)
-    groups = int(group.max()) + 1 if group.size else 0
-    if groups < 2:
-        return np.full(full.shape, np.nan)[()]
-    leave_out = np.array([estimate(group != g) for g in range(groups)], dtype=np.float64).reshape(groups, -1)
-    errors = [jackknife(leave_out[:, k], full.reshape(-1)[k]) for k in range(leave_out.shape[1])]
-    return np.array(errors).reshape(full.shape)[()]
-
-
 def decade_edges(values):
     """10^k, 10^(k+1), ... covering the positive values (empty without any)."""
     values = values[values > 0]
@@ -131,19 +108,19 @@ def finish(spec, part):
                                                                  sweep.delta_fit_max)
     # The jumps of one silo are correlated: errors by jackknife over groups of silos.
     jumps, jump_silo = delta[resolved], silo[resolved]
-    group = silo_groups(jump_silo)
+    group = unit_groups(jump_silo)
 
     def exponent(keep):
         return fit_power_tail(Counts.of(jumps[keep], edges).counts, edges, sweep.delta_fit_min, sweep.delta_fit_max)[0]
 
-    gamma_err = jackknife_error(exponent, group, gamma)
+    gamma_err = jackknife_groups(exponent, group, gamma)
     decades = decade_edges(jumps)
 
     def local(keep):
         return np.array([truncated_power_law_mle(jumps[keep], a, b)[0] for a, b in zip(decades[:-1], decades[1:])])
 
     local_exponent = local(np.ones(jumps.size, dtype=bool))
-    local_err = jackknife_error(local, group, local_exponent)
+    local_err = jackknife_groups(local, group, local_exponent)
     # Delta against the distance in R_c to the silo's previous breakpoint (row)
     dRc = np.where(first_row, np.nan, column["R_c"] - np.r_[np.nan, column["R_c"][:-1]])[resolved]
     paired = np.isfinite(dRc)
@@ -152,7 +129,7 @@ def finish(spec, part):
         return rank_correlation(jumps[keep & paired], dRc[keep & paired])
 
     rho = correlation(np.ones(jumps.size, dtype=bool))
-    rho_err = jackknife_error(correlation, group, rho)
+    rho_err = jackknife_groups(correlation, group, rho)
 
     span = sweep.R_c_max - sweep.R_c_min
     per_silo = (np.bincount(np.searchsorted(present, silo[resolved]), minlength=N) / span if span > 0
