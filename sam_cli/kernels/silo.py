@@ -25,19 +25,6 @@ from sam_cli.kernels.jit import kernel, specialised
 from sam_cli.rng import LAW_BAND, LAW_BETA, LAW_FIXED, LAW_UNIFORM, PURPOSE_Q, beta_symmetric, row_key, site_draw, to_unit
 
 
-@kernel()
-def draw_q(rk, c, law, q_lo, q_span, beta_a):
-    """The random q+ of column c in a row with key rk, for the given law."""
-    if law == LAW_FIXED:
-        return 0.5
-    d = site_draw(rk, c)
-    if law == LAW_UNIFORM:
-        return to_unit(d)
-    if law == LAW_BAND:
-        return q_lo + q_span * to_unit(d)
-    return beta_symmetric(d, beta_a)
-
-
 @register_jitable
 def q_uniform(rk, c, q_lo, q_span, beta_a):
     return to_unit(site_draw(rk, c))
@@ -58,7 +45,20 @@ def q_fixed(rk, c, q_lo, q_span, beta_a):
     return 0.5
 
 
-Q_DRAWS = {LAW_UNIFORM: q_uniform, LAW_BAND: q_band, LAW_BETA: q_beta, LAW_FIXED: q_fixed}  # draw_q, law by law
+Q_DRAWS = {LAW_UNIFORM: q_uniform, LAW_BAND: q_band, LAW_BETA: q_beta, LAW_FIXED: q_fixed}
+
+
+@kernel()
+def draw_q(rk, c, law, q_lo, q_span, beta_a):
+    """The random q+ of column c in a row with key rk, for a law given at run
+    time (the piston and the sweep); the silo kernel takes Q_DRAWS[law] itself."""
+    if law == LAW_FIXED:
+        return q_fixed(rk, c, q_lo, q_span, beta_a)
+    if law == LAW_UNIFORM:
+        return q_uniform(rk, c, q_lo, q_span, beta_a)
+    if law == LAW_BAND:
+        return q_band(rk, c, q_lo, q_span, beta_a)
+    return q_beta(rk, c, q_lo, q_span, beta_a)
 
 
 @register_jitable
