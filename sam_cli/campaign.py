@@ -22,7 +22,6 @@ import csv
 import hashlib
 import io
 import itertools
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -128,11 +127,9 @@ def task_index(text, campaign):
     """--task K, or `slurm`: K from the array task (0-based from the array's first index)."""
     n = len(campaign.points)
     if text == "slurm":
-        env = os.environ
-        if "SLURM_ARRAY_TASK_ID" not in env:
-            raise UserError(COMMAND_LINE, "--task", "slurm: not inside a SLURM array task (no SLURM_ARRAY_TASK_ID)")
-        step = int(env.get("SLURM_ARRAY_TASK_STEP") or 1)
-        k = (int(env["SLURM_ARRAY_TASK_ID"]) - int(env.get("SLURM_ARRAY_TASK_MIN", 0))) // step
+        from sam_cli.shards import slurm_array_task
+
+        k = slurm_array_task("--task")[0]
     elif text.isdigit():
         k = int(text)
     else:

@@ -93,17 +93,13 @@ class _Signals:
 
 def parse_shard(text):
     """--shard K/N, or `slurm`: K and N from the array task's environment."""
-    import os
+    from sam_cli.shards import slurm_array_task
 
     if text is None:
         return None
     if text == "slurm":
-        env = os.environ
-        if "SLURM_ARRAY_TASK_ID" not in env or "SLURM_ARRAY_TASK_COUNT" not in env:
-            raise UserError(COMMAND_LINE, "--shard", "slurm: not inside a SLURM array task (no SLURM_ARRAY_TASK_ID)")
-        step = int(env.get("SLURM_ARRAY_TASK_STEP") or 1)
-        k = (int(env["SLURM_ARRAY_TASK_ID"]) - int(env.get("SLURM_ARRAY_TASK_MIN", 0))) // step + 1
-        n = int(env["SLURM_ARRAY_TASK_COUNT"])
+        k, n = slurm_array_task("--shard", need_count=True)
+        k += 1
     else:
         k_text, sep, n_text = text.partition("/")
         if not (sep and k_text.isdigit() and n_text.isdigit()):
@@ -378,6 +374,7 @@ def campaign_run(
     checkpoint_every: CheckpointOpt = 300.0,
 ):
     """Run every point of a campaign (or one), skipping points whose results are already there."""
+    from sam_cli import api
     from sam_cli import campaign as campaigns
     from sam_cli import spec as specs
 
@@ -391,7 +388,7 @@ def campaign_run(
                 typer.echo(f"{where}: already done, {point.path}")
                 continue
             data = specs.spec_dict(point.spec)
-            resume = Path(f"{point.path}.partial").exists()
+            resume = api.checkpoint_path(point.path).exists()
             run_experiment(point.spec.kind, data, None, None, threads, None, True, False, False, _no_report,
                            None, checkpoint_every, resume)
             typer.echo(f"{where}: {'resumed and ' if resume else ''}done, {point.path}")

@@ -11,6 +11,7 @@ parts in unit order and finishing them gives the unsharded run's results
 bit for bit, because every floating-point operation is the same.
 """
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -112,3 +113,18 @@ def from_datasets(data):
             part.trees[name] = MomentTree([(int(s), int(n), Moments(int(c), mean, m2))
                                           for (s, n, c), mean, m2 in zip(value, means, m2s)])
     return part
+
+
+def slurm_array_task(option, need_count=False):
+    """The 0-based position of this task in its SLURM array (from the array's
+    first index, over its step) and the array's task count (None if unset);
+    outside an array, a UserError naming the command-line `option`."""
+    from sam_cli.errors import COMMAND_LINE, UserError
+
+    env = os.environ
+    if "SLURM_ARRAY_TASK_ID" not in env or (need_count and "SLURM_ARRAY_TASK_COUNT" not in env):
+        raise UserError(COMMAND_LINE, option, "slurm: not inside a SLURM array task (no SLURM_ARRAY_TASK_ID)")
+    step = int(env.get("SLURM_ARRAY_TASK_STEP") or 1)
+    k = (int(env["SLURM_ARRAY_TASK_ID"]) - int(env.get("SLURM_ARRAY_TASK_MIN", 0))) // step
+    count = env.get("SLURM_ARRAY_TASK_COUNT")
+    return k, int(count) if count else None
