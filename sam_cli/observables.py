@@ -326,6 +326,20 @@ class Counts:
         return Counts(self.counts + other.counts, self.underflow + other.underflow, self.overflow + other.overflow)
 
 
+def _bin_log_mass(s, start, width):
+    """Log probability of each bin [start, start + width) for a density
+    proportional to e^(s u) on the bins' union (u relative to the first edge):
+    log of (e^(s w) - 1) / s e^(s a), normalised, in log space so that steep
+    laws neither underflow nor cancel. A power law v^-gamma is s = 1 - gamma
+    in u = log v; an exponential e^(-v / theta) is s = -1/theta in u = v."""
+    if abs(s) > 1e-12:
+        log_mass = s * start + np.log(np.expm1(s * width) / s)
+    else:
+        log_mass = np.log(width)
+    top = log_mass.max()
+    return log_mass - (top + np.log(np.exp(log_mass - top).sum()))
+
+
 def fit_power_tail(counts, edges, v_min, v_max=np.inf):
     """Exponent gamma of a density p(v) ~ v^-gamma on the bins whose lower
     edge is >= v_min (and upper edge <= v_max), by maximum likelihood on the binned counts (truncated
@@ -342,22 +356,11 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
     last = first + nonzero[-1] + 1
     k, e = counts[first:last], edges[first : last + 1]
     x = np.log(e / e[0])
-
     width = np.diff(x)
-    x0, log_width = x[:-1], np.log(width)
 
     def negloglike(gamma):
-        # log of the integral of v^-gamma over each bin (up to a constant),
-        # in log space so that steep laws neither underflow nor cancel.
         # (Array methods rather than np.sum: the same reductions, less overhead.)
-        s = 1.0 - gamma
-        if abs(s) > 1e-12:
-            log_mass = s * x0 + np.log(np.expm1(s * width) / s)
-        else:
-            log_mass = log_width
-        top = log_mass.max()
-        log_norm = top + np.log(np.exp(log_mass - top).sum())
-        return -(k * (log_mass - log_norm)).sum()
+        return -(k * _bin_log_mass(1.0 - gamma, x[:-1], width)).sum()
 
     def on_grid(gammas):  # negloglike at every grid point at once; only the grid's argmin is used
         s = 1.0 - gammas[:, None]
@@ -376,6 +379,70 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
     curvature = (negloglike(gamma + h) - 2 * negloglike(gamma) + negloglike(gamma - h)) / h**2
     err = 1 / np.sqrt(curvature) if curvature > 0 else np.nan
     return float(gamma), float(err), float(e[0]), float(e[-1]), "ok"
+
+
+def _fit_bins(k, start, width, lo, hi):
+    """Maximum-likelihood s of _bin_log_mass on binned counts k, searched on
+    [lo, hi]; returns (s, its error from the curvature, log P of each bin)."""
+    def negloglike(s):
+        return -(k * _bin_log_mass(s, start, width)).sum()
+
+    with np.errstate(over="ignore", invalid="ignore"):
+        s, _ = _grid_then_golden(negloglike, lo, hi, points=301)
+    h = 1e-4 * max(1.0, abs(s))
+    curvature = (negloglike(s + h) - 2 * negloglike(s) + negloglike(s - h)) / h**2
+    return s, (1 / np.sqrt(curvature) if curvature > 0 else np.nan), _bin_log_mass(s, start, width)
+
+
+def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100):
+    """A binned tail tested the Clauset, Shalizi and Newman way (SIAM Rev. 51,
+    661 (2009)): for every lower bin edge v_min >= v_from, fit a power law
+    v^-gamma to the bins from v_min to the last non-empty one by maximum
+    likelihood and keep the v_min whose fit is closest to the data in
+    Kolmogorov-Smirnov distance (`deviance_per_dof`, the G statistic of the
+    power law over its bins less 2, is near 1 only where it fits exactly); on that window, compare with an exponential
+    e^(-v/theta) by Vuong's normalised log-likelihood ratio (> 0 favours the
+    power law; |R| > 2 is significant at about 5 %). A window must span
+    `min_decades` (v_max / v_min >= 10^min_decades: on a shorter one any
+    smooth tail passes for a power law) and hold >= 3 non-empty bins and
+    `min_counts` counts. Returns a dict (NaN fields and a reason in `status`
+    when no window qualifies)."""
+    counts = np.asarray(counts, dtype=np.float64)
+    edges = np.asarray(edges, dtype=np.float64)
+    nonzero = np.nonzero(counts)[0]
+    out = dict(gamma=np.nan, gamma_err=np.nan, v_min=np.nan, v_max=np.nan, decades=np.nan, n_tail=0, ks=np.nan,
+               deviance_per_dof=np.nan, theta=np.nan, lr=np.nan, lr_normalised=np.nan, status="")
+    if nonzero.size == 0:
+        return out | dict(status="no counts")
+    last = nonzero[-1] + 1
+    best = None
+    for first in range(int(np.searchsorted(edges[:-1], v_from * (1 - 1e-12))), last - 2):
+        k, e = counts[first:last], edges[first : last + 1]
+        if np.count_nonzero(k) < 3 or k.sum() < min_counts or e[-1] < e[0] * 10**min_decades * (1 - 1e-12):
+            break
+        x = np.log(e / e[0])
+        s, s_err, log_p = _fit_bins(k, x[:-1], np.diff(x), -19.0, 4.0)
+        ks = np.max(np.abs(np.cumsum(k) / k.sum() - np.cumsum(np.exp(log_p))))
+        if best is None or ks < best[0]:
+            best = (ks, first, s, s_err, log_p)
+    if best is None:
+        return out | dict(status=f"no window above {v_from:g} spans {min_decades:g} decade(s) with 3 non-empty bins "
+                                 f"and {min_counts} counts (the data end at {edges[last]:.3g})")
+    ks, first, s, s_err, log_p_power = best
+    k, e = counts[first:last], edges[first : last + 1]
+    span = e[-1] - e[0]
+    r, _, log_p_exp = _fit_bins(k, e[:-1] - e[0], np.diff(e), -2000.0 / span, 50.0 / span)
+    n = k.sum()
+    d = log_p_power - log_p_exp
+    lr = float(k @ d)
+    sigma = np.sqrt(k @ (d - lr / n) ** 2 / n)
+    seen = k > 0
+    deviance = 2 * (k[seen] @ np.log(k[seen] / (n * np.exp(log_p_power[seen]))) + n * np.exp(log_p_power[~seen]).sum())
+    return out | dict(gamma=1.0 - s, gamma_err=s_err, v_min=float(e[0]), v_max=float(e[-1]),
+                      decades=float(np.log10(e[-1] / e[0])), n_tail=int(n), ks=float(ks),
+                      deviance_per_dof=float(deviance / (k.size - 2)) if k.size > 2 else np.nan,
+                      theta=float(-1 / r) if r != 0 else np.inf, lr=lr,
+                      lr_normalised=float(lr / (sigma * np.sqrt(n))) if sigma > 0 else np.nan, status="ok")
 
 
 def find_crossing(x, y, y_err, target, curve, level):

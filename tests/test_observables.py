@@ -110,3 +110,21 @@ def test_discrete_power_law_fit_recovers_the_exponent_where_the_binned_fit_does_
     b, b_err = np.array(binned).T
     assert abs(b.mean() - 1.5) > 10 * b_err.mean()
     assert np.isnan(fit_discrete_power_law(np.ones(29, dtype=int), 1, 200)[0])
+
+
+def test_tail_comparison_tells_a_power_law_from_an_exponential():
+    """Vuong's ratio favours the law the samples were drawn from, on a window
+    of at least a decade chosen by the KS distance; a tail that ends within a
+    decade of the mean gets no window and says so."""
+    from sam_cli.observables import compare_tails
+
+    rng = np.random.default_rng(3)
+    edges = np.geomspace(1e-3, 1e3, 61)
+    pareto = compare_tails(np.histogram((1 - rng.random(100_000)) ** (-1 / 1.5), edges)[0], edges)
+    assert pareto["status"] == "ok" and pareto["decades"] >= 1 and pareto["lr_normalised"] > 4
+    assert abs(pareto["gamma"] - 2.5) < 4 * pareto["gamma_err"]
+    assert pareto["deviance_per_dof"] < 2
+    gamma_law = compare_tails(np.histogram(rng.gamma(2.0, 0.5, 400_000), edges)[0], edges)
+    assert gamma_law["status"] == "ok" and gamma_law["lr_normalised"] < -4
+    short = compare_tails(np.histogram(rng.random(1000) * 3, edges)[0], edges)
+    assert short["status"].startswith("no window") and np.isnan(short["gamma"])
