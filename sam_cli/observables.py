@@ -405,8 +405,10 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100):
     power law; |R| > 2 is significant at about 5 %). A window must span
     `min_decades` (v_max / v_min >= 10^min_decades: on a shorter one any
     smooth tail passes for a power law) and hold >= 3 non-empty bins and
-    `min_counts` counts. Returns a dict (NaN fields and a reason in `status`
-    when no window qualifies)."""
+    `min_counts` counts. Where the data end sooner, both laws are still
+    fitted and compared on the whole tail from v_from, and `status` says
+    "short: ..."; NaN fields and the reason where not even that qualifies.
+    Returns a dict."""
     counts = np.asarray(counts, dtype=np.float64)
     edges = np.asarray(edges, dtype=np.float64)
     nonzero = np.nonzero(counts)[0]
@@ -415,20 +417,26 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100):
     if nonzero.size == 0:
         return out | dict(status="no counts")
     last = nonzero[-1] + 1
-    best = None
-    for first in range(int(np.searchsorted(edges[:-1], v_from * (1 - 1e-12))), last - 2):
+    start = int(np.searchsorted(edges[:-1], v_from * (1 - 1e-12)))
+
+    def power_fit(first):
         k, e = counts[first:last], edges[first : last + 1]
-        if np.count_nonzero(k) < 3 or k.sum() < min_counts or e[-1] < e[0] * 10**min_decades * (1 - 1e-12):
-            break
+        if np.count_nonzero(k) < 3 or k.sum() < min_counts:
+            return None
         x = np.log(e / e[0])
         s, s_err, log_p = _fit_bins(k, x[:-1], np.diff(x), -19.0, 4.0)
-        ks = np.max(np.abs(np.cumsum(k) / k.sum() - np.cumsum(np.exp(log_p))))
-        if best is None or ks < best[0]:
-            best = (ks, first, s, s_err, log_p)
-    if best is None:
-        return out | dict(status=f"no window above {v_from:g} spans {min_decades:g} decade(s) with 3 non-empty bins "
-                                 f"and {min_counts} counts (the data end at {edges[last]:.3g})")
-    ks, first, s, s_err, log_p_power = best
+        return np.max(np.abs(np.cumsum(k) / k.sum() - np.cumsum(np.exp(log_p)))), first, s, s_err, log_p
+
+    spans = [f for f in range(start, last) if edges[last] >= edges[f] * 10**min_decades * (1 - 1e-12)]
+    fits = [fit for fit in map(power_fit, spans) if fit is not None]
+    status = "ok"
+    if not fits:
+        fits = [fit for fit in [power_fit(start)] if fit is not None]
+        if not fits:
+            return out | dict(status=f"fewer than 3 non-empty bins or {min_counts} counts above {v_from:g}")
+        status = (f"short: the tail above {v_from:g} spans {np.log10(edges[last] / edges[start]):.2g} decades "
+                  f"(the data end at {edges[last]:.3g})")
+    ks, first, s, s_err, log_p_power = min(fits, key=lambda fit: fit[0])
     k, e = counts[first:last], edges[first : last + 1]
     span = e[-1] - e[0]
     r, _, log_p_exp = _fit_bins(k, e[:-1] - e[0], np.diff(e), -2000.0 / span, 50.0 / span)
@@ -442,7 +450,7 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100):
                       decades=float(np.log10(e[-1] / e[0])), n_tail=int(n), ks=float(ks),
                       deviance_per_dof=float(deviance / (k.size - 2)) if k.size > 2 else np.nan,
                       theta=float(-1 / r) if r != 0 else np.inf, lr=lr,
-                      lr_normalised=float(lr / (sigma * np.sqrt(n))) if sigma > 0 else np.nan, status="ok")
+                      lr_normalised=float(lr / (sigma * np.sqrt(n))) if sigma > 0 else np.nan, status=status)
 
 
 def find_crossing(x, y, y_err, target, curve, level):

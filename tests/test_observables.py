@@ -115,7 +115,7 @@ def test_discrete_power_law_fit_recovers_the_exponent_where_the_binned_fit_does_
 def test_tail_comparison_tells_a_power_law_from_an_exponential():
     """Vuong's ratio favours the law the samples were drawn from, on a window
     of at least a decade chosen by the KS distance; a tail that ends within a
-    decade of the mean gets no window and says so."""
+    decade of the mean is still compared, and says it is short."""
     from sam_cli.observables import compare_tails
 
     rng = np.random.default_rng(3)
@@ -126,5 +126,7 @@ def test_tail_comparison_tells_a_power_law_from_an_exponential():
     assert pareto["deviance_per_dof"] < 2
     gamma_law = compare_tails(np.histogram(rng.gamma(2.0, 0.5, 400_000), edges)[0], edges)
     assert gamma_law["status"] == "ok" and gamma_law["lr_normalised"] < -4
-    short = compare_tails(np.histogram(rng.random(1000) * 3, edges)[0], edges)
-    assert short["status"].startswith("no window") and np.isnan(short["gamma"])
+    short = compare_tails(np.histogram(rng.gamma(2.0, 0.5, 2_000_000) * 0.3, edges)[0], edges)
+    assert short["status"].startswith("short") and short["decades"] < 1 and short["lr_normalised"] < -4
+    empty = compare_tails(np.histogram(rng.random(50) * 3, edges)[0], edges)
+    assert empty["status"].startswith("fewer") and np.isnan(empty["gamma"])

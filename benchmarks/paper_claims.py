@@ -1,0 +1,697 @@
+"""Which of the paper's statements the model reproduces: docs/paper-claims.md.
+
+    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (about 10 min, 2 cores)
+    python benchmarks/paper_claims.py --quick --out /tmp/claims   # fewer points and samples: about 2 min
+
+Each claim is measured by the campaigns of configs/paper/ (points already
+done are not rerun), then judged by the rules written at the top of the
+report: a value agrees with the paper's when it lies within AGREE standard
+errors of it. The full run writes docs/paper-claims.md, its figures in
+docs/paper-claims/ and the summary block of the README; --quick writes the
+same report from reduced campaigns (their files are kept under OUT) to OUT
+and leaves the README alone.
+"""
+
+import argparse
+import datetime
+import re
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import tomli_w
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from sam_cli import __version__, api, store  # noqa: E402
+from sam_cli import campaign as campaigns  # noqa: E402
+from sam_cli import spec as specs  # noqa: E402
+from sam_cli.observables import compare_tails, fit_log_log  # noqa: E402
+
+AGREE = 4.0  # standard errors: "agrees with the paper's value" (the project's rule for statistical tests)
+BAND = (0.18, 0.22)  # claim 1: "about 20 %", read as 20 % +- 2 %
+CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "traces")
+# --quick: the same campaigns on fewer points and samples (overrides of the base, replaced grid lists).
+QUICK_PISTON = {"piston.steps": 5000, "piston.n_runs": 4, "piston.n_fresh": 4000, "scan.n_alpha": 21}
+QUICK = {
+    "silo_rc_L": ({"ensemble.n_silos": 4000}, {"arching.R_c": [0.1, 0.3, 0.5, 1.0], "lattice.L": [10, 20]}),
+    "janssen_qmodel": ({"ensemble.n_silos": 200}, {"lattice.L": [10, 20], "lattice.H": [1500, 6000]}),
+    "sweep_L": ({}, {"lattice.L": [10, 20], "ensemble.n_silos": [80, 20]}),
+    "scan_b_p": (QUICK_PISTON | {"scan.p": [0.05, 0.1]}, {"lattice.b": [0.5, 0.75]}),
+    "scan_rc": (QUICK_PISTON | {"scan.R_c": [0.3, 0.6]}, {"piston.p": [0.1]}),
+    "traces": ({"piston.steps": 4000, "piston.n_fresh": 4000}, {}),
+}
+README_BEGIN = "<!-- paper-claims summary: written by benchmarks/paper_claims.py -->"
+README_END = "<!-- end of the paper-claims summary -->"
+
+
+# ---------------------------------------------------------------- campaigns
+
+def prepare(name, quick, out):
+    """The campaign of configs/paper/NAME.toml, or its reduced --quick copy
+    (written to OUT/campaigns/NAME.toml, with its results under OUT)."""
+    path = ROOT / "configs" / "paper" / f"{name}.toml"
+    if not quick:
+        return campaigns.load_campaign(path)
+    data = specs.read_toml(path)
+    base = data["base"] if isinstance(data["base"], dict) else specs.read_toml(path.parent / data["base"])
+    overrides, grid = QUICK[name]
+    data["base"] = specs.apply_overrides(base, overrides)
+    data["grid"].update(grid)
+    data["output"] = {"dir": str(out / "results" / name)}
+    copy = out / "campaigns" / f"{name}.toml"
+    copy.parent.mkdir(parents=True, exist_ok=True)
+    copy.write_text(f"# --quick copy of configs/paper/{name}.toml, written by benchmarks/paper_claims.py\n"
+                    + tomli_w.dumps(data))
+    return campaigns.load_campaign(copy)
+
+
+def run_campaign(plan):
+    """Run the points not done yet; return [(point, summary, data)] in point order."""
+    rows = []
+    for point in plan.points:
+        if campaigns.status(point) != "done":
+            began = time.perf_counter()
+            point.path.parent.mkdir(parents=True, exist_ok=True)
+            api.save(api.run(point.spec), point.path)
+            print(f"  {plan.source.stem} point {point.index} ({point.label}): {time.perf_counter() - began:.1f} s",
+                  flush=True)
+        _, summary, datasets = store.read_results(point.path)
+        rows.append((point, summary, {name: ds.data for name, ds in datasets.items()}))
+    return rows
+
+
+def value_of(point, key):
+    return point.overrides.get(key, specs.spec_dict(point.spec)[key.split(".")[0]].get(key.split(".")[1]))
+
+
+# ---------------------------------------------------------------- formatting and verdicts
+
+def pm(value, err):
+    """value +- err with the error to two significant digits."""
+    if not np.isfinite(value):
+        return "n/a"
+    if not np.isfinite(err) or err <= 0:
+        return f"{value:.3g}"
+    digits = max(0, 1 - int(np.floor(np.log10(err))))
+    return f"{value:.{digits}f} ± {err:.{digits}f}"
+
+
+def agrees(value, err, target):
+    return bool(np.isfinite(value) and np.isfinite(err) and abs(value - target) <= AGREE * err)
+
+
+def ranges(values, flags):
+    """The values whose flag is set, consecutive grid values joined: '0.1-0.4, 0.7'."""
+    runs, current = [], []
+    for v, f in zip(values, flags):
+        if f:
+            current.append(v)
+        elif current:
+            runs.append(current)
+            current = []
+    if current:
+        runs.append(current)
+    return ", ".join(f"{r[0]:g}" if len(r) == 1 else f"{r[0]:g}–{r[-1]:g}" for r in runs)
+
+
+def verdict(holds, where, measured=None):
+    """'holds' / 'holds only where ...' / 'does not hold' from per-case flags
+    (`measured`: which cases have a value at all)."""
+    holds = list(holds)
+    measured = [True] * len(holds) if measured is None else list(measured)
+    if not any(measured):
+        return "not measured"
+    if all(h for h, m in zip(holds, measured) if m):
+        return "holds"
+    return f"holds only where {where}" if any(holds) else "does not hold"
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+class Report:
+    def __init__(self, out, figures):
+        self.out, self.figures, self.rows, self.sections = out, figures, [], []
+
+    def claim(self, number, statement, quantity, parameters, value, verdict_text, figure, details):
+        self.rows.append((number, statement, quantity, parameters, value, f"**{verdict_text}**", f"[{figure}](paper-claims/{figure}.png)"
+                          if figure else ""))
+        self.sections.append(f"### {number}. {statement}\n\n{details}\n")
+
+    def save(self, fig, name):
+        self.figures.mkdir(parents=True, exist_ok=True)
+        fig.savefig(self.figures / f"{name}.png", dpi=100)
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+        return name
+
+
+# ---------------------------------------------------------------- the claims
+
+def grid_of(rows, key):
+    return sorted({float(value_of(p, key)) for p, _, _ in rows})
+
+
+def claim_relstd(report, rows, plt):
+    Rcs, Ls = grid_of(rows, "arching.R_c"), grid_of(rows, "lattice.L")
+    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): (s, d) for p, s, d in rows}
+    inside = {k: BAND[0] <= s["W_relstd"] <= BAND[1] for k, (s, _) in at.items()}
+    where = "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [inside[(r, L)] for r in Rcs])}"
+                      for L in Ls if any(inside[(r, L)] for r in Rcs))
+    lo = min(at, key=lambda k: at[k][0]["W_relstd"])
+    hi = max(at, key=lambda k: at[k][0]["W_relstd"])
+    value = (f"{pm(at[lo][0]['W_relstd'], at[lo][0]['W_relstd_err'])} (R_c = {lo[0]:g}, L = {lo[1]:g}) to "
+             f"{pm(at[hi][0]['W_relstd'], at[hi][0]['W_relstd_err'])} (R_c = {hi[0]:g}, L = {hi[1]:g})")
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    ax.axhspan(*BAND, color="0.9", label="20 % ± 2 %")
+    for L in Ls:
+        ax.errorbar(Rcs, [at[(r, L)][0]["W_relstd"] for r in Rcs], yerr=[at[(r, L)][0]["W_relstd_err"] for r in Rcs],
+                    fmt="o-", ms=3, capsize=2, label=f"L = {L:g}")
+    ax.set_xlabel("$R_c$")
+    ax.set_ylabel(r"std$(W)$ / $\langle W \rangle$")
+    ax.legend(fontsize=8)
+    figure = report.save(fig, "relstd")
+    cells = [[f"{r:g}"] + [pm(at[(r, L)][0]["W_relstd"], at[(r, L)][0]["W_relstd_err"]) for L in Ls] for r in Rcs]
+    n = at[lo][0]["n_silos"]
+    details = (f"Relative standard deviation of `W` over {n:g} silos per point (campaign `silo_rc_L`, b = 5, "
+               f"uniform law). Inside 20 % ± 2 %: {where or 'nowhere'}.\n\n"
+               + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells))
+    report.claim(1, "The relative standard deviation of W is about 20 %", "std(W)/<W>",
+                 f"R_c = {Rcs[0]:g}–{Rcs[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5", value,
+                 verdict(inside.values(), where), figure, details)
+    return at, Rcs, Ls
+
+
+def claim_tail(report, at, Rcs, Ls, plt):
+    tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
+    power = {k: t["status"] == "ok" and t["lr_normalised"] > AGREE for k, t in tails.items()}
+
+    def favoured(t):
+        law = ("power law" if t["lr_normalised"] > AGREE else "exponential" if t["lr_normalised"] < -AGREE
+               else "undecided")
+        return law + ("" if t["status"] == "ok" else f" ({t['status']})")
+
+    where = "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs])}"
+                      for L in Ls if any(power[(r, L)] for r in Rcs))
+    exps = [tails[k] for k in tails if power[k]]
+    ends = [t["v_max"] for t in tails.values() if np.isfinite(t["v_max"])]
+    value = (", ".join(f"γ = {pm(t['gamma'], t['gamma_err'])} on {t['v_min']:.2g}–{t['v_max']:.2g}" for t in exps[:4])
+             + (" …" if len(exps) > 4 else "")) if exps else (
+        f"no power law over a decade: the tail ends at {min(ends):.2g}–{max(ends):.2g} <w>; R from "
+        f"{min(t['lr_normalised'] for t in tails.values()):+.0f} to {max(t['lr_normalised'] for t in tails.values()):+.0f}")
+    ratio = {k: t["lr_normalised"] for k, t in tails.items() if np.isfinite(t["lr_normalised"])}
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    if ratio:
+        for k, style in ((max(ratio, key=ratio.get), "o"), (min(ratio, key=ratio.get), "s")):
+            edges, counts = at[k][1]["hist/w_bottom/edges"], at[k][1]["hist/w_bottom/counts"]
+            p = counts / (counts.sum() * np.diff(edges))
+            centre = np.sqrt(edges[:-1] * edges[1:])
+            t = tails[k]
+            line = ax.plot(centre[p > 0], p[p > 0], style, ms=3, mfc="none",
+                           label=f"R_c = {k[0]:g}, L = {k[1]:g}: R = {t['lr_normalised']:+.1f}")[0]
+            if t["status"] == "ok":
+                v = np.geomspace(t["v_min"], t["v_max"], 40)
+                sel = (centre >= t["v_min"]) & (centre <= t["v_max"]) & (p > 0)
+                amp = np.exp(np.mean(np.log(p[sel]) + t["gamma"] * np.log(centre[sel])))
+                ax.plot(v, amp * v ** -t["gamma"], "-", color=line.get_color(), lw=1,
+                        label=rf"power law $v^{{-{t['gamma']:.2f}}}$")
+                amp = np.exp(np.mean(np.log(p[sel]) + centre[sel] / t["theta"]))
+                ax.plot(v, amp * np.exp(-v / t["theta"]), ":", color=line.get_color(), lw=1,
+                        label=rf"exponential, $\theta$ = {t['theta']:.2f}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
+    ax.set_ylabel("$P(v)$")
+    ax.legend(fontsize=7)
+    figure = report.save(fig, "P_w")
+    cells = []
+    for (r, L), t in sorted(tails.items()):
+        cells.append([f"{r:g}", f"{L:g}", f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—",
+                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['theta']:.3g}",
+                      f"{t['lr_normalised']:+.1f}", favoured(t)])
+    details = ("Tail of `v = w(i, H) / <w>` above the mean (<w>: the mean of the same silo's bottom row, as "
+               "docs/results-format.md defines the histogram), from each point's histogram (10 log bins per decade): "
+               "the window [v_min, v_max] (at least one decade, to the last non-empty bin) whose power-law fit is "
+               "closest to the data in KS distance, and on it Vuong's normalised log-likelihood ratio R of that power "
+               f"law against an exponential e^(-v/θ) (R > {AGREE:g}: power law; R < -{AGREE:g}: exponential). Where "
+               "the data end less than a decade above the mean, both laws are compared on the whole tail above it "
+               "('short'). Deviance/dof near 1 means the power law fits the binned counts exactly.\n\n"
+               f"Power law over a decade: {where or 'nowhere'}.\n\n"
+               + table(["R_c", "L", "window", "γ", "deviance/dof", "θ", "R", "favoured"], cells))
+    report.claim(2, "P(w(i,H)) has a power-law tail", "tail of w(i,H)/<w>: power law vs exponential",
+                 f"R_c = {Rcs[0]:g}–{Rcs[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}", value,
+                 verdict(power.values(), where), figure, details)
+
+
+def overshoot(d, s):
+    """Peak of the profile over its plateau, less 1, with rows paired (n, n+1)
+    so that the odd rows' one grain less does not count."""
+    W = d["silo/profile_mean"]
+    pairs = 0.5 * (W[:-1] + W[1:])
+    return float(pairs.max() / s["W_sat"] - 1)
+
+
+def local_slopes(x, y, y_err):
+    """Exponents between consecutive points, with errors."""
+    out = []
+    for a in range(len(x) - 1):
+        e, _ = fit_log_log(x[a : a + 2], y[a : a + 2], y_err[a : a + 2])
+        err = np.hypot(y_err[a] / y[a], y_err[a + 1] / y[a + 1]) / np.log(x[a + 1] / x[a])
+        out.append((x[a], x[a + 1], e, err))
+    return out
+
+
+def claim_janssen(report, at, Rcs, Ls, qrows, plt):
+    arching = [r for r in Rcs if r < 1]
+    fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(13, 3.8))
+    mid = min(arching, key=lambda r: abs(r - 0.5))
+    for L in Ls:
+        s, d = at[(mid, L)]
+        W = d["silo/profile_mean"]
+        ax1.plot(np.arange(W.size) / L, W / s["W_sat"], label=f"L = {L:g}")
+    ax1.set_xlabel("depth $n / L$")
+    ax1.set_ylabel(r"$W(n) / W_{sat}$")
+    ax1.set_title(f"arching, R_c = {mid:g}", fontsize=9)
+    q = [(float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows]
+    for L, s, d in q:
+        W = d["silo/profile_mean"]
+        ax2.plot(np.arange(W.size) / L**2, W / s["W_sat"], label=f"L = {L:g}")
+    ax2.set_xlabel("depth $n / L^2$")
+    ax2.set_title("pure q-model (no arching)", fontsize=9)
+    for ax in (ax1, ax2):
+        ax.legend(fontsize=8)
+    fits, cells = [], []
+    for r in arching:
+        lam = np.array([at[(r, L)][0]["lambda"] for L in Ls])
+        err = np.array([at[(r, L)][0]["lambda_err"] for L in Ls])
+        fits.append((r, *fit_log_log(Ls, lam, err), local_slopes(Ls, lam, err)))
+        if r in (arching[0], mid, arching[-1]):
+            ax3.errorbar(Ls, lam, yerr=err, fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")
+    qL = np.array([L for L, _, _ in q])
+    qlam = np.array([s["lambda"] for _, s, _ in q])
+    qerr = np.array([s["lambda_err"] for _, s, _ in q])
+    q_exp, q_err = fit_log_log(qL, qlam, qerr)
+    q_local = local_slopes(qL, qlam, qerr)
+    ax3.errorbar(qL, qlam, yerr=qerr, fmt="s-", ms=3, capsize=2, color="k", label="q-model")
+    ax3.set_xscale("log")
+    ax3.set_yscale("log")
+    ax3.set_xlabel("$L$")
+    ax3.set_ylabel(r"$\lambda$ (rows)")
+    ax3.legend(fontsize=8)
+    figure = report.save(fig, "janssen")
+    # saturation: the profile reaches its plateau (H >= 3 lambda) and follows the Janssen form
+    saturated = {k: np.isfinite(s["lambda"]) and value_of_H(s, d) >= 3 * s["lambda"] for k, (s, d) in at.items()}
+    residual = {k: overshoot(d, s) if np.isfinite(s["lambda"]) else np.nan for k, (s, d) in at.items()}
+    sat_where = "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [saturated[(r, L)] for r in Rcs])}"
+                          for L in Ls if any(saturated[(r, L)] for r in Rcs))
+    peaks = [v for k, v in residual.items() if saturated[k] and k[0] < 1]
+    worst, least = max(peaks, default=np.nan), min(peaks, default=np.nan)
+    cells = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
+                           f"({value_of_H(*at[(r, L)]) / at[(r, L)][0]['lambda']:.3g} λ deep, "
+                           f"overshoot {100 * residual[(r, L)]:.2g} %)" for L in Ls] for r in Rcs]
+    details = ("Janssen fit `W(n) = W_sat (1 - exp(-(n+1)/λ))` of each point's mean profile (errors by jackknife); "
+               "in brackets the silo's depth H in units of λ and the overshoot: the peak of the profile (rows paired, "
+               "n and n+1) above W_sat. Saturated (H ≥ 3 λ): "
+               f"{sat_where or 'nowhere'}. With arching the profile does not rise monotonically as the Janssen form "
+               f"does: it overshoots its plateau by {100 * least:.2g} % to {100 * worst:.2g} % at a depth of about "
+               "1.5 L, then settles (figure, left).\n\n"
+               + table(["R_c"] + [f"λ at L = {L:g}" for L in Ls], cells))
+    report.claim("3a", "Arching silos show the Janssen saturation of W(H)", "W(n) against the Janssen form",
+                 f"R_c = {Rcs[0]:g}–{Rcs[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5",
+                 f"saturated {sum(saturated.values())} of {len(saturated)} points (H ≥ 3 λ); with arching an "
+                 f"overshoot of {100 * least:.2g}–{100 * worst:.2g} % over W_sat at n ≈ 1.5 L",
+                 verdict(saturated.values(), sat_where), figure, details)
+    steps = [(r, a, b, agrees(x, xe, 1.0)) for r, _, _, loc in fits for a, b, x, xe in loc]
+    where = "; ".join(f"R_c = {r:g}: L = " + ", ".join(f"{a:g}→{b:g}" for q, a, b, ok in steps if q == r and ok)
+                      for r, *_ in fits if any(ok for q, *_, ok in steps if q == r))
+    q_ok = [agrees(x, xe, 2.0) for *_, x, xe in q_local]
+    rows = [[f"{r:g}", pm(e, err), ", ".join(f"{a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in loc)]
+            for r, e, err, loc in fits]
+    rows.append(["no arching", pm(q_exp, q_err), ", ".join(f"{a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in q_local)])
+    value = ", ".join(f"R_c = {r:g}: {pm(e, err)}" for r, e, err, _ in fits if r in (arching[0], mid, arching[-1]))
+    details = ("Exponent of λ ~ L^e by weighted least squares over all L, and between consecutive L (local: the "
+               f"verdict is on these). Local exponents consistent with 1: {where or 'none'}. Without arching "
+               f"(campaign `janssen_qmodel`, H = 15 L², {int(q[0][1]['n_silos'])} silos): e = {pm(q_exp, q_err)}; "
+               "local exponents consistent with 2 at L = "
+               f"{', '.join(f'{a:g}→{b:g}' for (a, b, *_), ok in zip(q_local, q_ok) if ok) or 'none'}.\n\n"
+               + table(["R_c", "e (all L)", "local e"], rows))
+    report.claim("3b", "With arching λ grows like L (Janssen); without, like L² (diffusive)", "e in λ ~ L^e",
+                 f"L = {Ls[0]:g}–{Ls[-1]:g}; no arching: H = 15 L²",
+                 f"{value}; no arching {pm(q_exp, q_err)}",
+                 f"with arching: {verdict([ok for *_, ok in steps], where)}; without: "
+                 + verdict(q_ok, "L = " + ", ".join(f"{a:g}→{b:g}" for (a, b, *_), ok in zip(q_local, q_ok) if ok)),
+                 figure, details)
+
+
+def value_of_H(summary, data):
+    return data["silo/profile_mean"].size - 1
+
+
+def claim_delta(report, rows, plt):
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    cells, holds, measured, wheres, corr = [], [], [], [], []
+    for point, s, d in rows:
+        L = float(value_of(point, "lattice.L"))
+        edges, counts = d["hist/delta/edges"], d["hist/delta/counts"]
+        p = counts / (max(counts.sum(), 1) * np.diff(edges))
+        centre = np.sqrt(edges[:-1] * edges[1:])
+        line = ax.plot(centre[p > 0], p[p > 0], "o", ms=3, label=f"L = {L:g}")[0]
+        dec, x, xe = d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"]
+        ok = np.isfinite(x) & np.isfinite(xe)
+        mids = np.sqrt(dec[:-1] * dec[1:])
+        ax2.errorbar(mids[ok], x[ok], yerr=xe[ok], fmt="o-", ms=3, capsize=2, color=line.get_color(), label=f"L = {L:g}")
+        one = [agrees(a, b, 1.0) for a, b in zip(x, xe)]
+        lo_hi = [(dec[k], dec[k + 1]) for k in range(x.size) if one[k]]
+        spans = ranges(list(range(x.size)), one)
+        holds += [o for o, m in zip(one, ok) if m]
+        measured += [True] * int(ok.sum())
+        where = ", ".join(f"[{dec[int(a)]:.0e}, {dec[int(b) + 1]:.0e})" for a, b in
+                          (part.split("–") if "–" in part else (part, part) for part in spans.split(", ") if part))
+        wheres.append(f"L = {L:g}: Δ in {where}" if lo_hi else None)
+        cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), pm(s["delta_exponent"], s["delta_exponent_err"]),
+                      "; ".join(f"{dec[k]:.0e}: {pm(x[k], xe[k])}" for k in range(x.size) if ok[k]), where or "none"])
+        corr.append((L, s["delta_dRc_correlation"], s["delta_dRc_correlation_err"], d))
+    grid = np.geomspace(1e-8, 1, 50)
+    ax.plot(grid, 1e-2 / grid, "--", color="0.4", label=r"$1/\Delta$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\Delta = |\delta W| / W$")
+    ax.set_ylabel(r"$P(\Delta)$")
+    ax.legend(fontsize=8)
+    ax2.axhline(1.0, color="0.4", ls="--")
+    ax2.set_xscale("log")
+    ax2.set_xlabel(r"$\Delta$ (decade centre)")
+    ax2.set_ylabel("local exponent per decade")
+    ax2.legend(fontsize=8)
+    figure = report.save(fig, "P_delta")
+    Ls = [c[0] for c in cells]
+    details = ("Every breakpoint of W(R_c) on [0.3, 0.6], found exactly (campaign `sweep_L`, b = 5). The local exponent "
+               "of P(Δ) is the maximum-likelihood exponent of a power law truncated to each decade (decades with at "
+               "least 30 jumps; errors by jackknife over groups of silos); the overall exponent is the fit on "
+               f"[1e-6, 0.1]. A decade agrees with 1/Δ when its exponent is within {AGREE:g} errors of 1.\n\n"
+               + table(["L", "silos", "rearrangements", "exponent on [1e-6, 0.1]", "local exponent (decade from)",
+                        "decades consistent with 1"], cells))
+    report.claim(4, "P(Δ) ~ 1/Δ", "local exponent of P(Δ) per decade",
+                 f"L = {Ls[0]}–{Ls[-1]}, R_c = 0.3–0.6, b = 5",
+                 "; ".join(f"L = {c[0]}: {c[3]} overall" for c in cells),
+                 verdict(holds, "; ".join(w for w in wheres if w), measured), figure, details)
+    # claim 5
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    _, _, _, d = corr[-1]
+    silo, Rc, delta, resolved = d["sweep/silo"], d["sweep/R_c"], d["sweep/delta"], d["sweep/resolved"].astype(bool)
+    first = np.r_[True, silo[1:] != silo[:-1]]
+    dRc = np.where(first, np.nan, Rc - np.r_[np.nan, Rc[:-1]])
+    keep = resolved & np.isfinite(dRc) & (dRc > 0)
+    ax.loglog(dRc[keep], delta[keep], ".", ms=2, alpha=0.5)
+    ax.set_xlabel(r"$\delta R_c$ since the silo's previous breakpoint")
+    ax.set_ylabel(r"$\Delta$")
+    ax.set_title(f"L = {corr[-1][0]:g}: rank correlation {pm(corr[-1][1], corr[-1][2])}", fontsize=9)
+    figure = report.save(fig, "delta_vs_dRc")
+    ok = [agrees(r, e, 0.0) for _, r, e, _ in corr]
+    where = ", ".join(f"L = {L:g}" for (L, *_), o in zip(corr, ok) if o)
+    details = ("Spearman rank correlation between each rearrangement's Δ and the step of R_c since the silo's "
+               "previous breakpoint (errors by jackknife over groups of silos); uncorrelated when within "
+               f"{AGREE:g} errors of 0.\n\n" + table(["L", "rank correlation"], [[f"{L:g}", pm(r, e)] for L, r, e, _ in corr]))
+    report.claim(5, "Δ is not correlated with the change of R_c", "rank correlation of Δ and δR_c",
+                 f"L = {Ls[0]}–{Ls[-1]}", ", ".join(f"L = {L:g}: {pm(r, e)}" for L, r, e, _ in corr),
+                 verdict(ok, where), figure, details)
+
+
+def scan_points(rows, key):
+    """(grid value, scan value, point data) for every scan value of every campaign point."""
+    out = []
+    for point, s, d in rows:
+        g = float(value_of(point, key))
+        for i, v in enumerate(d[f"scan/{s['scan_over']}"]):
+            out.append((g, float(v), {name[5:]: d[name][i] for name in d if name.startswith("scan/")
+                                       and np.ndim(d[name]) >= 1 and d[name].shape[0] == len(d[f"scan/{s['scan_over']}"])},
+                        d["scan/alpha"]))
+    return out
+
+
+def decreasing(values, errors):
+    """Non-increasing within errors: no step up by more than AGREE errors (inf: no alpha_c below 1)."""
+    for (a, ea), (b, eb) in zip(zip(values, errors), zip(values[1:], errors[1:])):
+        if np.isinf(b) and not np.isinf(a):
+            return False
+        if np.isfinite(a) and np.isfinite(b) and b - a > AGREE * np.hypot(ea, eb):
+            return False
+    return True
+
+
+def alpha_c_or_inf(point):
+    """alpha_c, or inf where pi stays below p/(1+p) on the whole grid (slipping at every alpha)."""
+    a = float(point["alpha_c"])
+    if not np.isfinite(a) and "stays below" in str(point["reason"]):
+        return np.inf
+    return a
+
+
+def claim_phases(report, brows, rrows, plt):
+    pts = scan_points(brows, "lattice.b")
+    bs = sorted({b for b, *_ in pts})
+    ps = sorted({p for _, p, *_ in pts})
+    A = {(b, p): (alpha_c_or_inf(d), float(d["alpha_c_err"]), float(d["alpha_c_dynamics"]), float(d["alpha_c_dynamics_err"]))
+         for b, p, d, _ in pts}
+    rpts = scan_points(rrows, "piston.p")
+    R = {(p, r): (alpha_c_or_inf(d), float(d["alpha_c_err"]), float(d["alpha_c_dynamics"]), float(d["alpha_c_dynamics_err"]))
+         for p, r, d, _ in rpts}
+    rps, rcs = sorted({p for p, *_ in rpts}), sorted({r for _, r, *_ in rpts})
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    for ax, xs, curves, xlabel in ((axes[0], bs, [(f"p = {p:g}", [A[(b, p)] for b in bs]) for p in ps], "$b = H / 2L$"),
+                                   (axes[1], ps, [(f"b = {b:g}", [A[(b, p)] for p in ps]) for b in bs], "$p$"),
+                                   (axes[2], rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], "$R_c$")):
+        for label, vals in curves:
+            a = np.array([v[0] for v in vals])
+            line = ax.errorbar(xs, np.where(np.isfinite(a), a, np.nan), yerr=[v[1] for v in vals], fmt="o-", ms=3,
+                               capsize=2, label=label)[0]
+            ax.errorbar(xs, [v[2] for v in vals], yerr=[v[3] for v in vals], fmt="s", ms=4, mfc="none", capsize=2,
+                        color=line.get_color())
+            slipping = [x for x, v in zip(xs, a) if np.isinf(v)]
+            if slipping:
+                ax.plot(slipping, [1.02] * len(slipping), "v", color=line.get_color())
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(r"$\alpha_c$ (o: $\pi$, □: drift; ▼: slipping at every α)")
+        ax.legend(fontsize=7)
+    axes[0].text(0.02, 0.04, "slipping below, sticking above", transform=axes[0].transAxes, fontsize=8)
+    figure = report.save(fig, "phase_diagram")
+    cell = lambda v: "slipping at every α" if np.isinf(v[0]) else f"{pm(v[0], v[1])} / {pm(v[2], v[3])}"
+    b_ok = [decreasing([A[(b, p)][0] for b in bs], [A[(b, p)][1] for b in bs]) for p in ps]
+    p_ok = [decreasing([A[(b, p)][0] for p in ps][::-1], [A[(b, p)][1] for p in ps][::-1]) for b in bs]
+    two_ways = [agrees(v[0] - v[2], np.hypot(v[1], v[3]), 0.0) for v in list(A.values()) + list(R.values()) if np.isfinite(v[0]) and np.isfinite(v[2])]
+    slipping_small_b = [np.isinf(A[(bs[0], p)][0]) or A[(bs[0], p)][0] > A[(bs[-1], p)][0] for p in ps]
+    details = ("α_c from the jam probability of fresh configurations, π(α_c) = p/(1+p), and from the zero of the "
+               "drift of F in the dynamics (first / second number in each cell); L = 20, R_c = 0.5, α searched on "
+               f"[0.4, 1] (campaigns `scan_b_p`, `scan_rc`). The two estimates agree within {AGREE:g} errors at "
+               f"{sum(two_ways)} of {len(two_ways)} points. Below α_c the cell is in the slipping phase, above it in the "
+               "sticking phase; 'slipping at every α' means π stays below p/(1+p) up to α = 1.\n\n"
+               + table(["b"] + [f"p = {p:g}" for p in ps], [[f"{b:g}"] + [cell(A[(b, p)]) for p in ps] for b in bs])
+               + "\n\nα_c against R_c (b = 0.75):\n\n"
+               + table(["R_c"] + [f"p = {p:g}" for p in rps], [[f"{r:g}"] + [cell(R[(p, r)]) for p in rps] for r in rcs]))
+    trend_b = verdict([a and b for a, b in zip(b_ok, slipping_small_b)], "p = " + ", ".join(f"{p:g}" for p, o in zip(ps, b_ok) if o))
+    report.claim("6a", "Slipping phase for small b, sticking for large b", "α_c against b (per p)",
+                 f"b = {bs[0]:g}–{bs[-1]:g}, p = {', '.join(f'{p:g}' for p in ps)}, L = 20, R_c = 0.5",
+                 "; ".join(f"p = {p:g}: " + ", ".join(cell(A[(b, p)]).split(" / ")[0] for b in bs) for p in ps),
+                 trend_b, figure, details)
+    report.claim("6b", "Slipping for small α, sticking for large; the critical line α_c(p) rises with p",
+                 "α_c against p (per b)", f"p = {', '.join(f'{p:g}' for p in ps)}",
+                 "; ".join(f"b = {b:g}: " + ", ".join(cell(A[(b, p)]).split(" / ")[0] for p in ps) for b in bs),
+                 verdict(p_ok, "b = " + ", ".join(f"{b:g}" for b, o in zip(bs, p_ok) if o)), figure,
+                 "See 6a: the same scans, read along p at each b (α_c non-decreasing in p within errors).")
+    finite = [(p, r) for (p, r), v in R.items() if np.isfinite(v[0])]
+    slope = {p: fit_line([r for (q, r) in finite if q == p], [R[(p, r)][0] for (q, r) in finite if q == p],
+                         [R[(p, r)][1] for (q, r) in finite if q == p]) for p in rps}
+    report.claim("6c", "α_c against R_c", "α_c(R_c) at fixed p, b = 0.75", f"R_c = {rcs[0]:g}–{rcs[-1]:g}",
+                 "; ".join(f"p = {p:g}: dα_c/dR_c = {pm(*slope[p])}" for p in rps),
+                 verdict([np.isfinite(R[k][0]) for k in R], "α_c is found for: " + ", ".join(
+                     f"(p = {p:g}, R_c = {r:g})" for p, r in finite)), figure,
+                 "See 6a for the table. The slope is a weighted straight-line fit of α_c against R_c at each p; "
+                 "the verdict says where a critical point exists inside α ≤ 1 (slipping below, sticking above).")
+    return pts
+
+
+def fit_line(x, y, err):
+    """Slope of a weighted straight line and its error (NaN with fewer than 3 points)."""
+    x, y, err = map(np.asarray, (x, y, err))
+    if x.size < 3:
+        return np.nan, np.nan
+    A = np.stack([np.ones(x.size), x], axis=1) / err[:, None]
+    cov = np.linalg.pinv(A.T @ A)
+    return float((cov @ A.T @ (y / err))[1]), float(np.sqrt(cov[1, 1]))
+
+
+def claim_critical(report, pts, brows, plt):
+    from sam_cli import plots
+
+    entries = [(b, p, d) for b, p, d, _ in pts if np.isfinite(float(d["alpha_c"]))]
+    for number, statement, quantity, key, target in (
+            (7, "P(τ) ~ τ^-3/2 just below α_c", "exponent of P(τ) at the grid α just below α_c", "tau_exponent", 1.5),
+            (8, "<τ> ~ 1/(α_c - α)", "x in <τ> ~ (α_c - α)^-x, points within 0.1 of α_c", "tau_mean_exponent", 1.0),
+            (9, "<s> ~ α - α_c above α_c", "y in <s> ~ (α - α_c)^y, points within 0.1 of α_c", "slope_exponent", 1.0)):
+        vals = [(b, p, float(d[key]), float(d[f"{key}_err"])) for b, p, d in entries]
+        ok = [agrees(v, e, target) for *_, v, e in vals]
+        measured = [np.isfinite(v) for *_, v, _ in vals]
+        where = ", ".join(f"(b = {b:g}, p = {p:g})" for (b, p, *_), o in zip(vals, ok) if o)
+        extra = ""
+        if key == "tau_exponent":
+            extra = ("τ is fitted by discrete maximum likelihood on [tau_fit_min, a tenth of the median run length] "
+                     "(a power law with an explicit cutoff, normalised on that window).\n\n")
+        rows = [[f"{b:g}", f"{p:g}", f"{float(d['alpha_c']):.4f}", pm(v, e)] for (b, p, v, e), (_, _, d) in zip(vals, entries)]
+        details = (extra + f"Campaign `scan_b_p` (L = 20, R_c = 0.5; α grid step {_step(pts):.3g}). The paper's value is "
+                   f"{target:g}; agreement means within {AGREE:g} errors (α_c's error propagated).\n\n"
+                   + table(["b", "p", "α_c", key], rows))
+        report.claim(number, statement, quantity, "L = 20, R_c = 0.5, b and p of 6a where α_c exists",
+                     "; ".join(f"(b = {b:g}, p = {p:g}): {pm(v, e)}" for b, p, v, e in vals) or "no α_c found",
+                     verdict(ok, where, measured), "critical" if number > 7 else "P_tau_critical", details)
+    # the scan's own figures at the point nearest b = 0.75
+    point = min(brows, key=lambda r: abs(float(value_of(r[0], "lattice.b")) - 0.75))[0]
+    for name, fig in plots.figures(point.path):
+        if name in ("critical", "P_tau_critical"):
+            report.save(fig, name)
+
+
+def _step(pts):
+    alphas = pts[0][3]
+    return float(alphas[1] - alphas[0])
+
+
+def figures_of_fields(report, at, Rcs, plt):
+    """The stress-path network at three R_c (L = 20, or the narrowest), and P(W) there."""
+    from matplotlib.collections import LineCollection
+
+    from sam_cli.plots import contacts
+
+    L = 20.0 if any(k[1] == 20.0 for k in at) else min(k[1] for k in at)
+    chosen = sorted({min(Rcs), min(Rcs, key=lambda r: abs(r - 0.5)), max(Rcs)})
+    fig, axes = plt.subplots(1, len(chosen), figsize=(3.2 * len(chosen), 9))
+    for ax, r in zip(np.atleast_1d(axes), chosen):
+        s, d = at[(r, L)]
+        w, q = d["fields/w"][0], d["fields/q"][0]
+        segments, loads = contacts(w, q)
+        ax.add_collection(LineCollection(segments, linewidths=0.2 + 3.0 * loads / loads.max(), colors="k"))
+        for x in (-L - 0.5, L + 0.5):
+            ax.axvline(x, color="C1", lw=2)
+        ax.set_xlim(-L - 1, L + 1)
+        ax.set_ylim(w.shape[0], -1)
+        ax.set_aspect("equal")
+        ax.grid(False)
+        ax.set_title(f"R_c = {r:g}" + (" (no slip: q-model)" if r >= 1 else ""), fontsize=9)
+        ax.set_xlabel("$i$")
+    np.atleast_1d(axes)[0].set_ylabel("depth $n$")
+    report.save(fig, "network")
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    for r in chosen:
+        s, d = at[(r, L)]
+        edges, counts = d["hist/W/edges"], d["hist/W/counts"]
+        ax.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {s['W_relstd']:.3f}")
+    ax.set_xlabel(r"$W / \langle W \rangle$")
+    ax.set_ylabel("$P(W)$")
+    ax.set_title(f"L = {L:g}, b = 5", fontsize=9)
+    ax.legend(fontsize=8)
+    report.save(fig, "P_W")
+
+
+def figure_traces(report, rows, plt):
+    fig, axes = plt.subplots(1, len(rows), figsize=(5.5 * len(rows), 3.8))
+    for ax, (point, s, d) in zip(np.atleast_1d(axes), rows):
+        t, F = d["traces/t"], d["traces/F"]
+        for r in range(F.shape[0]):
+            ax.plot(t[r], F[r], lw=0.6)
+        ax.set_title(f"α = {value_of(point, 'piston.alpha'):g}: {s['phase']} (π = {pm(s['pi'], s['pi_err'])})", fontsize=9)
+        ax.set_xlabel("$t$ ($dt$)")
+        ax.set_ylabel("$F$ ($dF$)")
+    report.save(fig, "F_t")
+
+
+# ---------------------------------------------------------------- the report
+
+def write_report(report, path, quick, seconds, threads, plans):
+    head = f"""# Which of the paper's statements the model reproduces
+
+Written by `python benchmarks/paper_claims.py{' --quick' if quick else ''}` (sam {__version__},
+{datetime.date.today().isoformat()}, {seconds / 60:.1f} min of campaigns and analysis on {threads} threads).
+{'**A --quick report: reduced campaigns, not the measurement of record.**' if quick else ''}
+Every number comes from the campaigns of `configs/paper/` ({', '.join(f'`{p.source.name}`' for p in plans)});
+their results files, each with its resolved spec and provenance, are under
+`{'OUT/results' if quick else 'results/paper'}/`. The statements are those of Claudin & Bouchaud's
+scalar arching model (docs/model.md describes the model as `sam` simulates it).
+
+How the verdicts are made, fixed before looking at the numbers:
+- A measured value agrees with the paper's when it lies within {AGREE:g} standard errors of it.
+  "holds" means it agrees in every case measured, "holds only where ..." names the cases where it
+  does, "does not hold" means it agrees in none. The fit ranges are those stated in each section;
+  none was moved after seeing a result.
+- "About 20 %" is read as 20 % ± 2 % (the value itself, whose errors are ~0.1 %).
+- Tails (claim 2) are tested the Clauset, Shalizi and Newman way on each point's binned counts: the
+  lower end of the power-law window by the KS distance, and Vuong's likelihood-ratio test of that
+  power law against an exponential on the same window. `sam` extends its own fitters
+  (`sam_cli.observables.compare_tails`, and the discrete truncated fit of τ) rather than depend on
+  the `powerlaw` package: that package needs the raw samples, while `sam` accumulates w(i, H) in
+  histograms inside the kernel's pass (keeping every bottom weight would cost memory and time for
+  nothing else); its discrete fits have no upper cutoff, which the finite runs of the piston need;
+  and it would add scipy and mpmath to the dependencies fixed by the users. The same estimators
+  are unit-tested on samples of known laws (tests/test_observables.py).
+
+## Summary
+
+"""
+    summary = table(["#", "statement", "quantity", "parameters", "value", "verdict", "figure"], report.rows)
+    text = head + summary + "\n\n## The claims in detail\n\n" + "\n".join(report.sections) + "\n## Figures\n\n" + "\n".join(
+        f"![{p.stem}](paper-claims/{p.name})" for p in sorted(report.figures.glob("*.png"))) + "\n"
+    store.atomic_text(path, text)
+    return summary
+
+
+def update_readme(summary):
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    block = f"{README_BEGIN}\n{summary.replace('](paper-claims/', '](docs/paper-claims/')}\n{README_END}"
+    pattern = re.compile(re.escape(README_BEGIN) + ".*?" + re.escape(README_END), re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"README.md has no block between {README_BEGIN!r} and {README_END!r}")
+    store.atomic_text(readme, pattern.sub(lambda _: block, text))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="reduced campaigns (a few minutes)")
+    parser.add_argument("--out", type=Path, default=None, help="folder of the report (default: docs/; --quick needs one)")
+    args = parser.parse_args(argv)
+    if args.quick and args.out is None:
+        parser.error("--quick needs --out (the docs hold the full report only)")
+    out = (args.out or ROOT / "docs").resolve()
+    from sam_cli.plots import require_matplotlib
+
+    plt = require_matplotlib()
+    began = time.perf_counter()
+    plans = [prepare(name, args.quick, out) for name in CAMPAIGNS]
+    rows = {}
+    for plan in plans:
+        print(f"campaign {plan.source.name}: {len(plan.points)} points", flush=True)
+        rows[plan.source.stem] = run_campaign(plan)
+    report = Report(out, out / "paper-claims")
+    at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plt)
+    claim_tail(report, at, Rcs, Ls, plt)
+    claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plt)
+    claim_delta(report, rows["sweep_L"], plt)
+    pts = claim_phases(report, rows["scan_b_p"], rows["scan_rc"], plt)
+    claim_critical(report, pts, rows["scan_b_p"], plt)
+    figures_of_fields(report, at, Rcs, plt)
+    figure_traces(report, rows["traces"], plt)
+    summary = write_report(report, out / "paper-claims.md", args.quick, time.perf_counter() - began,
+                           api.set_threads(None), plans)
+    if not args.quick:
+        update_readme(summary)
+    print(f"wrote {out / 'paper-claims.md'} and {len(list(report.figures.glob('*.png')))} figures "
+          f"in {time.perf_counter() - began:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
