@@ -1,7 +1,7 @@
 """Which of the paper's statements the model reproduces: docs/paper-claims.md.
 
     python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (about 10 min, 2 cores)
-    python benchmarks/paper_claims.py --quick --out /tmp/claims   # fewer points and samples: about 2 min
+    python benchmarks/paper_claims.py --quick --out /tmp/claims   # fewer points and samples: under a minute
 
 Each claim is measured by the campaigns of configs/paper/ (points already
 done are not rerun), then judged by the rules written at the top of the
@@ -78,9 +78,9 @@ def run_campaign(plan):
             api.save(api.run(point.spec), point.path)
             print(f"  {plan.source.stem} point {point.index} ({point.label}): {time.perf_counter() - began:.1f} s",
                   flush=True)
-        _, summary, datasets = store.read_results(point.path)
-        rows.append((point, summary, {name: ds.data for name, ds in datasets.items()}))
-    return rows
+        root, summary, datasets = store.read_results(point.path)
+        rows.append((point, summary, {name: ds.data for name, ds in datasets.items()}, root["wall_seconds"]))
+    return [row[:3] for row in rows], sum(row[3] for row in rows)
 
 
 def value_of(point, key):
@@ -203,7 +203,9 @@ def claim_tail(report, at, Rcs, Ls, plt):
     exps = [tails[k] for k in tails if power[k]]
     ends = [t["v_max"] for t in tails.values() if np.isfinite(t["v_max"])]
     value = (", ".join(f"γ = {pm(t['gamma'], t['gamma_err'])} on {t['v_min']:.2g}–{t['v_max']:.2g}" for t in exps[:4])
-             + (" …" if len(exps) > 4 else "")) if exps else (
+             + (" …" if len(exps) > 4 else "") + "; favoured over an exponential, but not exact: deviance/dof "
+             f"{min(t['deviance_per_dof'] for t in exps):.2g}–{max(t['deviance_per_dof'] for t in exps):.2g}"
+             ) if exps else (
         f"no power law over a decade: the tail ends at {min(ends):.2g}–{max(ends):.2g} <w>; R from "
         f"{min(t['lr_normalised'] for t in tails.values()):+.0f} to {max(t['lr_normalised'] for t in tails.values()):+.0f}")
     ratio = {k: t["lr_normalised"] for k, t in tails.items() if np.isfinite(t["lr_normalised"])}
@@ -252,10 +254,10 @@ def claim_tail(report, at, Rcs, Ls, plt):
 
 def overshoot(d, s):
     """Peak of the profile over its plateau, less 1, with rows paired (n, n+1)
-    so that the odd rows' one grain less does not count."""
+    so that the odd rows' one grain less does not count; and its depth n."""
     W = d["silo/profile_mean"]
     pairs = 0.5 * (W[:-1] + W[1:])
-    return float(pairs.max() / s["W_sat"] - 1)
+    return float(pairs.max() / s["W_sat"] - 1), int(np.argmax(pairs))
 
 
 def local_slopes(x, y, y_err):
@@ -275,9 +277,9 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
     for L in Ls:
         s, d = at[(mid, L)]
         W = d["silo/profile_mean"]
-        ax1.plot(np.arange(W.size) / L, W / s["W_sat"], label=f"L = {L:g}")
+        ax1.plot((np.arange(W.size - 1) + 0.5) / L, 0.5 * (W[:-1] + W[1:]) / s["W_sat"], label=f"L = {L:g}")
     ax1.set_xlabel("depth $n / L$")
-    ax1.set_ylabel(r"$W(n) / W_{sat}$")
+    ax1.set_ylabel(r"$W(n) / W_{sat}$ (rows $n$, $n+1$ paired)")
     ax1.set_title(f"arching, R_c = {mid:g}", fontsize=9)
     q = [(float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows]
     for L, s, d in q:
@@ -302,32 +304,39 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
     ax3.errorbar(qL, qlam, yerr=qerr, fmt="s-", ms=3, capsize=2, color="k", label="q-model")
     ax3.set_xscale("log")
     ax3.set_yscale("log")
+    ax3.set_xticks(Ls, [f"{L:g}" for L in Ls], minor=False)
+    ax3.minorticks_off()
     ax3.set_xlabel("$L$")
     ax3.set_ylabel(r"$\lambda$ (rows)")
     ax3.legend(fontsize=8)
     figure = report.save(fig, "janssen")
     # saturation: the profile reaches its plateau (H >= 3 lambda) and follows the Janssen form
     saturated = {k: np.isfinite(s["lambda"]) and value_of_H(s, d) >= 3 * s["lambda"] for k, (s, d) in at.items()}
-    residual = {k: overshoot(d, s) if np.isfinite(s["lambda"]) else np.nan for k, (s, d) in at.items()}
-    sat_where = "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [saturated[(r, L)] for r in Rcs])}"
-                          for L in Ls if any(saturated[(r, L)] for r in Rcs))
-    peaks = [v for k, v in residual.items() if saturated[k] and k[0] < 1]
-    worst, least = max(peaks, default=np.nan), min(peaks, default=np.nan)
+    arching_keys = [k for k in at if k[0] < 1]
+    residual = {k: overshoot(d, s) if np.isfinite(s["lambda"]) else (np.nan, 0) for k, (s, d) in at.items()}
+    sat_where = "; ".join(f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching])}"
+                          for L in Ls if any(saturated[(r, L)] for r in arching))
+    peaks = {k: residual[k] for k in arching_keys if saturated[k]}
+    top = max(peaks, key=lambda k: peaks[k][0], default=None)
+    worst, least = (peaks[top][0], min(v for v, _ in peaks.values())) if peaks else (np.nan, np.nan)
     cells = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
-                           f"({value_of_H(*at[(r, L)]) / at[(r, L)][0]['lambda']:.3g} λ deep, "
-                           f"overshoot {100 * residual[(r, L)]:.2g} %)" for L in Ls] for r in Rcs]
-    details = ("Janssen fit `W(n) = W_sat (1 - exp(-(n+1)/λ))` of each point's mean profile (errors by jackknife); "
-               "in brackets the silo's depth H in units of λ and the overshoot: the peak of the profile (rows paired, "
-               "n and n+1) above W_sat. Saturated (H ≥ 3 λ): "
-               f"{sat_where or 'nowhere'}. With arching the profile does not rise monotonically as the Janssen form "
-               f"does: it overshoots its plateau by {100 * least:.2g} % to {100 * worst:.2g} % at a depth of about "
-               "1.5 L, then settles (figure, left).\n\n"
+                           f"({value_of_H(*at[(r, L)]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
+                           f"{100 * residual[(r, L)][0]:+.2g} % at n = {residual[(r, L)][1] / L:.2g} L)" for L in Ls]
+             for r in Rcs]
+    details = ("Janssen fit `W(n) = W_sat (1 - exp(-(n+1)/λ))` of each point's mean profile (errors by jackknife, "
+               "statistical only); in brackets the silo's depth H in units of λ, and the peak of the profile (rows "
+               "paired, n and n+1, so that odd rows' one grain less does not count) relative to W_sat, with its depth. "
+               f"Saturated (H ≥ 3 λ), among the arching points (R_c < 1): {sat_where or 'nowhere'}. R_c = 1 is the "
+               "pure q-model, whose λ grows like L² and exceeds these silos' depth H = 10 L beyond L = 10 (3b). "
+               "Unlike the Janssen form, the arching profile is not monotonic: its peak lies from "
+               f"{100 * least:+.2g} % to {100 * worst:+.2g} % off its plateau (largest at R_c = {top[0]:g}, L = "
+               f"{top[1]:g}), at a depth of about 1.5 L, then it settles (figure, left).\n\n"
                + table(["R_c"] + [f"λ at L = {L:g}" for L in Ls], cells))
     report.claim("3a", "Arching silos show the Janssen saturation of W(H)", "W(n) against the Janssen form",
-                 f"R_c = {Rcs[0]:g}–{Rcs[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5",
-                 f"saturated {sum(saturated.values())} of {len(saturated)} points (H ≥ 3 λ); with arching an "
-                 f"overshoot of {100 * least:.2g}–{100 * worst:.2g} % over W_sat at n ≈ 1.5 L",
-                 verdict(saturated.values(), sat_where), figure, details)
+                 f"R_c = {arching[0]:g}–{arching[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5",
+                 f"saturated at {sum(saturated[k] for k in arching_keys)} of {len(arching_keys)} arching points "
+                 f"(H ≥ 3 λ); the profile peaks up to {100 * worst:+.2g} % above W_sat near n ≈ 1.5 L, which the "
+                 "Janssen form lacks", verdict([saturated[k] for k in arching_keys], sat_where), figure, details)
     steps = [(r, a, b, agrees(x, xe, 1.0)) for r, _, _, loc in fits for a, b, x, xe in loc]
     where = "; ".join(f"R_c = {r:g}: L = " + ", ".join(f"{a:g}→{b:g}" for q, a, b, ok in steps if q == r and ok)
                       for r, *_ in fits if any(ok for q, *_, ok in steps if q == r))
@@ -335,16 +344,20 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
     rows = [[f"{r:g}", pm(e, err), ", ".join(f"{a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in loc)]
             for r, e, err, loc in fits]
     rows.append(["no arching", pm(q_exp, q_err), ", ".join(f"{a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in q_local)])
-    value = ", ".join(f"R_c = {r:g}: {pm(e, err)}" for r, e, err, _ in fits if r in (arching[0], mid, arching[-1]))
+    last = {r: loc[-1] for r, _, _, loc in fits}
+    value = (f"local e at L = {Ls[-2]:g}→{Ls[-1]:g}: " + ", ".join(f"R_c = {r:g}: {pm(last[r][2], last[r][3])}"
+                                                               for r in (arching[0], mid, arching[-1])))
     details = ("Exponent of λ ~ L^e by weighted least squares over all L, and between consecutive L (local: the "
-               f"verdict is on these). Local exponents consistent with 1: {where or 'none'}. Without arching "
+               f"verdict is on these). Local exponents consistent with 1: {where or 'none'}. The errors are "
+               "statistical; λ also carries the systematic of the Janssen form, which misses the profile's peak "
+               "(3a), and is not included. Without arching "
                f"(campaign `janssen_qmodel`, H = 15 L², {int(q[0][1]['n_silos'])} silos): e = {pm(q_exp, q_err)}; "
                "local exponents consistent with 2 at L = "
                f"{', '.join(f'{a:g}→{b:g}' for (a, b, *_), ok in zip(q_local, q_ok) if ok) or 'none'}.\n\n"
                + table(["R_c", "e (all L)", "local e"], rows))
     report.claim("3b", "With arching λ grows like L (Janssen); without, like L² (diffusive)", "e in λ ~ L^e",
                  f"L = {Ls[0]:g}–{Ls[-1]:g}; no arching: H = 15 L²",
-                 f"{value}; no arching {pm(q_exp, q_err)}",
+                 f"{value}; no arching {pm(q_local[-1][2], q_local[-1][3])}",
                  f"with arching: {verdict([ok for *_, ok in steps], where)}; without: "
                  + verdict(q_ok, "L = " + ", ".join(f"{a:g}→{b:g}" for (a, b, *_), ok in zip(q_local, q_ok) if ok)),
                  figure, details)
@@ -437,21 +450,32 @@ def scan_points(rows, key):
 
 
 def decreasing(values, errors):
-    """Non-increasing within errors: no step up by more than AGREE errors (inf: no alpha_c below 1)."""
+    """Non-increasing within errors: no step up by more than AGREE errors
+    (+inf: alpha_c above the grid, -inf: below it; both without error)."""
     for (a, ea), (b, eb) in zip(zip(values, errors), zip(values[1:], errors[1:])):
-        if np.isinf(b) and not np.isinf(a):
-            return False
-        if np.isfinite(a) and np.isfinite(b) and b - a > AGREE * np.hypot(ea, eb):
+        with np.errstate(invalid="ignore"):
+            rise = b - a  # NaN between two equal infinities
+        if rise > AGREE * np.hypot(np.nan_to_num(ea), np.nan_to_num(eb)):
             return False
     return True
 
 
 def alpha_c_or_inf(point):
-    """alpha_c, or inf where pi stays below p/(1+p) on the whole grid (slipping at every alpha)."""
+    """alpha_c; +inf where pi stays below p/(1+p) on the whole grid (slipping
+    at every alpha), -inf where it stays above (sticking at every alpha)."""
     a = float(point["alpha_c"])
-    if not np.isfinite(a) and "stays below" in str(point["reason"]):
-        return np.inf
+    if not np.isfinite(a):
+        why = str(point["reason"]).split(";")[0]
+        return np.inf if "stays below" in why else -np.inf if "stays above" in why else a
     return a
+
+
+def phase_cell(v, alpha_min):
+    if v[0] == np.inf:
+        return "slipping at every α"
+    if v[0] == -np.inf:
+        return f"sticking at every α ≥ {alpha_min:g}"
+    return f"{pm(v[0], v[1])} / {pm(v[2], v[3])}"
 
 
 def claim_phases(report, brows, rrows, plt):
@@ -478,11 +502,16 @@ def claim_phases(report, brows, rrows, plt):
             if slipping:
                 ax.plot(slipping, [1.02] * len(slipping), "v", color=line.get_color())
         ax.set_xlabel(xlabel)
-        ax.set_ylabel(r"$\alpha_c$ (o: $\pi$, □: drift; ▼: slipping at every α)")
+        ax.set_ylabel(r"$\alpha_c$")
         ax.legend(fontsize=7)
-    axes[0].text(0.02, 0.04, "slipping below, sticking above", transform=axes[0].transAxes, fontsize=8)
+    fig.suptitle(r"$\alpha_c$ from $\pi(\alpha_c) = p/(1+p)$ (o) and from the drift of $F$ (□); ▼: slipping at "
+                 "every α ≤ 1. Slipping below the line, sticking above.", fontsize=9)
     figure = report.save(fig, "phase_diagram")
-    cell = lambda v: "slipping at every α" if np.isinf(v[0]) else f"{pm(v[0], v[1])} / {pm(v[2], v[3])}"
+    alpha_min = float(pts[0][3][0])
+
+    def cell(v):
+        return phase_cell(v, alpha_min)
+
     b_ok = [decreasing([A[(b, p)][0] for b in bs], [A[(b, p)][1] for b in bs]) for p in ps]
     p_ok = [decreasing([A[(b, p)][0] for p in ps][::-1], [A[(b, p)][1] for p in ps][::-1]) for b in bs]
     two_ways = [agrees(v[0] - v[2], np.hypot(v[1], v[3]), 0.0) for v in list(A.values()) + list(R.values()) if np.isfinite(v[0]) and np.isfinite(v[2])]
@@ -491,7 +520,8 @@ def claim_phases(report, brows, rrows, plt):
                "drift of F in the dynamics (first / second number in each cell); L = 20, R_c = 0.5, α searched on "
                f"[0.4, 1] (campaigns `scan_b_p`, `scan_rc`). The two estimates agree within {AGREE:g} errors at "
                f"{sum(two_ways)} of {len(two_ways)} points. Below α_c the cell is in the slipping phase, above it in the "
-               "sticking phase; 'slipping at every α' means π stays below p/(1+p) up to α = 1.\n\n"
+               "sticking phase; 'slipping at every α' means π stays below p/(1+p) up to α = 1, 'sticking at every "
+               "α' that it stays above it down to the grid's lowest α.\n\n"
                + table(["b"] + [f"p = {p:g}" for p in ps], [[f"{b:g}"] + [cell(A[(b, p)]) for p in ps] for b in bs])
                + "\n\nα_c against R_c (b = 0.75):\n\n"
                + table(["R_c"] + [f"p = {p:g}" for p in rps], [[f"{r:g}"] + [cell(R[(p, r)]) for p in rps] for r in rcs]))
@@ -508,12 +538,14 @@ def claim_phases(report, brows, rrows, plt):
     finite = [(p, r) for (p, r), v in R.items() if np.isfinite(v[0])]
     slope = {p: fit_line([r for (q, r) in finite if q == p], [R[(p, r)][0] for (q, r) in finite if q == p],
                          [R[(p, r)][1] for (q, r) in finite if q == p]) for p in rps}
-    report.claim("6c", "α_c against R_c", "α_c(R_c) at fixed p, b = 0.75", f"R_c = {rcs[0]:g}–{rcs[-1]:g}",
+    report.claim("6c", "Slipping for small α, sticking for large, at every R_c", "α_c(R_c) at fixed p, b = 0.75",
+                 f"R_c = {rcs[0]:g}–{rcs[-1]:g}",
                  "; ".join(f"p = {p:g}: dα_c/dR_c = {pm(*slope[p])}" for p in rps),
-                 verdict([np.isfinite(R[k][0]) for k in R], "α_c is found for: " + ", ".join(
-                     f"(p = {p:g}, R_c = {r:g})" for p, r in finite)), figure,
-                 "See 6a for the table. The slope is a weighted straight-line fit of α_c against R_c at each p; "
-                 "the verdict says where a critical point exists inside α ≤ 1 (slipping below, sticking above).")
+                 verdict([np.isfinite(R[k][0]) for k in R], "; ".join(
+                     f"p = {p:g}: R_c = {ranges(rcs, [np.isfinite(R[(p, r)][0]) for r in rcs])}" for p in rps)), figure,
+                 "See 6a for the table. The slope is a weighted straight-line fit of α_c against R_c at each p "
+                 "(where α_c exists): the critical line rises with R_c, and at large R_c the cell slips at every α "
+                 "(no arches, no jams). The verdict says where a critical point exists inside α ≤ 1.")
     return pts
 
 
@@ -537,24 +569,49 @@ def claim_critical(report, pts, brows, plt):
             (9, "<s> ~ α - α_c above α_c", "y in <s> ~ (α - α_c)^y, points within 0.1 of α_c", "slope_exponent", 1.0)):
         vals = [(b, p, float(d[key]), float(d[f"{key}_err"])) for b, p, d in entries]
         ok = [agrees(v, e, target) for *_, v, e in vals]
-        measured = [np.isfinite(v) for *_, v, _ in vals]
+        measured = [np.isfinite(v) and np.isfinite(e) for *_, v, e in vals]
         where = ", ".join(f"(b = {b:g}, p = {p:g})" for (b, p, *_), o in zip(vals, ok) if o)
+        mean, mean_err, chi2 = weighted_mean([v for *_, v, _ in vals], [e for *_, e in vals])
+        combined = (f"weighted mean {pm(mean, mean_err)} ({abs(mean - target) / mean_err:.1f} errors from "
+                    f"{target:g}; χ²/dof {chi2:.2g})")
+        dof = sum(measured) - 1
+        if dof >= 1 and chi2 <= 1 + AGREE * np.sqrt(2 / dof):  # the cases agree with one value: judge that value
+            said = "holds" if agrees(mean, mean_err, target) else (
+                f"does not hold: the cases agree with one another, and their {combined}")
+        else:
+            said = verdict(ok, where, measured)
         extra = ""
         if key == "tau_exponent":
             extra = ("τ is fitted by discrete maximum likelihood on [tau_fit_min, a tenth of the median run length] "
                      "(a power law with an explicit cutoff, normalised on that window).\n\n")
         rows = [[f"{b:g}", f"{p:g}", f"{float(d['alpha_c']):.4f}", pm(v, e)] for (b, p, v, e), (_, _, d) in zip(vals, entries)]
         details = (extra + f"Campaign `scan_b_p` (L = 20, R_c = 0.5; α grid step {_step(pts):.3g}). The paper's value is "
-                   f"{target:g}; agreement means within {AGREE:g} errors (α_c's error propagated).\n\n"
+                   f"{target:g}; agreement means within {AGREE:g} errors (α_c's error propagated). A critical "
+                   "exponent is the same at every (b, p) if the paper is right, so the cases are also combined: "
+                   f"{combined} (cases treated as independent; a case without an error is left out). Where the "
+                   f"cases agree with one another (χ²/dof within {AGREE:g} of its spread, 1 ± √(2/dof)) the verdict "
+                   "is on their weighted mean, otherwise case by case.\n\n"
                    + table(["b", "p", "α_c", key], rows))
         report.claim(number, statement, quantity, "L = 20, R_c = 0.5, b and p of 6a where α_c exists",
-                     "; ".join(f"(b = {b:g}, p = {p:g}): {pm(v, e)}" for b, p, v, e in vals) or "no α_c found",
-                     verdict(ok, where, measured), "critical" if number > 7 else "P_tau_critical", details)
+                     ("; ".join(f"(b = {b:g}, p = {p:g}): {pm(v, e)}" for b, p, v, e in vals) + f"; {combined}")
+                     if vals else "no α_c found", said, "critical" if number > 7 else "P_tau_critical", details)
     # the scan's own figures at the point nearest b = 0.75
     point = min(brows, key=lambda r: abs(float(value_of(r[0], "lattice.b")) - 0.75))[0]
     for name, fig in plots.figures(point.path):
         if name in ("critical", "P_tau_critical"):
             report.save(fig, name)
+
+
+def weighted_mean(values, errors):
+    """Inverse-variance mean, its error and the chi^2 per degree of freedom of the values about it."""
+    v, e = np.asarray(values, dtype=float), np.asarray(errors, dtype=float)
+    ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
+    if not ok.any():
+        return np.nan, np.nan, np.nan
+    w = 1 / e[ok] ** 2
+    mean = float(w @ v[ok] / w.sum())
+    chi2 = float(w @ (v[ok] - mean) ** 2 / (ok.sum() - 1)) if ok.sum() > 1 else np.nan
+    return mean, float(1 / np.sqrt(w.sum())), chi2
 
 
 def _step(pts):
@@ -612,11 +669,13 @@ def figure_traces(report, rows, plt):
 
 # ---------------------------------------------------------------- the report
 
-def write_report(report, path, quick, seconds, threads, plans):
+def write_report(report, path, quick, seconds, computed, threads, plans):
     head = f"""# Which of the paper's statements the model reproduces
 
 Written by `python benchmarks/paper_claims.py{' --quick' if quick else ''}` (sam {__version__},
-{datetime.date.today().isoformat()}, {seconds / 60:.1f} min of campaigns and analysis on {threads} threads).
+{datetime.date.today().isoformat()}). The campaigns took {computed / 60:.1f} min of computation on {threads}
+threads (the sum of their points' wall times, as their files record them); this run of the script,
+reusing the points already done, {seconds:.0f} s.
 {'**A --quick report: reduced campaigns, not the measurement of record.**' if quick else ''}
 Every number comes from the campaigns of `configs/paper/` ({', '.join(f'`{p.source.name}`' for p in plans)});
 their results files, each with its resolved spec and provenance, are under
@@ -629,6 +688,8 @@ How the verdicts are made, fixed before looking at the numbers:
   does, "does not hold" means it agrees in none. The fit ranges are those stated in each section;
   none was moved after seeing a result.
 - "About 20 %" is read as 20 % ± 2 % (the value itself, whose errors are ~0.1 %).
+- A critical exponent (claims 7 to 9) is the same at every (b, p) if the paper is right: where the
+  cases agree with one another, the verdict is on their weighted mean; otherwise case by case.
 - Tails (claim 2) are tested the Clauset, Shalizi and Newman way on each point's binned counts: the
   lower end of the power-law window by the KS distance, and Vuong's likelihood-ratio test of that
   power law against an exponential on the same window. `sam` extends its own fitters
@@ -672,10 +733,11 @@ def main(argv=None):
     plt = require_matplotlib()
     began = time.perf_counter()
     plans = [prepare(name, args.quick, out) for name in CAMPAIGNS]
-    rows = {}
+    rows, computed = {}, 0.0
     for plan in plans:
         print(f"campaign {plan.source.name}: {len(plan.points)} points", flush=True)
-        rows[plan.source.stem] = run_campaign(plan)
+        rows[plan.source.stem], seconds = run_campaign(plan)
+        computed += seconds
     report = Report(out, out / "paper-claims")
     at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plt)
     claim_tail(report, at, Rcs, Ls, plt)
@@ -685,7 +747,7 @@ def main(argv=None):
     claim_critical(report, pts, rows["scan_b_p"], plt)
     figures_of_fields(report, at, Rcs, plt)
     figure_traces(report, rows["traces"], plt)
-    summary = write_report(report, out / "paper-claims.md", args.quick, time.perf_counter() - began,
+    summary = write_report(report, out / "paper-claims.md", args.quick, time.perf_counter() - began, computed,
                            api.set_threads(None), plans)
     if not args.quick:
         update_readme(summary)

@@ -141,6 +141,7 @@ def _network(plt, root, w, q, k):
         ax.axvline(x, color="C1", lw=3)
     ax.set_xlim(-L - 1, L + 1)
     ax.set_ylim(rows, -1)
+    ax.set_aspect("equal")  # a contact is at 45 degrees, as on the lattice
     ax.set_xlabel("$i$ (lattice units)")
     ax.set_ylabel("depth $n$ (rows)")
     ax.grid(False)
