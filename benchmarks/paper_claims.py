@@ -355,12 +355,14 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
                "local exponents consistent with 2 at L = "
                f"{', '.join(f'{a:g}→{b:g}' for (a, b, *_), ok in zip(q_local, q_ok) if ok) or 'none'}.\n\n"
                + table(["R_c", "e (all L)", "local e"], rows))
-    report.claim("3b", "With arching λ grows like L (Janssen); without, like L² (diffusive)", "e in λ ~ L^e",
-                 f"L = {Ls[0]:g}–{Ls[-1]:g}; no arching: H = 15 L²",
-                 f"{value}; no arching {pm(q_local[-1][2], q_local[-1][3])}",
-                 f"with arching: {verdict([ok for *_, ok in steps], where)}; without: "
-                 + verdict(q_ok, "L = " + ", ".join(f"{a:g}→{b:g}" for (a, b, *_), ok in zip(q_local, q_ok) if ok)),
-                 figure, details)
+    report.claim("3b", "With arching λ grows like L (Janssen)", "e in λ ~ L^e, between consecutive L",
+                 f"R_c = {arching[0]:g}–{arching[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5", value,
+                 verdict([ok for *_, ok in steps], where), figure, details)
+    report.claim("3c", "Without arching λ grows like L² (diffusive)", "e in λ ~ L^e, between consecutive L",
+                 f"pure q-model, L = {qL[0]:g}–{qL[-1]:g}, H = 15 L²",
+                 ", ".join(f"L = {a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in q_local),
+                 verdict(q_ok, "L = " + ", ".join(f"{a:g}→{b:g}" for (a, b, *_), ok in zip(q_local, q_ok) if ok)),
+                 figure, "See 3b: the last row of its table, from campaign `janssen_qmodel`.")
 
 
 def value_of_H(summary, data):
@@ -704,6 +706,12 @@ How the verdicts are made, fixed before looking at the numbers:
 
 """
     summary = table(["#", "statement", "quantity", "parameters", "value", "verdict", "figure"], report.rows)
+    kinds = {"holds": [], "holds only": [], "does not hold": []}
+    for row in report.rows:
+        said = row[5].strip("*")
+        kinds["holds only" if said.startswith("holds only") else "holds" if said == "holds" else "does not hold"].append(row[0])
+    summary += ("\n\nIn short: " + "; ".join(f"{name}: {', '.join(map(str, numbers))}" for name, numbers in kinds.items()
+                                            if numbers) + ".")
     text = head + summary + "\n\n## The claims in detail\n\n" + "\n".join(report.sections) + "\n## Figures\n\n" + "\n".join(
         f"![{p.stem}](paper-claims/{p.name})" for p in sorted(report.figures.glob("*.png"))) + "\n"
     store.atomic_text(path, text)

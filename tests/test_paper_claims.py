@@ -12,10 +12,10 @@ import pytest
 from sam_cli import store
 
 ROOT = Path(__file__).resolve().parents[1]
-CLAIMS = ["1", "2", "3a", "3b", "4", "5", "6a", "6b", "6c", "7", "8", "9"]
+CLAIMS = ["1", "2", "3a", "3b", "3c", "4", "5", "6a", "6b", "6c", "7", "8", "9"]
 FIGURES = ["network", "P_W", "P_w", "relstd", "janssen", "P_delta", "delta_vs_dRc", "F_t", "phase_diagram",
            "critical", "P_tau_critical"]
-VERDICT = re.compile(r"\*\*(holds|does not hold|holds only where .+|with arching: .+; without: .+)\*\*")
+VERDICT = re.compile(r"^\*\*(holds|does not hold(: .+)?|holds only where .+)\*\*$")
 
 
 def summary_rows(text):
