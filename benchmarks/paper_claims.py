@@ -350,10 +350,7 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
     details = ("Exponent of λ ~ L^e by weighted least squares over all L, and between consecutive L (local: the "
                f"verdict is on these). Local exponents consistent with 1: {where or 'none'}. The errors are "
                "statistical; λ also carries the systematic of the Janssen form, which misses the profile's peak "
-               "(3a), and is not included. Without arching "
-               f"(campaign `janssen_qmodel`, H = 15 L², {int(q[0][1]['n_silos'])} silos): e = {pm(q_exp, q_err)}; "
-               "local exponents consistent with 2 at L = "
-               f"{', '.join(f'{a:g}→{b:g}' for (a, b, *_), ok in zip(q_local, q_ok) if ok) or 'none'}.\n\n"
+               "(3a), and is not included. The last row is the pure q-model of 3c.\n\n"
                + table(["R_c", "e (all L)", "local e"], rows))
     report.claim("3b", "With arching λ grows like L (Janssen)", "e in λ ~ L^e, between consecutive L",
                  f"R_c = {arching[0]:g}–{arching[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5", value,
@@ -362,7 +359,11 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
                  f"pure q-model, L = {qL[0]:g}–{qL[-1]:g}, H = 15 L²",
                  ", ".join(f"L = {a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in q_local),
                  verdict(q_ok, "L = " + ", ".join(f"{a:g}→{b:g}" for (a, b, *_), ok in zip(q_local, q_ok) if ok)),
-                 figure, "See 3b: the last row of its table, from campaign `janssen_qmodel`.")
+                 figure, f"Campaign `janssen_qmodel`: the pure q-model with absorbing walls, H = 15 L² deep "
+                 f"(H/λ from {min(value_of_H(s, d) / s['lambda'] for _, s, d in q):.3g} to "
+                 f"{max(value_of_H(s, d) / s['lambda'] for _, s, d in q):.3g}), {int(q[0][1]['n_silos'])} silos per L. "
+                 f"e = {pm(q_exp, q_err)} over all L; local exponents (last row of 3b's table) consistent with 2 at "
+                 f"L = {', '.join(f'{a:g}→{b:g}' for (a, b, *_), ok in zip(q_local, q_ok) if ok) or 'none'}.")
 
 
 def value_of_H(summary, data):
