@@ -29,6 +29,7 @@ from sam_cli import __version__, api, store  # noqa: E402
 from sam_cli import campaign as campaigns  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
 from sam_cli.observables import compare_tails, fit_log_log  # noqa: E402
+from sam_cli.plots import save_figures  # noqa: E402
 
 AGREE = 4.0  # standard errors: "agrees with the paper's value" (the project's rule for statistical tests)
 BAND = (0.18, 0.22)  # claim 1: "about 20 %", read as 20 % +- 2 %
@@ -117,6 +118,12 @@ def ranges(values, flags):
     return ", ".join(f"{r[0]:g}" if len(r) == 1 else f"{r[0]:g}–{r[-1]:g}" for r in runs)
 
 
+def where_by_L(flags, Rcs, Ls):
+    """'L = 10: R_c = 0.1-0.3; L = 20: ...' for the (R_c, L) points whose flag is set."""
+    return "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [flags[(r, L)] for r in Rcs])}"
+                     for L in Ls if any(flags[(r, L)] for r in Rcs))
+
+
 def verdict(holds, where, measured=None):
     """'holds' / 'holds only where ...' / 'does not hold' from per-case flags
     (`measured`: which cases have a value at all)."""
@@ -145,11 +152,7 @@ class Report:
         self.sections.append(f"### {number}. {statement}\n\n{details}\n")
 
     def save(self, fig, name):
-        self.figures.mkdir(parents=True, exist_ok=True)
-        fig.savefig(self.figures / f"{name}.png", dpi=100)
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
+        save_figures([(name, fig)], self.figures, None)
         return name
 
 
@@ -163,8 +166,7 @@ def claim_relstd(report, rows, plt):
     Rcs, Ls = grid_of(rows, "arching.R_c"), grid_of(rows, "lattice.L")
     at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): (s, d) for p, s, d in rows}
     inside = {k: BAND[0] <= s["W_relstd"] <= BAND[1] for k, (s, _) in at.items()}
-    where = "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [inside[(r, L)] for r in Rcs])}"
-                      for L in Ls if any(inside[(r, L)] for r in Rcs))
+    where = where_by_L(inside, Rcs, Ls)
     lo = min(at, key=lambda k: at[k][0]["W_relstd"])
     hi = max(at, key=lambda k: at[k][0]["W_relstd"])
     value = (f"{pm(at[lo][0]['W_relstd'], at[lo][0]['W_relstd_err'])} (R_c = {lo[0]:g}, L = {lo[1]:g}) to "
@@ -198,8 +200,7 @@ def claim_tail(report, at, Rcs, Ls, plt):
                else "undecided")
         return law + ("" if t["status"] == "ok" else f" ({t['status']})")
 
-    where = "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs])}"
-                      for L in Ls if any(power[(r, L)] for r in Rcs))
+    where = where_by_L(power, Rcs, Ls)
     exps = [tails[k] for k in tails if power[k]]
     ends = [t["v_max"] for t in tails.values() if np.isfinite(t["v_max"])]
     value = (", ".join(f"γ = {pm(t['gamma'], t['gamma_err'])} on {t['v_min']:.2g}–{t['v_max']:.2g}" for t in exps[:4])
@@ -261,13 +262,10 @@ def overshoot(d, s):
 
 
 def local_slopes(x, y, y_err):
-    """Exponents between consecutive points, with errors."""
-    out = []
-    for a in range(len(x) - 1):
-        e, _ = fit_log_log(x[a : a + 2], y[a : a + 2], y_err[a : a + 2])
-        err = np.hypot(y_err[a] / y[a], y_err[a + 1] / y[a + 1]) / np.log(x[a + 1] / x[a])
-        out.append((x[a], x[a + 1], e, err))
-    return out
+    """Exponents e of y ~ x^e between consecutive points, with errors: [(x0, x1, e, err)]."""
+    return [(x[a], x[a + 1], float(np.log(y[a + 1] / y[a]) / np.log(x[a + 1] / x[a])),
+             float(np.hypot(y_err[a] / y[a], y_err[a + 1] / y[a + 1]) / np.log(x[a + 1] / x[a])))
+            for a in range(len(x) - 1)]
 
 
 def claim_janssen(report, at, Rcs, Ls, qrows, plt):
@@ -289,7 +287,7 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
     ax2.set_title("pure q-model (no arching)", fontsize=9)
     for ax in (ax1, ax2):
         ax.legend(fontsize=8)
-    fits, cells = [], []
+    fits = []
     for r in arching:
         lam = np.array([at[(r, L)][0]["lambda"] for L in Ls])
         err = np.array([at[(r, L)][0]["lambda_err"] for L in Ls])
@@ -310,24 +308,23 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
     ax3.set_ylabel(r"$\lambda$ (rows)")
     ax3.legend(fontsize=8)
     figure = report.save(fig, "janssen")
-    # saturation: the profile reaches its plateau (H >= 3 lambda) and follows the Janssen form
-    saturated = {k: np.isfinite(s["lambda"]) and value_of_H(s, d) >= 3 * s["lambda"] for k, (s, d) in at.items()}
+    # saturated: the silo is at least 3 lambda deep, so its bottom carries W_sat to within e^-3
+    saturated = {k: np.isfinite(s["lambda"]) and depth(d) >= 3 * s["lambda"] for k, (s, d) in at.items()}
     arching_keys = [k for k in at if k[0] < 1]
     residual = {k: overshoot(d, s) if np.isfinite(s["lambda"]) else (np.nan, 0) for k, (s, d) in at.items()}
-    sat_where = "; ".join(f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching])}"
-                          for L in Ls if any(saturated[(r, L)] for r in arching))
+    sat_where = where_by_L(saturated, arching, Ls)
     peaks = {k: residual[k] for k in arching_keys if saturated[k]}
     top = max(peaks, key=lambda k: peaks[k][0], default=None)
     worst, least = (peaks[top][0], min(v for v, _ in peaks.values())) if peaks else (np.nan, np.nan)
     cells = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
-                           f"({value_of_H(*at[(r, L)]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
+                           f"({depth(at[(r, L)][1]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
                            f"{100 * residual[(r, L)][0]:+.2g} % at n = {residual[(r, L)][1] / L:.2g} L)" for L in Ls]
              for r in Rcs]
     details = ("Janssen fit `W(n) = W_sat (1 - exp(-(n+1)/λ))` of each point's mean profile (errors by jackknife, "
                "statistical only); in brackets the silo's depth H in units of λ, and the peak of the profile (rows "
                "paired, n and n+1, so that odd rows' one grain less does not count) relative to W_sat, with its depth. "
                f"Saturated (H ≥ 3 λ), among the arching points (R_c < 1): {sat_where or 'nowhere'}. R_c = 1 is the "
-               "pure q-model, whose λ grows like L² and exceeds these silos' depth H = 10 L beyond L = 10 (3b). "
+               "pure q-model, whose λ grows like L² and exceeds these silos' depth H = 10 L beyond L = 10 (3c). "
                "Unlike the Janssen form, the arching profile is not monotonic: its peak lies from "
                f"{100 * least:+.2g} % to {100 * worst:+.2g} % off its plateau (largest at R_c = {top[0]:g}, L = "
                f"{top[1]:g}), at a depth of about 1.5 L, then it settles (figure, left).\n\n"
@@ -360,14 +357,27 @@ def claim_janssen(report, at, Rcs, Ls, qrows, plt):
                  ", ".join(f"L = {a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in q_local),
                  verdict(q_ok, "L = " + ", ".join(f"{a:g}→{b:g}" for (a, b, *_), ok in zip(q_local, q_ok) if ok)),
                  figure, f"Campaign `janssen_qmodel`: the pure q-model with absorbing walls, H = 15 L² deep "
-                 f"(H/λ from {min(value_of_H(s, d) / s['lambda'] for _, s, d in q):.3g} to "
-                 f"{max(value_of_H(s, d) / s['lambda'] for _, s, d in q):.3g}), {int(q[0][1]['n_silos'])} silos per L. "
+                 f"(H/λ from {min(depth(d) / s['lambda'] for _, s, d in q):.3g} to "
+                 f"{max(depth(d) / s['lambda'] for _, s, d in q):.3g}), {int(q[0][1]['n_silos'])} silos per L. "
                  f"e = {pm(q_exp, q_err)} over all L; local exponents (last row of 3b's table) consistent with 2 at "
                  f"L = {', '.join(f'{a:g}→{b:g}' for (a, b, *_), ok in zip(q_local, q_ok) if ok) or 'none'}.")
 
 
-def value_of_H(summary, data):
+def depth(data):
+    """H of a silo point, from its profile (rows 0 .. H)."""
     return data["silo/profile_mean"].size - 1
+
+
+def decade_spans(edges, flags):
+    """'[1e-15, 1e-04), ...': the runs of consecutive decades whose flag is set."""
+    spans, start = [], None
+    for k, flag in enumerate(list(flags) + [False]):
+        if flag and start is None:
+            start = k
+        elif not flag and start is not None:
+            spans.append(f"[{edges[start]:.0e}, {edges[k]:.0e})")
+            start = None
+    return ", ".join(spans)
 
 
 def claim_delta(report, rows, plt):
@@ -384,16 +394,14 @@ def claim_delta(report, rows, plt):
         mids = np.sqrt(dec[:-1] * dec[1:])
         ax2.errorbar(mids[ok], x[ok], yerr=xe[ok], fmt="o-", ms=3, capsize=2, color=line.get_color(), label=f"L = {L:g}")
         one = [agrees(a, b, 1.0) for a, b in zip(x, xe)]
-        lo_hi = [(dec[k], dec[k + 1]) for k in range(x.size) if one[k]]
-        spans = ranges(list(range(x.size)), one)
         holds += [o for o, m in zip(one, ok) if m]
         measured += [True] * int(ok.sum())
-        where = ", ".join(f"[{dec[int(a)]:.0e}, {dec[int(b) + 1]:.0e})" for a, b in
-                          (part.split("–") if "–" in part else (part, part) for part in spans.split(", ") if part))
-        wheres.append(f"L = {L:g}: Δ in {where}" if lo_hi else None)
+        where = decade_spans(dec, one)
+        wheres.append(f"L = {L:g}: Δ in {where}" if where else None)
         cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), pm(s["delta_exponent"], s["delta_exponent_err"]),
                       "; ".join(f"{dec[k]:.0e}: {pm(x[k], xe[k])}" for k in range(x.size) if ok[k]), where or "none"])
         corr.append((L, s["delta_dRc_correlation"], s["delta_dRc_correlation_err"], d))
+        window = f"[{s['delta_fit_min']:g}, {s['delta_fit_max']:g}]"
     grid = np.geomspace(1e-8, 1, 50)
     ax.plot(grid, 1e-2 / grid, "--", color="0.4", label=r"$1/\Delta$")
     ax.set_xscale("log")
@@ -411,8 +419,8 @@ def claim_delta(report, rows, plt):
     details = ("Every breakpoint of W(R_c) on [0.3, 0.6], found exactly (campaign `sweep_L`, b = 5). The local exponent "
                "of P(Δ) is the maximum-likelihood exponent of a power law truncated to each decade (decades with at "
                "least 30 jumps; errors by jackknife over groups of silos); the overall exponent is the fit on "
-               f"[1e-6, 0.1]. A decade agrees with 1/Δ when its exponent is within {AGREE:g} errors of 1.\n\n"
-               + table(["L", "silos", "rearrangements", "exponent on [1e-6, 0.1]", "local exponent (decade from)",
+               f"{window}. A decade agrees with 1/Δ when its exponent is within {AGREE:g} errors of 1.\n\n"
+               + table(["L", "silos", "rearrangements", f"exponent on {window}", "local exponent (decade from)",
                         "decades consistent with 1"], cells))
     report.claim(4, "P(Δ) ~ 1/Δ", "local exponent of P(Δ) per decade",
                  f"L = {Ls[0]}–{Ls[-1]}, R_c = 0.3–0.6, b = 5",
@@ -481,6 +489,13 @@ def phase_cell(v, alpha_min):
     return f"{pm(v[0], v[1])} / {pm(v[2], v[3])}"
 
 
+def cell_of(rows, keys=("L", "R_c")):
+    """'L = 20, R_c = 0.5': the piston cell of a campaign's first point."""
+    spec = specs.spec_dict(rows[0][0].spec)
+    named = {"L": spec["lattice"]["L"], "b": spec["lattice"].get("b"), "R_c": spec["arching"].get("R_c")}
+    return ", ".join(f"{k} = {named[k]:g}" for k in keys)
+
+
 def claim_phases(report, brows, rrows, plt):
     pts = scan_points(brows, "lattice.b")
     bs = sorted({b for b, *_ in pts})
@@ -491,6 +506,7 @@ def claim_phases(report, brows, rrows, plt):
     R = {(p, r): (alpha_c_or_inf(d), float(d["alpha_c_err"]), float(d["alpha_c_dynamics"]), float(d["alpha_c_dynamics_err"]))
          for p, r, d, _ in rpts}
     rps, rcs = sorted({p for p, *_ in rpts}), sorted({r for _, r, *_ in rpts})
+    alpha_min, alpha_max = float(pts[0][3][0]), float(pts[0][3][-1])
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     for ax, xs, curves, xlabel in ((axes[0], bs, [(f"p = {p:g}", [A[(b, p)] for b in bs]) for p in ps], "$b = H / 2L$"),
                                    (axes[1], ps, [(f"b = {b:g}", [A[(b, p)] for p in ps]) for b in bs], "$p$"),
@@ -501,16 +517,17 @@ def claim_phases(report, brows, rrows, plt):
                                capsize=2, label=label)[0]
             ax.errorbar(xs, [v[2] for v in vals], yerr=[v[3] for v in vals], fmt="s", ms=4, mfc="none", capsize=2,
                         color=line.get_color())
-            slipping = [x for x, v in zip(xs, a) if np.isinf(v)]
-            if slipping:
-                ax.plot(slipping, [1.02] * len(slipping), "v", color=line.get_color())
+            for sign, y, marker in ((1, 1.02, "v"), (-1, alpha_min - 0.02, "^")):
+                beyond = [x for x, v in zip(xs, a) if v == sign * np.inf]
+                if beyond:
+                    ax.plot(beyond, [y] * len(beyond), marker, color=line.get_color())
         ax.set_xlabel(xlabel)
         ax.set_ylabel(r"$\alpha_c$")
         ax.legend(fontsize=7)
     fig.suptitle(r"$\alpha_c$ from $\pi(\alpha_c) = p/(1+p)$ (o) and from the drift of $F$ (□); ▼: slipping at "
-                 "every α ≤ 1. Slipping below the line, sticking above.", fontsize=9)
+                 f"every α ≤ 1, ▲: sticking at every α ≥ {alpha_min:g}. Slipping below the line, sticking above.",
+                 fontsize=9)
     figure = report.save(fig, "phase_diagram")
-    alpha_min = float(pts[0][3][0])
 
     def cell(v):
         return phase_cell(v, alpha_min)
@@ -520,17 +537,17 @@ def claim_phases(report, brows, rrows, plt):
     two_ways = [agrees(v[0] - v[2], np.hypot(v[1], v[3]), 0.0) for v in list(A.values()) + list(R.values()) if np.isfinite(v[0]) and np.isfinite(v[2])]
     slipping_small_b = [np.isinf(A[(bs[0], p)][0]) or A[(bs[0], p)][0] > A[(bs[-1], p)][0] for p in ps]
     details = ("α_c from the jam probability of fresh configurations, π(α_c) = p/(1+p), and from the zero of the "
-               "drift of F in the dynamics (first / second number in each cell); L = 20, R_c = 0.5, α searched on "
-               f"[0.4, 1] (campaigns `scan_b_p`, `scan_rc`). The two estimates agree within {AGREE:g} errors at "
+               f"drift of F in the dynamics (first / second number in each cell); {cell_of(brows)}, α searched on "
+               f"[{alpha_min:g}, {alpha_max:g}] (campaigns `scan_b_p`, `scan_rc`). The two estimates agree within {AGREE:g} errors at "
                f"{sum(two_ways)} of {len(two_ways)} points. Below α_c the cell is in the slipping phase, above it in the "
                "sticking phase; 'slipping at every α' means π stays below p/(1+p) up to α = 1, 'sticking at every "
                "α' that it stays above it down to the grid's lowest α.\n\n"
                + table(["b"] + [f"p = {p:g}" for p in ps], [[f"{b:g}"] + [cell(A[(b, p)]) for p in ps] for b in bs])
-               + "\n\nα_c against R_c (b = 0.75):\n\n"
+               + f"\n\nα_c against R_c ({cell_of(rrows, ('L', 'b'))}):\n\n"
                + table(["R_c"] + [f"p = {p:g}" for p in rps], [[f"{r:g}"] + [cell(R[(p, r)]) for p in rps] for r in rcs]))
     trend_b = verdict([a and b for a, b in zip(b_ok, slipping_small_b)], "p = " + ", ".join(f"{p:g}" for p, o in zip(ps, b_ok) if o))
     report.claim("6a", "Slipping phase for small b, sticking for large b", "α_c against b (per p)",
-                 f"b = {bs[0]:g}–{bs[-1]:g}, p = {', '.join(f'{p:g}' for p in ps)}, L = 20, R_c = 0.5",
+                 f"b = {bs[0]:g}–{bs[-1]:g}, p = {', '.join(f'{p:g}' for p in ps)}, {cell_of(brows)}",
                  "; ".join(f"p = {p:g}: " + ", ".join(cell(A[(b, p)]).split(" / ")[0] for b in bs) for p in ps),
                  trend_b, figure, details)
     report.claim("6b", "Slipping for small α, sticking for large; the critical line α_c(p) rises with p",
@@ -541,14 +558,14 @@ def claim_phases(report, brows, rrows, plt):
     finite = [(p, r) for (p, r), v in R.items() if np.isfinite(v[0])]
     slope = {p: fit_line([r for (q, r) in finite if q == p], [R[(p, r)][0] for (q, r) in finite if q == p],
                          [R[(p, r)][1] for (q, r) in finite if q == p]) for p in rps}
-    report.claim("6c", "Slipping for small α, sticking for large, at every R_c", "α_c(R_c) at fixed p, b = 0.75",
+    report.claim("6c", "Slipping for small α, sticking for large, at every R_c", f"α_c(R_c) at fixed p, {cell_of(rrows, ('L', 'b'))}",
                  f"R_c = {rcs[0]:g}–{rcs[-1]:g}",
                  "; ".join(f"p = {p:g}: dα_c/dR_c = {pm(*slope[p])}" for p in rps),
                  verdict([np.isfinite(R[k][0]) for k in R], "; ".join(
                      f"p = {p:g}: R_c = {ranges(rcs, [np.isfinite(R[(p, r)][0]) for r in rcs])}" for p in rps)), figure,
                  "See 6a for the table. The slope is a weighted straight-line fit of α_c against R_c at each p "
-                 "(where α_c exists): the critical line rises with R_c, and at large R_c the cell slips at every α "
-                 "(no arches, no jams). The verdict says where a critical point exists inside α ≤ 1.")
+                 "(where α_c exists): the critical line rises with R_c, and at large R_c (fewer slips, fewer arches "
+                 "to jam the cell) it slips at every α. The verdict says where a critical point exists inside α ≤ 1.")
     return pts
 
 
@@ -566,6 +583,7 @@ def claim_critical(report, pts, brows, plt):
     from sam_cli import plots
 
     entries = [(b, p, d) for b, p, d, _ in pts if np.isfinite(float(d["alpha_c"]))]
+    shown = min(brows, key=lambda r: abs(float(value_of(r[0], "lattice.b")) - 0.75))[0]  # the figures' scans
     for number, statement, quantity, key, target in (
             (7, "P(τ) ~ τ^-3/2 just below α_c", "exponent of P(τ) at the grid α just below α_c", "tau_exponent", 1.5),
             (8, "<τ> ~ 1/(α_c - α)", "x in <τ> ~ (α_c - α)^-x, points within 0.1 of α_c", "tau_mean_exponent", 1.0),
@@ -588,21 +606,22 @@ def claim_critical(report, pts, brows, plt):
             extra = ("τ is fitted by discrete maximum likelihood on [tau_fit_min, a tenth of the median run length] "
                      "(a power law with an explicit cutoff, normalised on that window).\n\n")
         rows = [[f"{b:g}", f"{p:g}", f"{float(d['alpha_c']):.4f}", pm(v, e)] for (b, p, v, e), (_, _, d) in zip(vals, entries)]
-        details = (extra + f"Campaign `scan_b_p` (L = 20, R_c = 0.5; α grid step {_step(pts):.3g}). The paper's value is "
-                   f"{target:g}; agreement means within {AGREE:g} errors (α_c's error propagated). A critical "
+        details = (extra + f"Campaign `scan_b_p` ({cell_of(brows)}; α grid step {_step(pts):.3g}). The paper's value is "
+                   f"{target:g}; agreement means within {AGREE:g} errors"
+                   f"{'' if key == 'tau_exponent' else ' (with that of α_c propagated)'}. A critical "
                    "exponent is the same at every (b, p) if the paper is right, so the cases are also combined: "
                    f"{combined} (cases treated as independent; a case without an error is left out). Where the "
                    f"cases agree with one another (χ²/dof within {AGREE:g} of its spread, 1 ± √(2/dof)) the verdict "
-                   "is on their weighted mean, otherwise case by case.\n\n"
-                   + table(["b", "p", "α_c", key], rows))
-        report.claim(number, statement, quantity, "L = 20, R_c = 0.5, b and p of 6a where α_c exists",
+                   f"is on their weighted mean, otherwise case by case. The figure shows the scans at b = "
+                   f"{value_of(shown, 'lattice.b'):g}.\n\n" + table(["b", "p", "α_c", key], rows))
+        report.claim(number, statement, quantity, f"{cell_of(brows)}, b and p of 6a where α_c exists",
                      ("; ".join(f"(b = {b:g}, p = {p:g}): {pm(v, e)}" for b, p, v, e in vals) + f"; {combined}")
                      if vals else "no α_c found", said, "critical" if number > 7 else "P_tau_critical", details)
-    # the scan's own figures at the point nearest b = 0.75
-    point = min(brows, key=lambda r: abs(float(value_of(r[0], "lattice.b")) - 0.75))[0]
-    for name, fig in plots.figures(point.path):
+    for name, fig in plots.figures(shown.path):
         if name in ("critical", "P_tau_critical"):
             report.save(fig, name)
+        else:
+            plt.close(fig)
 
 
 def weighted_mean(values, errors):
@@ -624,26 +643,15 @@ def _step(pts):
 
 def figures_of_fields(report, at, Rcs, plt):
     """The stress-path network at three R_c (L = 20, or the narrowest), and P(W) there."""
-    from matplotlib.collections import LineCollection
-
-    from sam_cli.plots import contacts
+    from sam_cli.plots import draw_network
 
     L = 20.0 if any(k[1] == 20.0 for k in at) else min(k[1] for k in at)
     chosen = sorted({min(Rcs), min(Rcs, key=lambda r: abs(r - 0.5)), max(Rcs)})
     fig, axes = plt.subplots(1, len(chosen), figsize=(3.2 * len(chosen), 9))
     for ax, r in zip(np.atleast_1d(axes), chosen):
-        s, d = at[(r, L)]
-        w, q = d["fields/w"][0], d["fields/q"][0]
-        segments, loads = contacts(w, q)
-        ax.add_collection(LineCollection(segments, linewidths=0.2 + 3.0 * loads / loads.max(), colors="k"))
-        for x in (-L - 0.5, L + 0.5):
-            ax.axvline(x, color="C1", lw=2)
-        ax.set_xlim(-L - 1, L + 1)
-        ax.set_ylim(w.shape[0], -1)
-        ax.set_aspect("equal")
-        ax.grid(False)
+        d = at[(r, L)][1]
+        draw_network(ax, d["fields/w"][0], d["fields/q"][0])
         ax.set_title(f"R_c = {r:g}" + (" (no slip: q-model)" if r >= 1 else ""), fontsize=9)
-        ax.set_xlabel("$i$")
     np.atleast_1d(axes)[0].set_ylabel("depth $n$")
     report.save(fig, "network")
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
@@ -653,7 +661,7 @@ def figures_of_fields(report, at, Rcs, plt):
         ax.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {s['W_relstd']:.3f}")
     ax.set_xlabel(r"$W / \langle W \rangle$")
     ax.set_ylabel("$P(W)$")
-    ax.set_title(f"L = {L:g}, b = 5", fontsize=9)
+    ax.set_title(f"L = {L:g}, b = {depth(d) / (2 * L):g}", fontsize=9)
     ax.legend(fontsize=8)
     report.save(fig, "P_W")
 

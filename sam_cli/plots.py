@@ -128,23 +128,30 @@ def contacts(w, q):
     return segments, np.array(loads)
 
 
-def _network(plt, root, w, q, k):
+def draw_network(ax, w, q):
+    """The load-carrying contacts of a field on `ax`, each as wide as its
+    load, with the walls; at equal aspect, so that a contact is at 45
+    degrees as on the lattice."""
     from matplotlib.collections import LineCollection
 
     segments, loads = contacts(w, q)
     rows, ncols = w.shape
     L = (ncols - 1) // 2
-    fig, ax = _new(plt, root, f"Stress paths, silo {k}", size=(4.5, 6))
     widths = 0.2 + 3.0 * loads / loads.max() if loads.size else []
     ax.add_collection(LineCollection(segments, linewidths=widths, colors="k"))
     for x in (-L - 0.5, L + 0.5):
         ax.axvline(x, color="C1", lw=3)
     ax.set_xlim(-L - 1, L + 1)
     ax.set_ylim(rows, -1)
-    ax.set_aspect("equal")  # a contact is at 45 degrees, as on the lattice
+    ax.set_aspect("equal")
     ax.set_xlabel("$i$ (lattice units)")
-    ax.set_ylabel("depth $n$ (rows)")
     ax.grid(False)
+
+
+def _network(plt, root, w, q, k):
+    fig, ax = _new(plt, root, f"Stress paths, silo {k}", size=(4.5, 6))
+    draw_network(ax, w, q)
+    ax.set_ylabel("depth $n$ (rows)")
     return fig
 
 
@@ -327,14 +334,14 @@ def figures(path):
 
 
 def save_figures(pairs, out_dir, stem, fmt="png", close=True):
-    """Save (name, Figure) pairs as out_dir/STEM_NAME.FMT, each atomically;
-    returns the paths."""
+    """Save (name, Figure) pairs as out_dir/STEM_NAME.FMT (NAME.FMT without
+    a stem), each atomically; returns the paths."""
     plt = require_matplotlib()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, fig in pairs:
-        target = out_dir / f"{stem}_{name}.{fmt}"
+        target = out_dir / (f"{stem}_{name}.{fmt}" if stem else f"{name}.{fmt}")
         tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
         try:
             fig.savefig(tmp, format=fmt)
