@@ -685,8 +685,8 @@ def write_report(report, path, quick, seconds, computed, threads, plans):
 
 Written by `python benchmarks/paper_claims.py{' --quick' if quick else ''}` (sam {__version__},
 {datetime.date.today().isoformat()}). The campaigns took {computed / 60:.1f} min of computation on {threads}
-threads (the sum of their points' wall times, as their files record them); this run of the script,
-reusing the points already done, {seconds:.0f} s.
+threads (the sum of their points' wall times, as their files record them); this run of the script
+took {seconds:.0f} s (it reads the points already done instead of running them again).
 {'**A --quick report: reduced campaigns, not the measurement of record.**' if quick else ''}
 Every number comes from the campaigns of `configs/paper/` ({', '.join(f'`{p.source.name}`' for p in plans)});
 their results files, each with its resolved spec and provenance, are under
