@@ -1,6 +1,6 @@
 """Which of the paper's statements the model reproduces: docs/paper-claims.md.
 
-    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (about 10 min, 2 cores)
+    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (9 min on 2 cores)
     python benchmarks/paper_claims.py --quick --out /tmp/claims   # fewer points and samples: under a minute
 
 Each claim is measured by the campaigns of configs/paper/ (points already
