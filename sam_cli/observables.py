@@ -399,10 +399,11 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100):
     661 (2009)): for every lower bin edge v_min >= v_from, fit a power law
     v^-gamma to the bins from v_min to the last non-empty one by maximum
     likelihood and keep the v_min whose fit is closest to the data in
-    Kolmogorov-Smirnov distance (`deviance_per_dof`, the G statistic of the
-    power law over its bins less 2, is near 1 only where it fits exactly); on that window, compare with an exponential
-    e^(-v/theta) by Vuong's normalised log-likelihood ratio (> 0 favours the
-    power law; |R| > 2 is significant at about 5 %). A window must span
+    Kolmogorov-Smirnov distance; on that window, compare with an exponential
+    e^(-v/theta) by Vuong's normalised log-likelihood ratio `lr_normalised`
+    (> 0 favours the power law; |R| > 2 is significant at about 5 %, > 4 at
+    6e-5). `deviance_per_dof` (the G statistic of the power law over its
+    bins, per bin less 2) is near 1 only where it fits exactly. A window must span
     `min_decades` (v_max / v_min >= 10^min_decades: on a shorter one any
     smooth tail passes for a power law) and hold >= 3 non-empty bins and
     `min_counts` counts. Where the data end sooner, both laws are still
