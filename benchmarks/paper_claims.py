@@ -245,7 +245,10 @@ def claim_tail(report, at, Rcs, Ls, plt):
                "closest to the data in KS distance, and on it Vuong's normalised log-likelihood ratio R of that power "
                f"law against an exponential e^(-v/θ) (R > {AGREE:g}: power law; R < -{AGREE:g}: exponential). Where "
                "the data end less than a decade above the mean, both laws are compared on the whole tail above it "
-               "('short'). Deviance/dof near 1 means the power law fits the binned counts exactly.\n\n"
+               "('short'). Deviance/dof near 1 means the power law fits the binned counts exactly. The histogram "
+               "divides by each silo's own bottom-row mean, so the shape of the mean bottom profile (the walls carry "
+               "part of the load) is part of this distribution; a normalisation by the ensemble mean of each column "
+               "is not measured (it would need the bottom rows of every silo).\n\n"
                f"Power law over a decade: {where or 'nowhere'}.\n\n"
                + table(["R_c", "L", "window", "γ", "deviance/dof", "θ", "R", "favoured"], cells))
     report.claim(2, "P(w(i,H)) has a power-law tail", "tail of w(i,H)/<w>: power law vs exponential",
