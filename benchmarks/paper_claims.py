@@ -455,11 +455,10 @@ def scan_points(rows, key):
     """(grid value, scan value, point data) for every scan value of every campaign point."""
     out = []
     for point, s, d in rows:
-        g = float(value_of(point, key))
-        for i, v in enumerate(d[f"scan/{s['scan_over']}"]):
-            out.append((g, float(v), {name[5:]: d[name][i] for name in d if name.startswith("scan/")
-                                       and np.ndim(d[name]) >= 1 and d[name].shape[0] == len(d[f"scan/{s['scan_over']}"])},
-                        d["scan/alpha"]))
+        values = d[f"scan/{s['scan_over']}"]
+        per_value = [name for name in d if name.startswith("scan/") and name != "scan/alpha" and len(d[name]) == len(values)]
+        for i, v in enumerate(values):
+            out.append((float(value_of(point, key)), float(v), {name[5:]: d[name][i] for name in per_value}, d["scan/alpha"]))
     return out
 
 
