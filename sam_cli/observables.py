@@ -2,7 +2,10 @@
 
 Everything here is plain NumPy on finished arrays: statistics are sums that
 merge in a fixed order, so a run gives the same numbers whatever its thread
-count.
+count. Every exp and log goes through sam_cli.libm and every sum of products
+through NumPy's own summation (never BLAS, whose kernels differ between
+processors), so the numbers are also the same on every processor
+(docs/reproducibility.md).
 """
 
 import functools
@@ -10,6 +13,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from sam_cli import libm
+from sam_cli.libm import exp_array, expm1_array, log_array
 
 
 @dataclass
@@ -25,7 +31,8 @@ class Moments:
         """Moments of samples along axis 0."""
         samples = np.asarray(samples, dtype=np.float64)
         mean = samples.mean(axis=0)
-        return cls(samples.shape[0], mean, ((samples - mean) ** 2).sum(axis=0))
+        dev = samples - mean
+        return cls(samples.shape[0], mean, (dev * dev).sum(axis=0))
 
     @classmethod
     def empty(cls, shape):
@@ -40,7 +47,7 @@ class Moments:
         n = self.count + other.count
         delta = other.mean - self.mean
         mean = self.mean + delta * (other.count / n)
-        m2 = self.m2 + other.m2 + delta**2 * (self.count * other.count / n)
+        m2 = self.m2 + other.m2 + delta * delta * (self.count * other.count / n)
         return Moments(n, mean, m2)
 
     @property
@@ -89,11 +96,12 @@ def weight_statistics(W):
     n = W.size
     mean = W.mean()
     dev = W - mean
-    var = dev @ dev / (n - 1) if n > 1 else np.nan
+    dev2 = dev * dev
+    var = dev2.sum() / (n - 1) if n > 1 else np.nan
     std = np.sqrt(var)
-    mu3 = np.mean(dev**3)
-    mu4 = np.mean(dev**4)
-    var_of_var = max(mu4 - var**2, 0.0) / n
+    mu3 = np.mean(dev2 * dev)
+    mu4 = np.mean(dev2 * dev2)
+    var_of_var = max(mu4 - var * var, 0.0) / n
     if n < 2:
         std_err = relstd_err = np.nan
     elif std == 0.0:
@@ -101,8 +109,8 @@ def weight_statistics(W):
     else:
         std_err = np.sqrt(var_of_var) / (2 * std)
         # r = sqrt(v) / m:  dr/dv = 1 / (2 s m), dr/dm = -s / m^2.
-        dr_dv, dr_dm = 1 / (2 * std * mean), -std / mean**2
-        relstd_var = dr_dv**2 * var_of_var + dr_dm**2 * var / n + 2 * dr_dv * dr_dm * mu3 / n
+        dr_dv, dr_dm = 1 / (2 * std * mean), -std / (mean * mean)
+        relstd_var = dr_dv * dr_dv * var_of_var + dr_dm * dr_dm * var / n + 2 * dr_dv * dr_dm * mu3 / n
         relstd_err = np.sqrt(max(relstd_var, 0.0))
     return dict(
         W_mean=mean,
@@ -147,8 +155,8 @@ def _janssen_shapes(log_lams, size):
     """1 - exp(-(n+1)/lambda) for n = 0..size-1 at each log(lambda), and their
     squared norms: the same for every jackknife fit of a profile."""
     n1 = np.arange(1, size + 1, dtype=np.float64)
-    f = -np.expm1(-n1 / np.exp(np.array(log_lams))[:, None])
-    return f, np.einsum("ij,ij->i", f, f)
+    f = -expm1_array(-n1 / exp_array(np.array(log_lams))[:, None])
+    return f, (f * f).sum(axis=1)
 
 
 def fit_janssen(profile):
@@ -163,20 +171,21 @@ def fit_janssen(profile):
     n1 = np.arange(1, y.size + 1, dtype=np.float64)
 
     def best(log_lam):
-        f = -np.expm1(-n1 / np.exp(log_lam))
-        w_sat = f @ y / (f @ f)
+        f = -expm1_array(-n1 / libm.exp(log_lam))
+        w_sat = (f * y).sum() / (f * f).sum()
         r = y - w_sat * f
         return w_sat, (r * r).sum()  # as np.sum(r**2), without its Python overhead
 
     def on_grid(log_lams):  # best() of every grid point at once; only the grid's argmin is used
         f, ff = _janssen_shapes(tuple(log_lams), y.size)
-        w_sat = f @ y / ff
-        return np.sum((y - w_sat[:, None] * f) ** 2, axis=1)
+        w_sat = (f * y).sum(axis=1) / ff
+        r = y - w_sat[:, None] * f
+        return np.sum(r * r, axis=1)
 
-    log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], np.log(0.05), np.log(1e4 * y.size), f_grid=on_grid)
+    log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], libm.log(0.05), libm.log(1e4 * y.size), f_grid=on_grid)
     if at_edge:
         return np.nan, np.nan, "no saturation inside the silo"
-    return best(log_lam)[0], float(np.exp(log_lam)), "ok"
+    return best(log_lam)[0], float(libm.exp(log_lam)), "ok"
 
 
 def truncated_power_law_mle(x, lo, hi):
@@ -194,8 +203,8 @@ def truncated_power_law_mle(x, lo, hi):
     n = x.size
     if n < 30:
         return np.nan, np.nan
-    mean_u = float(np.mean(np.log(x / lo)))
-    T = math.log(hi / lo)
+    mean_u = float(np.mean(log_array(x / lo)))
+    T = libm.log(hi / lo)
 
     def mean_of(r):  # mean of u at rate r (T/2 at r = 0)
         rt = r * T
@@ -203,7 +212,7 @@ def truncated_power_law_mle(x, lo, hi):
             return T / 2 - r * T * T / 12
         if rt > 700:
             return 1 / r
-        return 1 / r - T / math.expm1(rt)
+        return 1 / r - T / _expm1(rt)
 
     lo_r, hi_r = -1000.0 / T, 1000.0 / T  # mean_of falls from T to 0 across this bracket
     for _ in range(200):
@@ -221,7 +230,8 @@ def truncated_power_law_mle(x, lo, hi):
     elif abs(rt) > 700:
         var = 1 / (r * r)
     else:
-        var = 1 / (r * r) - T * T * math.exp(rt) / math.expm1(rt) ** 2
+        em1 = _expm1(rt)
+        var = 1 / (r * r) - T * T * libm.exp(rt) / (em1 * em1)
     return 1.0 + r, (1 / math.sqrt(n * var) if var > 0 else np.nan)
 
 
@@ -236,17 +246,17 @@ def fit_discrete_power_law(k, k_min, k_max):
     support = np.arange(int(k_min), int(k_max) + 1, dtype=np.float64)
     if k.size < 30 or support.size < 3:
         return np.nan, np.nan, int(k.size)
-    mean_log = np.mean(np.log(k))
-    log_support = np.log(support)
+    mean_log = np.mean(log_array(k))
+    log_support = log_array(support)
 
     def negloglike(x):  # per sample
         a = -x * log_support
         top = a.max()
-        return x * mean_log + top + np.log(np.sum(np.exp(a - top)))
+        return x * mean_log + top + libm.log(np.sum(exp_array(a - top)))
 
     x = _golden_minimum(negloglike, -5.0, 10.0)
     h = 1e-4
-    curvature = k.size * (negloglike(x + h) - 2 * negloglike(x) + negloglike(x - h)) / h**2
+    curvature = k.size * (negloglike(x + h) - 2 * negloglike(x) + negloglike(x - h)) / (h * h)
     return x, (1 / np.sqrt(curvature) if curvature > 0 else np.nan), int(k.size)
 
 
@@ -258,8 +268,8 @@ def rank_correlation(x, y):
         return np.nan
     rx, ry = _ranks(x), _ranks(y)
     rx, ry = rx - rx.mean(), ry - ry.mean()
-    norm = np.sqrt((rx @ rx) * (ry @ ry))
-    return float(rx @ ry / norm) if norm > 0 else np.nan
+    norm = np.sqrt((rx * rx).sum() * (ry * ry).sum())
+    return float((rx * ry).sum() / norm) if norm > 0 else np.nan
 
 
 def _ranks(x):
@@ -276,7 +286,8 @@ def jackknife(estimates, full):
     g = estimates.size
     if g < 2 or not np.all(np.isfinite(estimates)) or not np.isfinite(full):
         return np.nan
-    return float(np.sqrt((g - 1) / g * np.sum((estimates - estimates.mean()) ** 2)))
+    dev = estimates - estimates.mean()
+    return float(np.sqrt((g - 1) / g * np.sum(dev * dev)))
 
 
 def unit_groups(units, groups=16):
@@ -301,10 +312,42 @@ def jackknife_groups(estimate, group, full):
     return np.array(errors).reshape(full.shape)[()]
 
 
+LN10 = libm.log(10.0)
+LN2 = libm.log(2.0)
+INF = np.inf
+
+
+def log10(x):
+    """log10 of a float or array, on sam_cli.libm's bits."""
+    return log_array(x) / LN10
+
+
+def hypot(a, b):
+    """sqrt(a^2 + b^2) in IEEE arithmetic (the C library's hypot differs between libraries)."""
+    return np.sqrt(a * a + b * b)
+
+
+def log_add_array(a, b):
+    """log(e^a + e^b) elementwise, as NumPy's logaddexp computes it, on sam_cli.libm's bits."""
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64))
+    hi, lo = np.maximum(a, b), np.minimum(a, b)
+    with np.errstate(invalid="ignore"):
+        d = lo - hi
+    out = hi + libm.log1p_array(exp_array(np.where(np.isnan(d), -INF, d)))
+    return np.where(a == b, a + LN2, np.where(np.isnan(d), a + b, out))
+
+
+def _expm1(x):
+    return float(expm1_array(x))
+
+
 def histogram_edges(hist):
-    """Bin edges of a Histogram spec section."""
+    """Bin edges of a Histogram spec section: linear, or log (min (max/min)^(k/bins),
+    the end points exact)."""
     if hist.scale == "log":
-        return np.geomspace(hist.min, hist.max, hist.bins + 1)
+        edges = hist.min * exp_array(np.arange(hist.bins + 1) / hist.bins * libm.log(hist.max / hist.min))
+        edges[0], edges[-1] = hist.min, hist.max
+        return edges
     return np.linspace(hist.min, hist.max, hist.bins + 1)
 
 
@@ -333,11 +376,11 @@ def _bin_log_mass(s, start, width):
     laws neither underflow nor cancel. A power law v^-gamma is s = 1 - gamma
     in u = log v; an exponential e^(-v / theta) is s = -1/theta in u = v."""
     if abs(s) > 1e-12:
-        log_mass = s * start + np.log(np.expm1(s * width) / s)
+        log_mass = s * start + log_array(expm1_array(s * width) / s)
     else:
-        log_mass = np.log(width)
+        log_mass = log_array(width)
     top = log_mass.max()
-    return log_mass - (top + np.log(np.exp(log_mass - top).sum()))
+    return log_mass - (top + libm.log(exp_array(log_mass - top).sum()))
 
 
 def fit_power_tail(counts, edges, v_min, v_max=np.inf):
@@ -355,7 +398,7 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
         return np.nan, np.nan, np.nan, np.nan, f"fewer than 3 bins or 20 counts above {v_min:g}"
     last = first + nonzero[-1] + 1
     k, e = counts[first:last], edges[first : last + 1]
-    x = np.log(e / e[0])
+    x = log_array(e / e[0])
     width = np.diff(x)
 
     def negloglike(gamma):
@@ -366,9 +409,9 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
         s = 1.0 - gammas[:, None]
         flat = np.abs(s) <= 1e-12
         safe = np.where(flat, 1.0, s)
-        log_mass = np.where(flat, np.log(width), safe * x[:-1] + np.log(np.expm1(safe * width) / safe))
+        log_mass = np.where(flat, log_array(width), safe * x[:-1] + log_array(expm1_array(safe * width) / safe))
         top = log_mass.max(axis=1, keepdims=True)
-        log_norm = top + np.log(np.sum(np.exp(log_mass - top), axis=1, keepdims=True))
+        log_norm = top + log_array(np.sum(exp_array(log_mass - top), axis=1, keepdims=True))
         return -np.sum(k * (log_mass - log_norm), axis=1)
 
     with np.errstate(over="ignore", invalid="ignore"):
@@ -376,7 +419,7 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
     if at_edge:
         return np.nan, np.nan, float(e[0]), float(e[-1]), "best exponent outside [-5, 20]: no power-law tail"
     h = 1e-4
-    curvature = (negloglike(gamma + h) - 2 * negloglike(gamma) + negloglike(gamma - h)) / h**2
+    curvature = (negloglike(gamma + h) - 2 * negloglike(gamma) + negloglike(gamma - h)) / (h * h)
     err = 1 / np.sqrt(curvature) if curvature > 0 else np.nan
     return float(gamma), float(err), float(e[0]), float(e[-1]), "ok"
 
@@ -390,7 +433,7 @@ def _fit_bins(k, start, width, lo, hi):
     with np.errstate(over="ignore", invalid="ignore"):
         s, _ = _grid_then_golden(negloglike, lo, hi, points=301)
     h = 1e-4 * max(1.0, abs(s))
-    curvature = (negloglike(s + h) - 2 * negloglike(s) + negloglike(s - h)) / h**2
+    curvature = (negloglike(s + h) - 2 * negloglike(s) + negloglike(s - h)) / (h * h)
     return s, (1 / np.sqrt(curvature) if curvature > 0 else np.nan), _bin_log_mass(s, start, width)
 
 
@@ -424,18 +467,19 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100):
         k, e = counts[first:last], edges[first : last + 1]
         if np.count_nonzero(k) < 3 or k.sum() < min_counts:
             return None
-        x = np.log(e / e[0])
+        x = log_array(e / e[0])
         s, s_err, log_p = _fit_bins(k, x[:-1], np.diff(x), -19.0, 4.0)
-        return np.max(np.abs(np.cumsum(k) / k.sum() - np.cumsum(np.exp(log_p)))), first, s, s_err, log_p
+        return np.max(np.abs(np.cumsum(k) / k.sum() - np.cumsum(exp_array(log_p)))), first, s, s_err, log_p
 
-    spans = [f for f in range(start, last) if edges[last] >= edges[f] * 10**min_decades * (1 - 1e-12)]
+    span_factor = libm.exp(min_decades * LN10)
+    spans = [f for f in range(start, last) if edges[last] >= edges[f] * span_factor * (1 - 1e-12)]
     fits = [fit for fit in map(power_fit, spans) if fit is not None]
     status = "ok"
     if not fits:
         fits = [fit for fit in [power_fit(start)] if fit is not None]
         if not fits:
             return out | dict(status=f"fewer than 3 non-empty bins or {min_counts} counts above {v_from:g}")
-        status = (f"short: the tail above {v_from:g} spans {np.log10(edges[last] / edges[start]):.2g} decades "
+        status = (f"short: the tail above {v_from:g} spans {log10(edges[last] / edges[start]):.2g} decades "
                   f"(the data end at {edges[last]:.3g})")
     ks, first, s, s_err, log_p_power = min(fits, key=lambda fit: fit[0])
     k, e = counts[first:last], edges[first : last + 1]
@@ -443,12 +487,14 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100):
     r, _, log_p_exp = _fit_bins(k, e[:-1] - e[0], np.diff(e), -2000.0 / span, 50.0 / span)
     n = k.sum()
     d = log_p_power - log_p_exp
-    lr = float(k @ d)
-    sigma = np.sqrt(k @ (d - lr / n) ** 2 / n)
+    lr = float((k * d).sum())
+    spread = d - lr / n
+    sigma = np.sqrt((k * spread * spread).sum() / n)
     seen = k > 0
-    deviance = 2 * (k[seen] @ np.log(k[seen] / (n * np.exp(log_p_power[seen]))) + n * np.exp(log_p_power[~seen]).sum())
+    deviance = 2 * ((k[seen] * log_array(k[seen] / (n * exp_array(log_p_power[seen])))).sum()
+                    + n * exp_array(log_p_power[~seen]).sum())
     return out | dict(gamma=1.0 - s, gamma_err=s_err, v_min=float(e[0]), v_max=float(e[-1]),
-                      decades=float(np.log10(e[-1] / e[0])), n_tail=int(n), ks=float(ks),
+                      decades=float(log10(e[-1] / e[0])), n_tail=int(n), ks=float(ks),
                       deviance_per_dof=float(deviance / (k.size - 2)) if k.size > 2 else np.nan,
                       theta=float(-1 / r) if r != 0 else np.inf, lr=lr,
                       lr_normalised=float(lr / (sigma * np.sqrt(n))) if sigma > 0 else np.nan, status=status)
@@ -473,7 +519,7 @@ def find_crossing(x, y, y_err, target, curve, level):
     slope = (y[k + 1] - y[k]) / (x[k + 1] - x[k])
     u = (target - y[k]) / (y[k + 1] - y[k])
     x_c = x[k] + u * (x[k + 1] - x[k])
-    err = np.hypot((1 - u) * y_err[k], u * y_err[k + 1]) / abs(slope)
+    err = hypot((1 - u) * y_err[k], u * y_err[k + 1]) / abs(slope)
     return float(x_c), float(err), k, ""
 
 
@@ -485,9 +531,11 @@ def fit_log_log(x, y, y_err, negate=False):
     ok = (x > 0) & (y > 0) & np.isfinite(y) & np.isfinite(y_err) & (y_err > 0)
     if ok.sum() < 2:
         return np.nan, np.nan
-    lx, ly, s = np.log(x[ok]), np.log(y[ok]), y_err[ok] / y[ok]
-    A = np.stack([np.ones(lx.size), lx], axis=1) / s[:, None]
-    cov = np.linalg.pinv(A.T @ A)
-    slope = (cov @ A.T @ (ly / s))[1]
-    err = float(np.sqrt(cov[1, 1])) if ok.sum() > 2 else np.nan
+    lx, ly, w = log_array(x[ok]), log_array(y[ok]), np.square(y[ok] / y_err[ok])  # weights 1 / sigma(log y)^2
+    # the normal equations of ly = c + e lx, solved in closed form (no LAPACK: its bits depend on the processor)
+    sw, sx, sy = w.sum(), (w * lx).sum(), (w * ly).sum()
+    sxx, sxy = (w * lx * lx).sum(), (w * lx * ly).sum()
+    det = sw * sxx - sx * sx
+    slope = (sw * sxy - sx * sy) / det
+    err = float(np.sqrt(sw / det)) if ok.sum() > 2 else np.nan
     return (-slope if negate else slope), err

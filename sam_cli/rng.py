@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from sam_cli import libm
 from sam_cli.arith import jitable
 
 GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -93,7 +94,7 @@ def _std_normal(draw, j):
         j += 2
         s = x1 * x1 + x2 * x2
         if 0.0 < s < 1.0:
-            return x1 * math.sqrt(-2.0 * math.log(s) / s), j
+            return x1 * math.sqrt(-2.0 * libm.log(s) / s), j
 
 
 @jitable
@@ -111,15 +112,15 @@ def _gamma(draw, j, shape):
         v = v * v * v
         u = _sub_uniform(draw, j)
         j += 1
-        if u < 1.0 - 0.0331 * (z * z) * (z * z) or math.log(u) < 0.5 * z * z + d * (
-            1.0 - v + math.log(v)
+        if u < 1.0 - 0.0331 * (z * z) * (z * z) or libm.log(u) < 0.5 * z * z + d * (
+            1.0 - v + libm.log(v)
         ):
             g = d * v
             break
     if boost:
         u = _sub_uniform(draw, j)
         j += 1
-        g = g * math.exp(math.log(u) / shape) if u > 0.0 else 0.0
+        g = g * libm.exp(libm.log(u) / shape) if u > 0.0 else 0.0
     return g, j
 
 

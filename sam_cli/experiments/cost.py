@@ -75,7 +75,7 @@ class Estimate:
         return self.pilot_error * math.sqrt(self.pilot_size / size)
 
     def size_for(self, error):
-        return math.ceil(self.pilot_size * (self.pilot_error / error) ** 2)
+        return math.ceil(self.pilot_size * (self.pilot_error / error) * (self.pilot_error / error))
 
 
 def memory_rows(spec):
@@ -190,7 +190,7 @@ def estimate_piston(spec):
         err = math.sqrt(max(pi * (1 - pi), 1 / p.n_fresh) / p.n_fresh)
         est.rows += [(f"pilot pi ({size} configurations)", pi), (f"predicted pi error at n_fresh = {p.n_fresh}", err)]
         for goal in (err / 2, err / 5):
-            n = math.ceil(p.n_fresh * (err / goal) ** 2)
+            n = math.ceil(p.n_fresh * (err / goal) * (err / goal))
             est.rows.append((f"to reach pi error {goal:.3g}: n_fresh, seconds", f"{n}, {per_config * n:.3g}"))
     for name, other in toggles(spec):
         if scan is None:

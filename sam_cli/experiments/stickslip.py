@@ -4,11 +4,12 @@ import math
 
 import numpy as np
 
-from sam_cli import rng
+from sam_cli import libm, rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
 from sam_cli.observables import (
-    Counts, find_crossing, fit_discrete_power_law, fit_log_log, histogram_edges, jackknife_groups, unit_groups,
+    LN10, Counts, find_crossing, fit_discrete_power_law, fit_log_log, histogram_edges, hypot, jackknife_groups, log_add_array,
+    unit_groups,
 )
 from sam_cli.shards import Partial
 
@@ -31,7 +32,7 @@ def piston_arguments(spec, R_c=None):
         beta_a=grains.q_beta_a,
         arching=on,
         R_c=R,
-        slip_gap=math.log1p(R) - math.log1p(-R) if R < 1 else math.inf,
+        slip_gap=libm.log1p(R) - libm.log1p(-R) if R < 1 else math.inf,
         one_sided=R <= 1.0,
     )
 
@@ -164,8 +165,8 @@ def two_state_errors(pi, pi_err, p, dt, dF):
     d<tau>/dpi = dt p / (p (1 - pi) - pi)^2, d slope/dpi = p dF / (dt pi^2)."""
     free = p * (1 - pi)
     return dict(
-        tau_mean_two_state_err=dt * p / (free - pi) ** 2 * pi_err if free > pi else np.nan,
-        slope_free_two_state_err=p * dF / (dt * pi**2) * pi_err if pi > 0 else np.nan,
+        tau_mean_two_state_err=dt * p / ((free - pi) * (free - pi)) * pi_err if free > pi else np.nan,
+        slope_free_two_state_err=p * dF / (dt * pi * pi) * pi_err if pi > 0 else np.nan,
     )
 
 
@@ -297,10 +298,10 @@ def finish(spec, part):
     stats, tau = dynamics_statistics(dyn, spec)
     pi_c = pst.p / (1 + pst.p)
     summary = dict(pi=pi, pi_err=pi_err, pi_c=pi_c, **stats, phase=phase_of(pi, pi_err, pi_c),
-                   dynamics=pst.dynamics, balance_max_relerr=float(np.max(np.abs(np.expm1(np.logaddexp(log_fs, log_fw))))))
+                   dynamics=pst.dynamics, balance_max_relerr=float(np.max(np.abs(libm.expm1_array(log_add_array(log_fs, log_fw))))))
     summary.update(two_state_predictions(pi, pst.p, pst.dt, pst.dF))
     summary.update(two_state_errors(pi, pi_err, pst.p, pst.dt, pst.dF))
-    log10 = np.where(np.isneginf(log_fs[0]), np.nan, log_fs[0] / math.log(10))
+    log10 = np.where(np.isneginf(log_fs[0]), np.nan, log_fs[0] / LN10)
     summary["log10_transmission_min"] = float(np.nanmin(log10)) if np.isfinite(log10).any() else np.nan
     datasets = {
         "fresh/jammed": Dataset(np.isneginf(log_fs[0]), "1", "fresh configuration jammed (no load path to the surface)"),
@@ -358,7 +359,7 @@ def critical_alpha_dynamics(spec, args, p, lo, hi, first_run, iterations=8):
             hi, d_hi = mid, d_mid
         else:
             lo, d_lo = mid, d_mid
-    return 0.5 * (lo + hi), float(np.hypot(d_err / abs(slope), 0.5 * (hi - lo)))
+    return 0.5 * (lo + hi), float(hypot(d_err / abs(slope), 0.5 * (hi - lo)))
 
 
 TABLE = ("pi", "pi_err", "drift", "drift_err", "tau_mean", "tau_mean_err", "slope", "slope_err",
@@ -388,7 +389,7 @@ def critical_exponent(alphas, y, y_err, a_c, a_err, side):
         return np.nan, np.nan
     shifted = [fit(a_c + a_err)[0], fit(a_c - a_err)[0]] if np.isfinite(a_err) else [np.nan]
     spread = 0.5 * abs(shifted[0] - shifted[1]) if np.all(np.isfinite(shifted)) else np.nan
-    return e, float(np.hypot(err, spread))
+    return e, float(hypot(err, spread))
 
 
 def scan_alphas(scan):

@@ -1,12 +1,15 @@
 """Static avalanches: W(R_c) of silos with fixed draws (docs/model.md section 5)."""
 
+from fractions import Fraction
+
 import numpy as np
 
 from sam_cli import rng
 from sam_cli.experiments import Dataset, Result
 from sam_cli.experiments.silo import LAWS
 from sam_cli.observables import (
-    Counts, fit_power_tail, histogram_edges, jackknife_groups, rank_correlation, truncated_power_law_mle, unit_groups,
+    Counts, fit_power_tail, histogram_edges, jackknife_groups, log10, rank_correlation, truncated_power_law_mle,
+    unit_groups,
 )
 from sam_cli.shards import Partial
 
@@ -80,7 +83,8 @@ def decade_edges(values):
     values = values[values > 0]
     if values.size == 0:
         return np.zeros(0)
-    return 10.0 ** np.arange(np.floor(np.log10(values.min())), np.floor(np.log10(values.max())) + 2)
+    first, last = (int(np.floor(log10(v))) for v in (values.min(), values.max()))
+    return np.array([float(Fraction(10) ** k) for k in range(first, last + 2)])  # 10^k correctly rounded
 
 
 def finish(spec, part):

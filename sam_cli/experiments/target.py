@@ -100,7 +100,7 @@ def run_to_target(spec, experiment, progress=None):
         if err <= goal:
             status = f"target reached: {statistic} error {err:.3g} <= {goal:g}"
             break
-        factor = min(SAFETY * (err / goal) ** 2, MAX_GROWTH) if math.isfinite(err) else 4.0
+        factor = min(SAFETY * (err / goal) * (err / goal), MAX_GROWTH) if math.isfinite(err) else 4.0
         factor = min(factor, left / took) if took > 0 else factor
         if factor <= 1.05:
             status = f"time budget spent: {statistic} error {err:.3g} > {goal:g} after {budget:g} s"

@@ -27,11 +27,13 @@ from pathlib import Path
 
 import numpy
 import numba
-from numba import njit
-from numba.core import config
-from numba.extending import register_jitable
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils, config
+from numba.extending import intrinsic, overload, register_jitable
 
 import sam_cli.rng  # noqa: F401 (fills JITABLE)
+from sam_cli import libm
 from sam_cli.arith import JITABLE
 
 PACKAGE = Path(__file__).resolve().parents[1]
@@ -98,6 +100,50 @@ def cache_dir():
 
 
 CACHE_DIR = cache_dir()
+
+
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """LLVM's fma: one rounding, the instruction where the processor has one,
+    else the C library's exact fma (never a multiply and an add)."""
+    def codegen(context, builder, signature, args):
+        double = ir.DoubleType()
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(double, [double] * 3), "llvm.fma.f64")
+        return builder.call(fn, args)
+
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
+
+@intrinsic
+def _as_bits(typingctx, x):
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+@intrinsic
+def _from_bits(typingctx, i):
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+@overload(libm.fma)
+def _fma_overload(a, b, c):
+    return lambda a, b, c: _fma(float(a), float(b), float(c))
+
+
+@overload(libm.as_bits)
+def _as_bits_overload(x):
+    return lambda x: _as_bits(float(x))
+
+
+@overload(libm.from_bits)
+def _from_bits_overload(i):
+    return lambda i: _from_bits(numba.int64(i))
+
 
 for _function in JITABLE:
     register_jitable(_function)

@@ -24,6 +24,7 @@ import math
 import numpy as np
 from numba import prange
 
+from sam_cli import libm
 from sam_cli.kernels.jit import kernel, specialised
 from sam_cli.kernels.silo import draw_q, slip_rule
 from sam_cli.rng import PURPOSE_Q, PURPOSE_WALL, row_key, site_draw, to_unit
@@ -41,8 +42,8 @@ def log_add(a, b):
     if b == NEG_INF:
         return a
     if a > b:
-        return a + math.log1p(math.exp(b - a))
-    return b + math.log1p(math.exp(a - b))
+        return a + libm.log1p(libm.exp(b - a))
+    return b + libm.log1p(libm.exp(a - b))
 
 
 @kernel()
@@ -75,7 +76,7 @@ def transmission_log(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, on
     ncols = 2 * L + 1
     right[:, 0] = NEG_INF  # the ghost cells: no load from beyond the walls
     left[:, ncols + 1] = NEG_INF
-    offset = -math.log(L + 1.0)  # row 0: F spread equally over L+1 grains
+    offset = -libm.log(L + 1.0)  # row 0: F spread equally over L+1 grains
     log_wall = NEG_INF
     for n in range(H + 1):
         cur = n & 1
@@ -104,8 +105,8 @@ def transmission_log(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, on
                 continue
             if arching and n > 0 and not wall:
                 q = piston_slip(q, a, b, slip_gap, one_sided)
-            lr = math.log(q) + lw if q > 0.0 else NEG_INF
-            ll = math.log1p(-q) + lw if q < 1.0 else NEG_INF
+            lr = libm.log(q) + lw if q > 0.0 else NEG_INF
+            ll = libm.log1p(-q) + lw if q < 1.0 else NEG_INF
             if c == 0:
                 log_wall = log_add(log_wall, ll + offset)
                 ll = NEG_INF
@@ -194,8 +195,8 @@ def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alph
             F_s = 0.0
             for c in range(cur, ncols, 2):
                 F_s += right[cur, c + 1] + left[cur, c + 1]
-            log_fs = math.log(F_s) - math.log(L + 1.0) - k * math.log(2.0) if F_s > 0.0 else NEG_INF
-            return log_fs, (math.log(F_w) - math.log(L + 1.0) if F_w > 0.0 else NEG_INF), False
+            log_fs = libm.log(F_s) - libm.log(L + 1.0) - k * libm.log(2.0) if F_s > 0.0 else NEG_INF
+            return log_fs, (libm.log(F_w) - libm.log(L + 1.0) if F_w > 0.0 else NEG_INF), False
         if row_max < small:
             e = math.frexp(row_max)[1]  # row_max = m 2^e, 1/2 <= m < 1
             scale = math.ldexp(1.0, -e)
