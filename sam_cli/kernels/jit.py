@@ -57,7 +57,10 @@ def kernel_sources():
         seen.add(path)
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
             if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("sam_cli"):
-                names = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+                submodules = [f"{node.module}.{alias.name}" for alias in node.names]
+                names = [name for name in submodules if _module_files(name)]
+                if len(names) < len(submodules):  # some names are attributes of the module itself
+                    names.append(node.module)
             elif isinstance(node, ast.Import):
                 names = [alias.name for alias in node.names if alias.name.startswith("sam_cli")]
             else:
