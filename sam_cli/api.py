@@ -237,6 +237,23 @@ def merge(paths, partial=False, check_memory=None):
     return result
 
 
+def reproduce(path, threads=None, notify=None):
+    """Rerun the spec, seed and shard(s) a results file records and compare
+    every dataset and summary value bit for bit (docs/reproducibility.md).
+    Before running, `notify(line)` (if given) hears how this installation
+    differs from the file's (the version of sam or of a library). Returns a
+    sam_cli.reproduction.Comparison: `.identical`, `.differences`."""
+    from sam_cli import reproduction as rep
+    from sam_cli import store
+
+    root, summary, datasets = store.read_results(path)
+    for line in rep.version_notes(root):
+        if notify is not None:
+            notify(line)
+    result = rep.rerun(path, root, threads)
+    return rep.compare(path, result, summary, datasets)
+
+
 def save(result, path, cancel=None):
     """Write a Result to `path` (HDF5, docs/results-format.md), exactly the
     file the command line writes; an existing file is replaced. The write is

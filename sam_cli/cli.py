@@ -539,6 +539,30 @@ def info(file: Annotated[Path, typer.Argument(help="A sam results file (HDF5).")
     typer.echo("  " + str(root.get("spec_toml", "")).rstrip().replace("\n", "\n  "))
 
 
+@app.command()
+def reproduce(
+    file: Annotated[Path, typer.Argument(help="A sam results file (HDF5): a run, a shard or a merged file.")],
+    threads: ThreadsOpt = None,
+):
+    """Rerun the spec, seed and shard(s) a results file records and compare every value bit for bit."""
+    from sam_cli import api
+
+    try:
+        found = api.reproduce(file, threads, notify=lambda line: typer.echo(f"note: {line}", err=True))
+    except UserError as error:
+        fail(error)
+    compared = f"{found.datasets} datasets and {found.summary_values} summary values"
+    if found.identical:
+        typer.echo(f"identical: all {compared} of {file} are, bit for bit, those of the rerun")
+        return
+    typer.echo(f"{'dataset':40} {'differing':>12} {'max |abs diff|':>15} {'max rel diff':>13}")
+    for d in found.differences:
+        count = d.note if d.note and not d.total else f"{d.differing}/{d.total}"
+        typer.echo(f"{d.name:40} {count:>12} {d.max_abs:>15.3g} {d.max_rel:>13.3g}" + (f"  {d.note}" if d.note and d.total else ""))
+    typer.echo(f"different: {len(found.differences)} of the {compared} of {file} differ from the rerun")
+    raise typer.Exit(1)
+
+
 def main():
     app()
 
