@@ -415,10 +415,20 @@ def _fma_array(a, b, c):
     return th + v
 
 
+COMPILED = {}  # name -> loop(x, out) compiled by numba, filled by sam_cli.kernels.jit once numba is loaded
+
+
 def _elementwise(function, x, common):
-    """function(x) on an array: `common(x)` where the vector path applies, the scalar elsewhere."""
+    """function(x) on an array: a compiled loop over the scalar function once
+    the kernels are loaded (the same bits, 50 times faster), else NumPy:
+    `common(x)` where the vector path applies, the scalar elsewhere."""
     x = np.asarray(x, dtype=np.float64)
-    flat = x.ravel()
+    flat = np.ascontiguousarray(x).ravel()
+    loop = COMPILED.get(function.__name__)
+    if loop is not None:
+        out = np.empty(flat.size)
+        loop(flat, out)
+        return out.reshape(x.shape)[()]
     out, ok = common(flat)
     for i in np.flatnonzero(~ok):
         out[i] = function(float(flat[i]))

@@ -60,7 +60,13 @@ def test_python_kernels_and_arrays_give_the_same_bits(name):
         kernel = _in_kernel(FUNCTIONS.index(name), x)
     assert same_bits(python, kernel).all()
     if name != "log1p":  # log1p_array is Kahan's formula on log: its own bits, checked for accuracy below
-        assert same_bits(getattr(libm, f"{name}_array")(x), kernel).all()
+        array = getattr(libm, f"{name}_array")
+        assert same_bits(array(x), kernel).all()  # the compiled loop, numba being loaded
+        compiled = libm.COMPILED.pop(name)
+        try:
+            assert same_bits(array(x), kernel).all()  # the NumPy path of a run that never loads numba
+        finally:
+            libm.COMPILED[name] = compiled
 
 
 def test_the_array_fma_is_exact():

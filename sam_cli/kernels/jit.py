@@ -176,3 +176,18 @@ def specialised(factory):
     dispatch directly; numba's `literally` would re-type the kernel on every
     call (0.17 s each)."""
     return functools.cache(factory)
+
+
+@kernel()
+def _exp_loop(x, out):
+    for i in range(x.size):
+        out[i] = libm.exp(x[i])
+
+
+@kernel()
+def _log_loop(x, out):
+    for i in range(x.size):
+        out[i] = libm.log(x[i])
+
+
+libm.COMPILED.update(exp=_exp_loop, log=_log_loop)
