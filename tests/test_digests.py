@@ -12,7 +12,7 @@ How a change of bits is judged:
 - a statistic computed from them (histogram edges and counts, fits, errors,
   exponents, every summary value) may move when its definition or its
   arithmetic is changed on purpose; then regenerate the file with
-  SAM_WRITE_DIGESTS=1 python -m pytest tests/test_digests.py and say why in
+  SAM_WRITE_DIGESTS=1 python -m pytest -n 0 tests/test_digests.py and say why in
   the commit.
 Either way the test fails and names the datasets that moved.
 
@@ -32,6 +32,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -76,15 +77,23 @@ def run(case):
     return sam.run(sam.load_spec(config, CASES[case]))
 
 
-def fingerprints():
-    return {case: fingerprint(run(case)) for case in CASES}
+def group_of(case):
+    """The shipped configs, and the matrix by q law: parts the tests may run side by side."""
+    return "configs" if case.startswith("configs/") else case.split()[1]
+
+
+GROUPS = sorted({group_of(case) for case in CASES})
+
+
+def fingerprints(group):
+    return {case: fingerprint(run(case)) for case in CASES if group_of(case) == group}
 
 
 def changes(found):
     """Lines naming what differs from the stored digests, raw data first."""
     stored = json.loads(DIGESTS.read_text())
     raw, statistics = [], []
-    for case in CASES:
+    for case in found:
         old, new = stored.get(case, {}), found[case]
         for key in sorted(set(old) | set(new)):
             if old.get(key) != new.get(key):
@@ -104,20 +113,26 @@ def other_processor_environment(cache):
 
 
 @pytest.mark.slow
-def test_results_have_the_stored_digests():
-    found = fingerprints()
-    if os.environ.get("SAM_WRITE_DIGESTS"):
-        DIGESTS.write_text(json.dumps(found, indent=0, sort_keys=True) + "\n")
+@pytest.mark.parametrize("group", GROUPS)
+def test_results_have_the_stored_digests(group):
+    found = fingerprints(group)
+    if os.environ.get("SAM_WRITE_DIGESTS"):  # run without -n: the groups update one file
+        stored = json.loads(DIGESTS.read_text()) if DIGESTS.exists() else {}
+        DIGESTS.write_text(json.dumps(stored | found, indent=0, sort_keys=True) + "\n")
     differ = changes(found)
     assert not differ, "\n".join(differ)
 
 
 @pytest.mark.slow
-def test_results_are_the_same_on_another_processor(tmp_path):
-    cache = Path(os.environ.get("SAM_GENERIC_CACHE", tmp_path / "numba-generic"))  # CI may keep it between runs
+@pytest.mark.parametrize("group", GROUPS)
+def test_results_are_the_same_on_another_processor(tmp_path, group):
+    from sam_cli.kernels.jit import cache_key
+
+    # one folder of generic kernels for every group and test process of this source (numba's cache is safe to share)
+    cache = Path(tempfile.gettempdir()) / f"sam-generic-kernels-{os.getuid()}-{cache_key()}"
     out = tmp_path / "found.json"
     code = ("import json, sys; sys.path.insert(0, 'tests'); import test_digests as t; "
-            f"json.dump(t.fingerprints(), open({str(out)!r}, 'w'))")
+            f"json.dump(t.fingerprints({group!r}), open({str(out)!r}, 'w'))")
     done = subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).parents[1],
                           env=other_processor_environment(cache), capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-3000:]

@@ -20,6 +20,8 @@ import sam_cli as sam
 
 from test_api import assert_same_results
 
+pytestmark = pytest.mark.xdist_group("slurm")  # one cluster, started once, in one test process
+
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts" / "slurm"
 DAEMONS = ("munged", "slurmctld", "slurmd", "sbatch", "scontrol")
 
