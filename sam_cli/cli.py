@@ -551,6 +551,8 @@ def reproduce(
         found = api.reproduce(file, threads, notify=lambda line: typer.echo(f"note: {line}", err=True))
     except UserError as error:
         fail(error)
+    for line in found.notes:
+        typer.echo(f"note: {line}", err=True)
     compared = f"{found.datasets} datasets and {found.summary_values} summary values"
     if found.identical:
         typer.echo(f"identical: all {compared} of {file} are, bit for bit, those of the rerun")

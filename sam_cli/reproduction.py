@@ -39,6 +39,7 @@ class Comparison:
     differences: list = field(default_factory=list)
     datasets: int = 0
     summary_values: int = 0
+    notes: list = field(default_factory=list)
 
     @property
     def identical(self):
@@ -126,10 +127,22 @@ def _stored_value(value):
     return _plain(np.asarray(_attr(value))[()]) if not isinstance(_attr(value), str) else _attr(value)
 
 
+TARGET_KEYS = ("target_error", "target_statistic", "target_reached", "target_status", "target_rounds",
+               "target_final_error")
+
+
 def compare(path, result, summary, datasets):
-    """The differences between a Result and a file's summary and datasets."""
+    """The differences between a Result and a file's summary and datasets.
+
+    A target run's file holds the spec of its final size, whose run it equals
+    (docs/spec.md); the bookkeeping of the rounds that led there (target_*)
+    is not recomputed by that rerun, and is left out with a note."""
+    notes = []
+    if "target_status" in summary and "target_status" not in result.summary:
+        summary = {k: v for k, v in summary.items() if k not in TARGET_KEYS}
+        notes.append("a target run: rerun at its final size; its target_* bookkeeping is not recomputed")
     out = Comparison(str(path), datasets=len(set(result.datasets) | set(datasets)),
-                     summary_values=len(set(result.summary) | set(summary)))
+                     summary_values=len(set(result.summary) | set(summary)), notes=notes)
     for name in sorted(set(result.datasets) | set(datasets)):
         if name not in datasets or name not in result.datasets:
             where = "the file" if name not in datasets else "the rerun"

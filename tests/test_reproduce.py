@@ -77,6 +77,17 @@ def test_shards_and_a_merged_file_are_rerun_shard_by_shard(tmp_path):
     assert [d.name for d in sam.reproduce(merged).differences] == ["sweep/W"]
 
 
+def test_a_target_run_is_rerun_at_its_final_size(tmp_path):
+    spec = sam.load_spec("configs/silo.toml", {"ensemble.n_silos": 200, "lattice.H": 30,
+                                               "ensemble.target_error": 0.01}, seed=4)
+    path = sam.save(sam.run(spec), tmp_path / "target.h5")
+    found = sam.reproduce(path)
+    assert found.identical and found.notes and "target_*" in found.notes[0]
+    with h5py.File(path, "r+") as f:
+        f["silo/W"][0] = -1.0
+    assert [d.name for d in sam.reproduce(path).differences] == ["silo/W"]
+
+
 def test_bad_input_gets_one_error_line(tmp_path, silo_file):
     not_hdf5 = tmp_path / "x.h5"
     not_hdf5.write_text("not a results file")
