@@ -429,6 +429,8 @@ def _elementwise(function, x, common):
         out = np.empty(flat.size)
         loop(flat, out)
         return out.reshape(x.shape)[()]
+    if x.ndim == 0:
+        return np.float64(function(float(x)))
     out, ok = common(flat)
     for i in np.flatnonzero(~ok):
         out[i] = function(float(flat[i]))
@@ -491,15 +493,31 @@ def log_array(x):
     return _elementwise(log, x, _log_common)
 
 
-def expm1_array(x):
-    """e^x - 1 of every element, accurate for small x: Kahan's (e^x - 1) x / log(e^x)
-    on the bits of `exp` and `log` (within a few units in the last place)."""
-    x = np.asarray(x, dtype=np.float64)
+@jitable
+def expm1(x):
+    """e^x - 1, accurate for small x: Kahan's (e^x - 1) x / log(e^x) on the bits
+    of `exp` and `log` (within a few units in the last place; not glibc's expm1)."""
+    u = exp(x)
+    if u == INF:
+        return INF
+    if u == 0.0:
+        return -1.0
+    if u == 1.0:
+        return x
+    return (u - 1.0) * x / log(u)
+
+
+def _expm1_common(x):
     u = exp_array(x)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         out = np.where(u == 1.0, x, (u - 1.0) * x / log_array(u))
     out = np.where(u == 0.0, -1.0, out)
-    return np.where(u == INF, INF, out)[()]
+    return np.where(u == INF, INF, out), np.ones(x.shape, dtype=bool)
+
+
+def expm1_array(x):
+    """expm1 of every element (the bits of `expm1`)."""
+    return _elementwise(expm1, x, _expm1_common)
 
 
 def log1p_array(x):

@@ -171,7 +171,7 @@ def fit_janssen(profile):
     n1 = np.arange(1, y.size + 1, dtype=np.float64)
 
     def best(log_lam):
-        f = -expm1_array(-n1 / libm.exp(log_lam))
+        f = -expm1_array(-n1 / exp_array(log_lam))
         w_sat = (f * y).sum() / (f * f).sum()
         r = y - w_sat * f
         return w_sat, (r * r).sum()  # as np.sum(r**2), without its Python overhead
@@ -185,7 +185,7 @@ def fit_janssen(profile):
     log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], libm.log(0.05), libm.log(1e4 * y.size), f_grid=on_grid)
     if at_edge:
         return np.nan, np.nan, "no saturation inside the silo"
-    return best(log_lam)[0], float(libm.exp(log_lam)), "ok"
+    return best(log_lam)[0], float(exp_array(log_lam)), "ok"
 
 
 def truncated_power_law_mle(x, lo, hi):
@@ -231,7 +231,7 @@ def truncated_power_law_mle(x, lo, hi):
         var = 1 / (r * r)
     else:
         em1 = _expm1(rt)
-        var = 1 / (r * r) - T * T * libm.exp(rt) / (em1 * em1)
+        var = 1 / (r * r) - T * T * exp_array(rt) / (em1 * em1)
     return 1.0 + r, (1 / math.sqrt(n * var) if var > 0 else np.nan)
 
 
@@ -252,7 +252,7 @@ def fit_discrete_power_law(k, k_min, k_max):
     def negloglike(x):  # per sample
         a = -x * log_support
         top = a.max()
-        return x * mean_log + top + libm.log(np.sum(exp_array(a - top)))
+        return x * mean_log + top + log_array(np.sum(exp_array(a - top)))
 
     x = _golden_minimum(negloglike, -5.0, 10.0)
     h = 1e-4
@@ -380,7 +380,7 @@ def _bin_log_mass(s, start, width):
     else:
         log_mass = log_array(width)
     top = log_mass.max()
-    return log_mass - (top + libm.log(exp_array(log_mass - top).sum()))
+    return log_mass - (top + log_array(exp_array(log_mass - top).sum()))
 
 
 def fit_power_tail(counts, edges, v_min, v_max=np.inf):

@@ -13,14 +13,14 @@ from numba import njit
 import sam_cli.kernels.jit  # noqa: F401 (gives numba fma, as_bits, from_bits)
 from sam_cli import libm
 
-FUNCTIONS = ("exp", "log", "log1p")
+FUNCTIONS = ("exp", "log", "log1p", "expm1")  # the first three are glibc's
 
 
 def arguments(name, n, seed=5):
     """Arguments over the whole domain, the near-1 and tiny ranges, the edges and the specials."""
     rng = np.random.default_rng(seed)
     special = [0.0, -0.0, 1.0, -1.0, np.inf, -np.inf, 5e-324, 2.2250738585072014e-308, 1e-300, 1e300]
-    if name == "exp":
+    if name in ("exp", "expm1"):
         x = [rng.uniform(-746, 710, n), rng.uniform(-1, 1, n), rng.uniform(-1e-15, 1e-15, n // 10),
              [512.0, -512.0, 1023.9, -1024.0, 709.78, -745.13, -708.4, 5.551115123125783e-17]]
     elif name == "log":
@@ -35,7 +35,8 @@ def arguments(name, n, seed=5):
 def _in_kernel(which, x):
     out = np.empty(x.size)
     for i in range(x.size):
-        out[i] = libm.exp(x[i]) if which == 0 else (libm.log(x[i]) if which == 1 else libm.log1p(x[i]))
+        v = x[i]
+        out[i] = libm.exp(v) if which == 0 else libm.log(v) if which == 1 else libm.log1p(v) if which == 2 else libm.expm1(v)
     return out
 
 
@@ -106,7 +107,7 @@ def _glibc_with_fma():
     return ""
 
 
-@pytest.mark.parametrize("name", FUNCTIONS)
+@pytest.mark.parametrize("name", FUNCTIONS[:3])
 def test_the_bits_are_glibcs_fma_build(name):
     reason = _glibc_with_fma()
     if reason:

@@ -190,4 +190,10 @@ def _log_loop(x, out):
         out[i] = libm.log(x[i])
 
 
-libm.COMPILED.update(exp=_exp_loop, log=_log_loop)
+@kernel()
+def _expm1_loop(x, out):
+    for i in range(x.size):
+        out[i] = libm.expm1(x[i])
+
+
+libm.COMPILED.update(exp=_exp_loop, log=_log_loop, expm1=_expm1_loop)
