@@ -410,9 +410,10 @@ def _fma_array(a, b, c):
     err = ((ahi * bhi - p) + ahi * blo + alo * bhi) + alo * blo  # a b = p + err exactly
     th, tl = _two_sum(c, p)
     v, rest = _two_sum(tl, err)
-    even = (v.view(np.int64) & 1) == 0
-    v = np.where((rest != 0.0) & even, np.nextafter(v, np.where(rest > 0.0, INF, -INF)), v)  # v rounded to odd
-    return th + v
+    # v rounded to odd: where inexact with an even last bit, one step towards rest (v != 0 there)
+    bits = np.asarray(v, dtype=np.float64).view(np.int64)
+    step = np.where((rest > 0.0) == (v > 0.0), 1, -1) * ((rest != 0.0) & ((bits & 1) == 0))
+    return th + (bits + step).view(np.float64)
 
 
 COMPILED = {}  # name -> loop(x, out) compiled by numba, filled by sam_cli.kernels.jit once numba is loaded
@@ -450,12 +451,9 @@ def _exp_common(x):
     return _fma_array(scale, tmp, scale), ok
 
 
-def _log_common(x):
-    ok = (x >= 2.2250738585072014e-308) & (x < INF) & (x != 1.0)
-    x = np.where(ok, x, 2.0)
-    near = (x >= 0.9375) & (x < 1.064697265625)
-    # the series near 1
-    r = np.where(near, x - 1.0, 0.0)
+def _log_series(x):
+    """log near 1: the series in r = x - 1."""
+    r = x - 1.0
     r2 = r * r
     r3 = r * r2
     inner = _fma_array(r3, _B[10], _fma_array(r2, _B[9], _fma_array(r, _B[8], _B[7])))
@@ -465,8 +463,11 @@ def _log_common(x):
     rhi2 = rhi * rhi
     hi = _fma_array(rhi2, _B[0], r)
     lo = _fma_array(_B[0] * (r - rhi), rhi + r, _fma_array(rhi2, _B[0], r - hi))
-    series = hi + _fma_array(bracket, r3, lo)
-    # the table elsewhere
+    return hi + _fma_array(bracket, r3, lo)
+
+
+def _log_table(x):
+    """log of positive normal x elsewhere: the table."""
     ix = x.view(np.int64)
     tmp = ix - 0x3FE6000000000000
     i = (tmp >> 45) & 127
@@ -479,8 +480,17 @@ def _log_common(x):
     lo = _fma_array(kd, _LN2LO, t1 - hi + r)
     r2 = r * r
     p = _fma_array(r2, _fma_array(r, _A[4], _A[3]), _fma_array(r, _A[2], _A[1]))
-    table = _fma_array(r * r2, p, _fma_array(r2, _A[0], lo)) + hi
-    return np.where(near, series, table), ok
+    return _fma_array(r * r2, p, _fma_array(r2, _A[0], lo)) + hi
+
+
+def _log_common(x):
+    ok = (x >= 2.2250738585072014e-308) & (x < INF) & (x != 1.0)
+    x = np.where(ok, x, 2.0)
+    near = (x >= 0.9375) & (x < 1.064697265625)
+    out = np.empty(x.shape)
+    out[near] = _log_series(x[near])
+    out[~near] = _log_table(x[~near])
+    return out, ok
 
 
 def exp_array(x):
