@@ -13,6 +13,7 @@ sam_cli.UserError, whose message is the command line's error line. A
 walk-through is in docs/notebook.md.
 """
 
+import math
 import os
 import sys
 import time
@@ -49,6 +50,19 @@ def set_threads(threads):
     return threads
 
 
+def check_checkpoint_every(seconds, where="checkpoint_every"):
+    """Seconds between checkpoints: a finite number >= 0 (0: only when signalled)."""
+    if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not (math.isfinite(seconds) and seconds >= 0):
+        raise UserError(COMMAND_LINE, where, f"{seconds!r}: must be a finite number of seconds >= 0 (0: only when signalled)")
+
+
+def check_no_checkpoint(checkpoint):
+    """Refuse to start afresh over the checkpoint of an unfinished run: its work would be lost."""
+    if Path(checkpoint).exists():
+        raise UserError(checkpoint, "(file)", "the checkpoint of an unfinished run of this output is there: "
+                        "continue it with --resume (resume=True), or delete it to start over")
+
+
 class Stopped(Exception):
     """A run stopped by a signal after writing its checkpoint."""
 
@@ -78,10 +92,22 @@ def run(spec, threads=None, progress=False, *, shard=None, checkpoint=None, chec
     from sam_cli.experiments.target import run_to_target, target_of
     from sam_cli.progress import reporter
 
+    from sam_cli import shards
+
     if not isinstance(spec, specs.Experiment):
         spec = load_spec(spec)
     if spec.seed is None:
         spec = specs.resolve(spec)
+    if shard is not None:
+        shard = shards.check_shard(shard)
+    check_checkpoint_every(checkpoint_every)
+    if resume and checkpoint is None:
+        raise UserError(COMMAND_LINE, "resume", "resume=True needs checkpoint=PATH, the checkpoint to continue")
+    if target_of(spec) is not None and (shard is not None or checkpoint is not None or resume or stop is not None):
+        raise UserError(spec.source, "target_error", "a run to a target error sizes itself: it takes no shard, "
+                        "checkpoint, resume or stop (give a fixed size)")
+    if checkpoint is not None and not resume:
+        check_no_checkpoint(checkpoint)
     n_threads = set_threads(threads)
     memory.check(spec, spec.source, n_threads)
     start = time.perf_counter()
@@ -191,6 +217,9 @@ def merge(paths, partial=False, check_memory=None):
     from sam_cli import spec as specs
 
     heads = []
+    paths = list(paths)
+    if not paths:
+        raise UserError(COMMAND_LINE, "shards", "no shard files given")
     for path in paths:
         root, _, _ = store.read_info(path)
         if "shard_count" not in root or root.get("checkpoint"):
@@ -210,7 +239,8 @@ def merge(paths, partial=False, check_memory=None):
     n = int(first["shard_count"])
     missing = sorted(set(range(1, n + 1)) - {k for k, _, _ in heads})
     if missing and not partial:
-        raise UserError(heads[0][1], "shard_count", f"shards {', '.join(map(str, missing))} of {n} are missing (--partial merges what is there)")
+        raise UserError(heads[0][1], "shard_count", f"{len(missing)} of {n} shards are missing: {shards.ranges_text(missing)} "
+                        "(--partial merges what is there)")
     spec = specs.validate(tomllib.loads(first["spec_toml"]), heads[0][1])
     if check_memory is not None:
         check_memory(spec, heads[0][1])

@@ -22,6 +22,7 @@ import csv
 import hashlib
 import io
 import itertools
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -130,7 +131,7 @@ def task_index(text, campaign):
         from sam_cli.shards import slurm_array_task
 
         k = slurm_array_task("--task")[0]
-    elif text.isdigit():
+    elif re.fullmatch(r"[0-9]+", text):  # ASCII digits only: str.isdigit accepts what int refuses
         k = int(text)
     else:
         raise UserError(COMMAND_LINE, "--task", f"{text!r}: expected a point index K or slurm")

@@ -5,6 +5,7 @@ numba, h5py and the experiments are imported inside the commands, so that
 """
 
 import math
+import re
 import signal
 import sys
 from pathlib import Path
@@ -93,7 +94,7 @@ class _Signals:
 
 def parse_shard(text):
     """--shard K/N, or `slurm`: K and N from the array task's environment."""
-    from sam_cli.shards import slurm_array_task
+    from sam_cli.shards import check_shard, slurm_array_task
 
     if text is None:
         return None
@@ -101,13 +102,11 @@ def parse_shard(text):
         k, n = slurm_array_task("--shard", need_count=True)
         k += 1
     else:
-        k_text, sep, n_text = text.partition("/")
-        if not (sep and k_text.isdigit() and n_text.isdigit()):
+        match = re.fullmatch(r"([0-9]+)/([0-9]+)", text)  # ASCII digits: str.isdigit accepts what int refuses
+        if not match:
             raise UserError(COMMAND_LINE, "--shard", f"{text!r}: expected K/N (for example 3/8) or slurm")
-        k, n = int(k_text), int(n_text)
-    if not 1 <= k <= n:
-        raise UserError(COMMAND_LINE, "--shard", f"shard {k} of {n}: need 1 <= K <= N")
-    return k, n
+        k, n = int(match.group(1)), int(match.group(2))
+    return check_shard((k, n), "--shard")
 
 
 def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, plot, report,
@@ -122,8 +121,7 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
     if target and (shard or resume):
         raise UserError(spec.source, "ensemble.target_error" if kind != "stickslip" else "scan.target_error",
                         "a run to a target error sizes itself: it cannot be sharded or resumed (give a fixed size)")
-    if checkpoint_every < 0:
-        raise UserError(COMMAND_LINE, "--checkpoint-every", "must be >= 0 seconds (0: only when signalled)")
+    api.check_checkpoint_every(checkpoint_every, "--checkpoint-every")
     path = Path(spec.output.path)
     store.check_output_path(path, force)
     checkpoint = None if target else api.checkpoint_path(path)
@@ -134,7 +132,7 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
     with _Signals(keep_work=not target) as signals:
         try:
             result = api.run(spec, threads, progress=not quiet, shard=shard, checkpoint=checkpoint,
-                             checkpoint_every=checkpoint_every, resume=resume, stop=signals.stopped)
+                             checkpoint_every=checkpoint_every, resume=resume, stop=None if target else signals.stopped)
             signals.writing = True
             api.save(result, path, cancel=signals.stopped)
         except (KeyboardInterrupt, Interrupted):

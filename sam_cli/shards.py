@@ -68,6 +68,38 @@ def remaining(assigned, part):
     return out
 
 
+MAX_SHARDS = 100_000  # more shards than any cluster array; merge lists what is missing by ranges
+
+
+def check_shard(shard, where="shard"):
+    """(k, n) as two ints with 1 <= k <= n <= MAX_SHARDS, else UserError."""
+    from sam_cli.errors import COMMAND_LINE, UserError
+
+    try:
+        k, n = shard
+    except (TypeError, ValueError):
+        raise UserError(COMMAND_LINE, where, f"{shard!r}: expected (K, N)") from None
+    if isinstance(k, bool) or isinstance(n, bool) or not (isinstance(k, int) and isinstance(n, int)):
+        raise UserError(COMMAND_LINE, where, f"{shard!r}: K and N must be integers")
+    if not 1 <= k <= n:
+        raise UserError(COMMAND_LINE, where, f"shard {k} of {n}: need 1 <= K <= N")
+    if n > MAX_SHARDS:
+        raise UserError(COMMAND_LINE, where, f"{n} shards: at most {MAX_SHARDS}")
+    return k, n
+
+
+def ranges_text(numbers, most=10):
+    """Sorted integers as '1-4, 7, 9-12' (the first `most` runs, then how many more)."""
+    runs = []
+    for x in numbers:
+        if runs and x == runs[-1][1] + 1:
+            runs[-1][1] = x
+        else:
+            runs.append([x, x])
+    text = ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in runs[:most])
+    return text + (f" and {len(runs) - most} more ranges" if len(runs) > most else "")
+
+
 def shard_ranges(sizes, k, n):
     """Shard k of n (1-based) of axes of the given sizes: a contiguous slice
     of each axis, [floor((k-1) size / n), floor(k size / n)); a `step`

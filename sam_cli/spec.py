@@ -419,6 +419,8 @@ def parse_override(text):
         value = tomllib.loads(f"v = {raw.strip()}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw.strip()
+    except RecursionError:
+        raise SpecError(COMMAND_LINE, f"--set {key}", "value nested too deeply") from None
     return key, value
 
 
@@ -476,6 +478,8 @@ def read_toml(path):
         at = re.search(r"\(at line (\d+), column \d+\)", str(exc))
         where = f"line {at.group(1)}" if at else ""
         raise SpecError(path, where, f"malformed TOML: {exc}") from None
+    except RecursionError:
+        raise SpecError(path, "", "malformed TOML: arrays or tables nested too deeply") from None
 
 
 DICT_SOURCE = "(spec dict)"
@@ -497,6 +501,8 @@ def resolve(spec, seed=None, out=None, draw_seed=True):
     `draw_seed`), H and b both set, output path set."""
     spec = spec.model_copy(deep=True)
     if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+            raise SpecError(COMMAND_LINE, "--seed", f"{seed!r}: must be an integer from 0 to 2^63 - 1")
         spec.seed = seed
     if spec.seed is None and draw_seed:
         spec.seed = secrets.randbelow(2**63)

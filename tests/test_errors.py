@@ -40,6 +40,17 @@ def option_case(args, source, key):
     return lambda tmp: (args(tmp), source(tmp), key)
 
 
+def _unfinished_checkpoint(tmp):
+    (tmp / "out.h5.partial").write_text("the work of an interrupted run")
+    return ["silo", "-c", write(tmp, SILO)], tmp / "out.h5.partial", "(file)"
+
+
+def _campaign(tmp):
+    write(tmp, SILO, "base.toml")
+    return write(tmp, f'kind = "campaign"\nbase = "base.toml"\n[grid]\n"arching.R_c" = [0.3, 0.5]\n'
+                      f'[output]\ndir = "{tmp / "camp"}"\n', "c.toml")
+
+
 def _existing_output(tmp):
     (tmp / "out.h5").write_text("")
     return ["silo", "-c", write(tmp, SILO)], tmp / "out.h5", "output.path"
@@ -86,6 +97,29 @@ CASES = {
         lambda tmp: tmp / "spec.toml", "ensemble.target_error"),
     "info, not a sam file": option_case(lambda tmp: ["info", write(tmp, "hello", "x.h5")], lambda tmp: tmp / "x.h5", "(file)"),
     "info, missing file": option_case(lambda tmp: ["info", tmp / "no.h5"], lambda tmp: tmp / "no.h5", "(file)"),
+    "seed below 0": option_case(lambda tmp: ["silo", "-c", write(tmp, SILO), "--seed", "-1"],
+                                lambda tmp: "command line", "--seed"),
+    "seed of 2^64": option_case(lambda tmp: ["silo", "-c", write(tmp, SILO), "--seed", "18446744073709551616"],
+                                lambda tmp: "command line", "--seed"),
+    "shard in superscript digits": option_case(lambda tmp: ["silo", "-c", write(tmp, SILO), "--shard", "\u00b2/3"],
+                                               lambda tmp: "command line", "--shard"),
+    "shard in Arabic-Indic digits": option_case(lambda tmp: ["silo", "-c", write(tmp, SILO), "--shard", "\u0661/\u0663"],
+                                                lambda tmp: "command line", "--shard"),
+    "a million shards": option_case(lambda tmp: ["silo", "-c", write(tmp, SILO), "--shard", "1/1000000"],
+                                    lambda tmp: "command line", "--shard"),
+    "checkpoint every nan seconds": option_case(
+        lambda tmp: ["silo", "-c", write(tmp, SILO), "--checkpoint-every", "nan"], lambda tmp: "command line",
+        "--checkpoint-every"),
+    "checkpoint every inf seconds": option_case(
+        lambda tmp: ["silo", "-c", write(tmp, SILO), "--checkpoint-every", "inf"], lambda tmp: "command line",
+        "--checkpoint-every"),
+    "a new run over an unfinished checkpoint": _unfinished_checkpoint,
+    "TOML nested 50 000 deep": spec_case("v = " + "[" * 50_000 + "]" * 50_000 + "\n", "(file)"),
+    "--set nested 50 000 deep": option_case(
+        lambda tmp: ["silo", "-c", write(tmp, SILO), "--set", "x=" + "[" * 50_000 + "]" * 50_000],
+        lambda tmp: "command line", "--set x"),
+    "campaign task in superscript digits": option_case(
+        lambda tmp: ["campaign", "run", "-c", _campaign(tmp), "--task", "\u00b2"], lambda tmp: "command line", "--task"),
     "plot, bad format": option_case(lambda tmp: ["plot", tmp / "x.h5", "--format", "gif"],
                                     lambda tmp: "command line", "--format"),
 }
@@ -130,3 +164,42 @@ def test_info_refuses_an_hdf5_file_that_is_not_sam_results(tmp_path):
     result = runner.invoke(app, ["info", str(plain)])
     assert result.exit_code == 2
     assert result.stderr.strip() == f"error: {plain}: (file): not a sam results file (no sam_format_version attribute)"
+
+
+def test_the_api_raises_user_errors_for_bad_arguments(tmp_path):
+    """What the command line refuses, the API refuses with the same kind of line."""
+    spec = sam.load_spec(write(tmp_path, SILO))
+    target = sam.load_spec(write(tmp_path, SILO, "target.toml"), {"ensemble.target_error": 0.1})
+    (tmp_path / "left.partial").write_text("work")
+    bad = {
+        "no shards to merge": (lambda: sam.merge([]), "shards"),
+        "shard 0 of 3": (lambda: sam.run(spec, shard=(0, 3)), "shard"),
+        "shard 1 of 0": (lambda: sam.run(spec, shard=(1, 0)), "shard"),
+        "shard of floats": (lambda: sam.run(spec, shard=(1.5, 3)), "shard"),
+        "shard as text": (lambda: sam.run(spec, shard="1/3"), "shard"),
+        "shard of 10^6": (lambda: sam.run(spec, shard=(1, 10**6)), "shard"),
+        "resume without a checkpoint": (lambda: sam.run(spec, resume=True), "resume"),
+        "checkpoint every nan": (lambda: sam.run(spec, checkpoint=tmp_path / "c.partial",
+                                                 checkpoint_every=float("nan")), "checkpoint_every"),
+        "a checkpoint left by another run": (lambda: sam.run(spec, checkpoint=tmp_path / "left.partial"), "(file)"),
+        "seed -1": (lambda: sam.load_spec(write(tmp_path, SILO), seed=-1), "--seed"),
+        "seed 2^63": (lambda: sam.load_spec(write(tmp_path, SILO), seed=2**63), "--seed"),
+        "seed 1.5": (lambda: sam.load_spec(write(tmp_path, SILO), seed=1.5), "--seed"),
+        "target run with a shard": (lambda: sam.run(target, shard=(1, 2)), "target_error"),
+        "target run with a checkpoint": (lambda: sam.run(target, checkpoint=tmp_path / "t.partial"), "target_error"),
+        "target run with resume": (lambda: sam.run(target, checkpoint=tmp_path / "t.partial", resume=True), "target_error"),
+    }
+    for name, (call, key) in bad.items():
+        with pytest.raises(sam.UserError) as info:
+            call()
+        assert f": {key}: " in str(info.value), (name, str(info.value))
+    assert (tmp_path / "left.partial").read_text() == "work"
+    assert not (tmp_path / "c.partial").exists() and not (tmp_path / "t.partial").exists()
+
+
+def test_merge_names_the_missing_shards_by_ranges(tmp_path):
+    spec = sam.load_spec(write(tmp_path, SILO))
+    one = sam.save(sam.run(spec, shard=(3, 100_000)), tmp_path / "one.h5")
+    with pytest.raises(sam.UserError) as info:
+        sam.merge([one])
+    assert str(info.value).endswith("99999 of 100000 shards are missing: 1-2, 4-100000 (--partial merges what is there)")

@@ -64,7 +64,7 @@ def test_merge_refuses_what_is_not_one_complete_run(tmp_path):
     whole = sam.save(sam.run(spec), tmp_path / "whole.h5")
     out = tmp_path / "m.h5"
     cases = [
-        ([a1, a2], f"{a1}: shard_count: shards 3 of 3 are missing"),
+        ([a1, a2], f"{a1}: shard_count: 1 of 3 shards are missing: 3 "),
         ([a1, a2, a2], "shard_index: shard 2 is given twice"),
         ([a1, other, a3], f"{other}: spec_id: "),
         ([a1, whole], f"{whole}: (file): not a shard"),
