@@ -197,9 +197,10 @@ def _read_checkpoint(spec, path, shard):
     if not root.get("checkpoint"):
         raise UserError(path, "(file)", "not a sam checkpoint")
     if root.get("spec_id") != specs.spec_id(spec):
-        raise UserError(path, "spec_id", "the checkpoint is of another spec (or seed): run without --resume")
+        raise UserError(path, "spec_id", "the checkpoint is of another spec (or seed): delete it to start this one afresh")
     if root.get("software_version") != __version__:
-        raise UserError(path, "software_version", f"the checkpoint was written by sam {root.get('software_version')}, this is {__version__}")
+        raise UserError(path, "software_version", f"the checkpoint was written by sam {root.get('software_version')}, "
+                        f"this is {__version__}: finish it with that version, or delete it to start afresh")
     if (root.get("shard_index"), root.get("shard_count"), bool(root.get("sharded"))) != (*(shard or (1, 1)), shard is not None):
         raise UserError(path, "shard", "the checkpoint is of another shard")
     return shards.from_datasets({name: ds.data for name, ds in datasets.items()})
@@ -224,7 +225,10 @@ def merge(paths, partial=False, check_memory=None):
         root, _, _ = store.read_info(path)
         if "shard_count" not in root or root.get("checkpoint"):
             raise UserError(path, "(file)", "not a shard: an unsharded results file or a checkpoint (run with --shard K/N)")
-        heads.append((int(root["shard_index"]), Path(path), root))
+        index, count = root.get("shard_index"), root.get("shard_count")
+        if isinstance(index, bool) or not isinstance(index, int) or isinstance(count, bool) or not isinstance(count, int):
+            raise UserError(path, "shard_index", f"shard {index!r} of {count!r}: not integers (a damaged or edited file)")
+        heads.append((index, Path(path), root))
     heads.sort(key=lambda head: head[0])
     first = heads[0][2]
     for k, path, root in heads:
@@ -276,8 +280,11 @@ def reproduce(path, threads=None, notify=None):
     from sam_cli import reproduction as rep
     from sam_cli import store
 
-    root, summary, datasets = store.read_results(path)
-    for line in rep.version_notes(root):
+    root, summary, datasets = store.read_results(path, check=False)  # an edited file is what it is there to show
+    notes = rep.version_notes(root)
+    if store.checksum_status(path) == "differs":
+        notes.append("the file changed since sam wrote it (its SHA-256 differs); the comparison shows where")
+    for line in notes:
         if notify is not None:
             notify(line)
     result = rep.rerun(path, root, threads)

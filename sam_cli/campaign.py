@@ -22,6 +22,7 @@ import csv
 import hashlib
 import io
 import itertools
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -53,6 +54,9 @@ class Campaign:
     text: str  # the campaign file as given
 
 
+MAX_POINTS = 10_000  # a campaign's points; each is one results file
+
+
 def load_campaign(path):
     """Read and validate a campaign and every one of its points."""
     path = Path(path)
@@ -69,7 +73,10 @@ def load_campaign(path):
         base_data = base
     else:
         raise SpecError(path, "base", "required: a spec file (relative to this one) or a [base] table")
-    grid = dict(data.get("grid") or {})
+    grid = data.get("grid") or {}
+    if not isinstance(grid, dict):
+        raise SpecError(path, "grid", "must be a table: [grid] with a list of values for each spec key")
+    grid = dict(grid)
     pair = grid.pop("zip", False)
     if not isinstance(pair, bool):
         raise SpecError(path, "grid.zip", "must be true or false")
@@ -81,9 +88,14 @@ def load_campaign(path):
     lengths = {len(v) for v in grid.values()}
     if pair and len(lengths) > 1:
         raise SpecError(path, "grid.zip", f"zip = true needs lists of one length; got {sorted(lengths)}")
+    count = lengths.pop() if pair else math.prod(len(v) for v in grid.values())
+    if count > MAX_POINTS:  # before validating any: that alone would take minutes
+        raise SpecError(path, "grid", f"{count} points: at most {MAX_POINTS} (split the campaign)")
     output = data.get("output") or {}
     if not isinstance(output, dict) or set(output) - {"dir"}:
         raise SpecError(path, "output", "takes one key, dir")
+    if not isinstance(output.get("dir", ""), str):
+        raise SpecError(path, "output.dir", "must be a folder name (a string)")
     folder = Path(output.get("dir") or Path("results") / path.stem)
     keys = list(grid)
     combos = zip(*grid.values()) if pair else itertools.product(*grid.values())

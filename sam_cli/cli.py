@@ -420,7 +420,10 @@ def campaign_gather(
 
     try:
         plan = campaigns.load_campaign(config)
+        if out.suffix != ".h5":
+            raise UserError(out, "--out", "the table is HDF5, its CSV is written beside it: give a name ending in .h5")
         store.check_output_path(out, force)
+        store.check_output_path(out.with_suffix(".csv"), force)
         result = campaigns.gather(plan)
         result.provenance = store.provenance("campaign", plan.points[0].spec, plan.text, campaigns.campaign_id(plan),
                                              0.0, 1)

@@ -29,15 +29,10 @@ def require_matplotlib():
 
 
 def _read(path):
-    import h5py
+    from sam_cli.store import read_results
 
-    from sam_cli.store import read_info
-
-    root, summary, _ = read_info(path)
-    data = {}
-    with h5py.File(path, "r") as f:
-        f.visititems(lambda name, obj: data.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
-    return root, summary, data
+    root, summary, datasets = read_results(path)
+    return root, summary, {name: ds.data for name, ds in datasets.items()}
 
 
 def _new(plt, root, title, size=(5.2, 3.8)):
@@ -394,6 +389,10 @@ def plot_file(path, out_dir=None, fmt="png", x=None, y=None):
     the statistic y against the parameter x); returns the paths."""
     path = Path(path)
     root, summary, data = _read(path)
+    if root.get("checkpoint"):
+        raise UserError(path, "(file)", "a checkpoint, not a results file: finish its run with --resume, then plot that")
+    if root.get("shard_count") and not root.get("shards"):
+        raise UserError(path, "(file)", "a shard: merge the shards (sam merge), then plot the merged file")
     if root.get("kind") == "campaign":
         if x is None or y is None:
             raise UserError(COMMAND_LINE, "--x" if x is None else "--y",

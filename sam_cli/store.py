@@ -2,9 +2,14 @@
 
 Layout (documented in docs/results-format.md): root attributes say what made
 the file; every dataset carries `unit` and `description` attributes;
-`/summary` holds the scalar results as attributes.
+`/summary` holds the scalar results as attributes. The file's first 512
+bytes are an HDF5 user block, which HDF5 never parses: `sam` writes there the
+SHA-256 of the rest of the file, and checks it before HDF5 opens the file, so
+that a damaged file (a copy cut short, zeroed blocks) is refused at once
+instead of read wrongly or hanging HDF5.
 """
 
+import hashlib
 import os
 import platform
 import sys
@@ -18,6 +23,8 @@ from sam_cli import __version__
 from sam_cli.errors import Interrupted, UserError
 
 FORMAT_VERSION = 1
+USERBLOCK = 512
+CHECKSUM_TAG = b"sam results, SHA-256 of the bytes after the first 512: "
 PROVENANCE_KEYS = (
     "kind", "sam_format_version", "software_version", "spec_id", "seed", "created",
     "wall_seconds", "threads", "python_version", "numpy_version", "numba_version",
@@ -96,7 +103,7 @@ def write_results(path, result, root_attrs, cancel=None):
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        with h5py.File(tmp, "w") as f:
+        with h5py.File(tmp, "w", userblock_size=USERBLOCK) as f:
             for key, value in root_attrs.items():
                 f.attrs[key] = _attr(value)
             for name, ds in result.datasets.items():
@@ -118,8 +125,7 @@ def write_results(path, result, root_attrs, cancel=None):
             for key, value in result.summary.items():
                 summary.attrs[key] = _attr(value)
             f.flush()
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
+        stamp_checksum(tmp)
         check()
         os.replace(tmp, path)
     except BaseException:
@@ -127,13 +133,57 @@ def write_results(path, result, root_attrs, cancel=None):
         raise
 
 
-def read_results(path):
-    """A results file read back: (root attributes, summary, {path: Dataset})."""
+def _digest(path):
+    """SHA-256 (hex) of a file's bytes after its user block."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        fh.seek(USERBLOCK)
+        while chunk := fh.read(1 << 20):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def stamp_checksum(path):
+    """Write the SHA-256 of the file after its user block into the user block, and sync."""
+    header = CHECKSUM_TAG + _digest(path).encode() + b"\n"
+    with open(path, "r+b") as fh:
+        fh.write(header.ljust(USERBLOCK, b"\0"))
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def checksum_status(path):
+    """'ok', 'none' (a file without sam's checksum: written before it, or not by sam) or 'differs'."""
+    with open(path, "rb") as fh:
+        head = fh.read(USERBLOCK)
+    if not head.startswith(CHECKSUM_TAG):
+        return "none"
+    stored = head[len(CHECKSUM_TAG):].split(b"\n", 1)[0].decode("ascii", "replace")
+    return "ok" if stored == _digest(path) else "differs"
+
+
+def verify(path):
+    """Refuse (UserError) a file whose checksum differs from the one sam wrote."""
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(path, "", "file not found")
+    if checksum_status(path) == "differs":
+        raise UserError(path, "", "damaged or changed since sam wrote it: its SHA-256 differs from the one "
+                                  "stored in it (a copy cut short, a disk error, or an edit)")
+
+
+def _unreadable(path, exc):
+    return UserError(path, "", f"cannot be read as a results file: {type(exc).__name__}: {exc}")
+
+
+def read_results(path, check=True):
+    """A results file read back: (root attributes, summary, {path: Dataset});
+    with `check`, a file whose checksum differs is refused first."""
     import h5py
 
     from sam_cli.experiments import Dataset
 
-    root, summary, _ = read_info(path)
+    root, summary, _ = read_info(path, check)
     datasets = {}
 
     def visit(name, obj):
@@ -146,29 +196,38 @@ def read_results(path):
             datasets[name] = Dataset(data, _plain(obj.attrs.get("unit", "")), _plain(obj.attrs.get("description", "")),
                                      attrs, resizable)
 
-    with h5py.File(path, "r") as f:
-        f.visititems(visit)
+    try:
+        with h5py.File(path, "r") as f:
+            f.visititems(visit)
+    except (OSError, RuntimeError, KeyError, ValueError) as exc:  # damage that no checksum caught
+        raise _unreadable(path, exc) from None
     return root, summary, datasets
 
 
-def read_info(path):
-    """Root attributes and summary of a sam results file (as Python values)."""
+def read_info(path, check=True):
+    """Root attributes and summary of a sam results file (as Python values);
+    with `check`, a file whose checksum differs is refused first."""
     import h5py
 
     path = Path(path)
-    if not path.is_file():
+    if check:
+        verify(path)
+    elif not path.is_file():
         raise UserError(path, "", "file not found")
     try:
         f = h5py.File(path, "r")
     except OSError:
         raise UserError(path, "", "not an HDF5 file") from None
-    with f:
-        if "sam_format_version" not in f.attrs:
-            raise UserError(path, "", "not a sam results file (no sam_format_version attribute)")
-        root = {k: _plain(v) for k, v in f.attrs.items()}
-        summary = {k: _plain(v) for k, v in f["summary"].attrs.items()} if "summary" in f else {}
-        datasets = []
-        f.visititems(lambda name, obj: datasets.append((name, obj.shape)) if isinstance(obj, h5py.Dataset) else None)
+    try:
+        with f:
+            if "sam_format_version" not in f.attrs:
+                raise UserError(path, "", "not a sam results file (no sam_format_version attribute)")
+            root = {k: _plain(v) for k, v in f.attrs.items()}
+            summary = {k: _plain(v) for k, v in f["summary"].attrs.items()} if "summary" in f else {}
+            datasets = []
+            f.visititems(lambda name, obj: datasets.append((name, obj.shape)) if isinstance(obj, h5py.Dataset) else None)
+    except (OSError, RuntimeError, KeyError, ValueError) as exc:
+        raise _unreadable(path, exc) from None
     return root, summary, datasets
 
 

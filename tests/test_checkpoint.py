@@ -94,5 +94,8 @@ def test_a_checkpoint_of_another_spec_or_version_is_refused(tmp_path):
     with h5py.File(f"{out}.partial", "r+") as f:
         f.attrs["software_version"] = "0.0.1"
     result = cli(*args, "--seed", str(spec.seed), "-o", out, "--resume")
+    assert result.exit_code == 2 and "damaged or changed since sam wrote it" in result.stderr  # an edit is noticed
+    sam.store.stamp_checksum(f"{out}.partial")  # as another version of sam would have written it
+    result = cli(*args, "--seed", str(spec.seed), "-o", out, "--resume")
     assert result.exit_code == 2 and "software_version: the checkpoint was written by sam 0.0.1" in result.stderr
     assert len(result.stderr.splitlines()) == 1 and not out.exists()

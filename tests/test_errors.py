@@ -51,6 +51,17 @@ def _campaign(tmp):
                       f'[output]\ndir = "{tmp / "camp"}"\n', "c.toml")
 
 
+def _campaign_text(tmp, grid='"arching.R_c" = [0.3, 0.5]', output=None):
+    write(tmp, SILO, "base.toml")
+    output = output if output is not None else f'dir = "{tmp / "camp"}"'
+    return write(tmp, f'kind = "campaign"\nbase = "base.toml"\n[grid]\n{grid}\n[output]\n{output}\n', "c.toml")
+
+
+def _shard_file(tmp):
+    spec = sam.load_spec(write(tmp, SILO, "base.toml"))
+    return sam.save(sam.run(spec, shard=(1, 2)), tmp / "shard.h5")
+
+
 def _existing_output(tmp):
     (tmp / "out.h5").write_text("")
     return ["silo", "-c", write(tmp, SILO)], tmp / "out.h5", "output.path"
@@ -120,6 +131,25 @@ CASES = {
         lambda tmp: "command line", "--set x"),
     "campaign task in superscript digits": option_case(
         lambda tmp: ["campaign", "run", "-c", _campaign(tmp), "--task", "\u00b2"], lambda tmp: "command line", "--task"),
+    "campaign grid as a string": option_case(
+        lambda tmp: ["campaign", "show", "-c", write(tmp, SILO, "base.toml") and write(
+            tmp, 'kind = "campaign"\nbase = "base.toml"\ngrid = "arching.R_c"\n', "c.toml")],
+        lambda tmp: tmp / "c.toml", "grid"),
+    "campaign output dir as a number": option_case(
+        lambda tmp: ["campaign", "show", "-c", _campaign_text(tmp, output="dir = 5")], lambda tmp: tmp / "c.toml",
+        "output.dir"),
+    "campaign of a million points": option_case(
+        lambda tmp: ["campaign", "show", "-c", _campaign_text(
+            tmp, f'"arching.R_c" = {[i / 100 for i in range(100)]}\n"lattice.L" = {list(range(4, 104))}\n'
+                 f'"ensemble.n_silos" = {list(range(1, 101))}')],
+        lambda tmp: tmp / "c.toml", "grid"),
+    "gather to a .csv name": option_case(
+        lambda tmp: ["campaign", "gather", "-c", _campaign_text(tmp), "-o", tmp / "T.csv"], lambda tmp: tmp / "T.csv",
+        "--out"),
+    "gather over an existing CSV": option_case(
+        lambda tmp: ["campaign", "gather", "-c", _campaign_text(tmp), "-o", tmp / "T.h5"]
+        if write(tmp, "a,b\n1,2\n", "T.csv") else None, lambda tmp: tmp / "T.csv", "output.path"),
+    "plot of a shard": option_case(lambda tmp: ["plot", _shard_file(tmp)], lambda tmp: tmp / "shard.h5", "(file)"),
     "plot, bad format": option_case(lambda tmp: ["plot", tmp / "x.h5", "--format", "gif"],
                                     lambda tmp: "command line", "--format"),
 }
@@ -203,3 +233,47 @@ def test_merge_names_the_missing_shards_by_ranges(tmp_path):
     with pytest.raises(sam.UserError) as info:
         sam.merge([one])
     assert str(info.value).endswith("99999 of 100000 shards are missing: 1-2, 4-100000 (--partial merges what is there)")
+
+
+def damaged_copies(path, folder):
+    """Copies of a results file with 4 KiB zeroed at several offsets, and one cut short."""
+    data = path.read_bytes()
+    out = []
+    for offset in (600, 2048, 4096, 8192, 12288, len(data) // 2, len(data) - 5000):
+        bad = bytearray(data)
+        bad[offset:offset + 4096] = bytes(4096)
+        out.append(folder / f"zeroed_at_{offset}.h5")
+        out[-1].write_bytes(bytes(bad))
+    out.append(folder / "cut_short.h5")
+    out[-1].write_bytes(data[: len(data) * 2 // 3])
+    return out
+
+
+def test_damaged_files_are_refused_at_once_by_every_reader(tmp_path):
+    """merge, info, plot, reproduce's open and campaign gather name a damaged
+    file in one line (its SHA-256 differs) before HDF5 parses it: no
+    traceback, no hang, and no merge of wrong numbers."""
+    spec = sam.load_spec(write(tmp_path, SILO), {"ensemble.n_silos": 3000})
+    shards = [sam.save(sam.run(spec, shard=(k, 2)), tmp_path / f"s{k}.h5") for k in (1, 2)]
+    for bad in damaged_copies(shards[0], tmp_path):
+        for args in (["merge", bad, shards[1], "-o", tmp_path / "m.h5"], ["info", bad], ["plot", bad]):
+            result = runner.invoke(app, [str(a) for a in args])
+            assert result.exit_code == 2 and "Traceback" not in result.output, (bad, args, result.output)
+            assert result.stderr.strip() == (f"error: {bad}: (file): damaged or changed since sam wrote it: its SHA-256 "
+                                             "differs from the one stored in it (a copy cut short, a disk error, or an edit)")
+        with pytest.raises(sam.UserError):
+            sam.open(bad)
+    assert not (tmp_path / "m.h5").exists()
+    assert runner.invoke(app, ["merge", str(shards[0]), str(shards[1]), "-o", str(tmp_path / "m.h5")]).exit_code == 0
+
+
+def test_a_damaged_campaign_point_is_listed_as_invalid(tmp_path):
+    config = _campaign_text(tmp_path)
+    assert runner.invoke(app, ["campaign", "run", "-c", str(config)]).exit_code == 0
+    point = tmp_path / "camp" / "point-001.h5"
+    damaged = damaged_copies(point, tmp_path)[3]
+    point.write_bytes(damaged.read_bytes())
+    result = runner.invoke(app, ["campaign", "gather", "-c", str(config), "-o", str(tmp_path / "T.h5")])
+    assert result.exit_code == 0 and "points not done: 1" in result.stderr, result.output
+    table = sam.open(tmp_path / "T.h5")
+    assert list(table.data["campaign/status"])[1].startswith("invalid: damaged or changed since sam wrote it")

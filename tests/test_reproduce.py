@@ -5,6 +5,7 @@ import pytest
 from typer.testing import CliRunner
 
 import sam_cli as sam
+from sam_cli import store
 from sam_cli.cli import app
 
 runner = CliRunner()
@@ -34,7 +35,8 @@ def test_one_edited_value_is_reported_with_its_dataset(silo_file):
         f["silo/W"][17] *= 1 + 2**-52  # one bit of one value
     done = sam_cli("reproduce", silo_file)
     assert done.exit_code == 1
-    rows = [line.split() for line in done.output.splitlines()]
+    assert done.stderr == "note: the file changed since sam wrote it (its SHA-256 differs); the comparison shows where\n"
+    rows = [line.split() for line in done.stdout.splitlines()]
     assert ["silo/W", "1/300"] == rows[1][:2] and len(rows) == 3, done.output
     assert float(rows[1][3]) > 0  # the relative difference, about 2.2e-16
     assert rows[-1][0] == "different:"
@@ -53,6 +55,7 @@ def test_a_file_of_another_version_says_so_before_running(silo_file, monkeypatch
 
     with h5py.File(silo_file, "r+") as f:
         f.attrs["software_version"] = "0.0.1"
+    store.stamp_checksum(silo_file)  # as that version would have written it
     heard, ran = [], []
     real = api.run
     monkeypatch.setattr(api, "run", lambda *args, **kwargs: ran.append(heard[:]) or real(*args, **kwargs))
