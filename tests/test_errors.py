@@ -57,9 +57,20 @@ def _campaign_text(tmp, grid='"arching.R_c" = [0.3, 0.5]', output=None):
     return write(tmp, f'kind = "campaign"\nbase = "base.toml"\n[grid]\n{grid}\n[output]\n{output}\n', "c.toml")
 
 
-def _shard_file(tmp):
+def _shard_file(tmp, index=None):
     spec = sam.load_spec(write(tmp, SILO, "base.toml"))
-    return sam.save(sam.run(spec, shard=(1, 2)), tmp / "shard.h5")
+    path = sam.save(sam.run(spec, shard=(1, 2)), tmp / "shard.h5")
+    if index is not None:  # a sam file whose attribute is wrong (its checksum made again, as if sam wrote it)
+        with h5py.File(path, "r+") as f:
+            f.attrs["shard_index"] = index
+        sam.store.stamp_checksum(path)
+    return path
+
+
+def _checkpoint_file(tmp):
+    spec = sam.load_spec(write(tmp, SILO, "base.toml"))
+    sam.api.write_checkpoint(spec, sam.run(spec).partial, tmp / "c.h5.partial", None)
+    return tmp / "c.h5.partial"
 
 
 def _existing_output(tmp):
@@ -150,6 +161,15 @@ CASES = {
         lambda tmp: ["campaign", "gather", "-c", _campaign_text(tmp), "-o", tmp / "T.h5"]
         if write(tmp, "a,b\n1,2\n", "T.csv") else None, lambda tmp: tmp / "T.csv", "output.path"),
     "plot of a shard": option_case(lambda tmp: ["plot", _shard_file(tmp)], lambda tmp: tmp / "shard.h5", "(file)"),
+    "plot of a checkpoint": option_case(lambda tmp: ["plot", _checkpoint_file(tmp)], lambda tmp: tmp / "c.h5.partial",
+                                        "(file)"),
+    "campaign task in Arabic-Indic digits": option_case(
+        lambda tmp: ["campaign", "run", "-c", _campaign(tmp), "--task", "\u0661"], lambda tmp: "command line", "--task"),
+    "campaign task -1": option_case(
+        lambda tmp: ["campaign", "run", "-c", _campaign(tmp), "--task", "-1"], lambda tmp: "command line", "--task"),
+    "merge of a shard whose index is text": option_case(
+        lambda tmp: ["merge", _shard_file(tmp, index="one"), "-o", tmp / "m.h5"], lambda tmp: tmp / "shard.h5",
+        "shard_index"),
     "plot, bad format": option_case(lambda tmp: ["plot", tmp / "x.h5", "--format", "gif"],
                                     lambda tmp: "command line", "--format"),
 }
