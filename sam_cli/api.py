@@ -86,13 +86,11 @@ def run(spec, threads=None, progress=False, *, shard=None, checkpoint=None, chec
     the finished work there every `checkpoint_every` seconds and when
     `stop()` says True (then Stopped is raised); `resume=True` continues
     from that checkpoint. The numbers never depend on any of these."""
-    from sam_cli import memory, store
+    from sam_cli import memory, shards, store
     from sam_cli import spec as specs
     from sam_cli.experiments import experiment_of
     from sam_cli.experiments.target import run_to_target, target_of
     from sam_cli.progress import reporter
-
-    from sam_cli import shards
 
     if not isinstance(spec, specs.Experiment):
         spec = load_spec(spec)
