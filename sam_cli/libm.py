@@ -416,13 +416,19 @@ def _fma_array(a, b, c):
     return th + (bits + step).view(np.float64)
 
 
-COMPILED = {}  # name -> loop(x, out) compiled by numba, filled by sam_cli.kernels.jit once numba is loaded
+# Filled by sam_cli.kernels.jit once numba is loaded: name -> loop(x, out) over an array, and
+# name -> the scalar function compiled (a statistic's bisection calls it thousands of times).
+COMPILED = {}
+COMPILED_SCALAR = {}
 
 
 def _elementwise(function, x, common):
     """function(x) on an array: a compiled loop over the scalar function once
     the kernels are loaded (the same bits, 50 times faster), else NumPy:
     `common(x)` where the vector path applies, the scalar elsewhere."""
+    if isinstance(x, (float, np.floating)):
+        one = COMPILED_SCALAR.get(function.__name__, function)
+        return np.float64(one(float(x)))
     x = np.asarray(x, dtype=np.float64)
     flat = np.ascontiguousarray(x).ravel()
     loop = COMPILED.get(function.__name__)

@@ -197,3 +197,4 @@ def _expm1_loop(x, out):
 
 
 libm.COMPILED.update(exp=_exp_loop, log=_log_loop, expm1=_expm1_loop)
+libm.COMPILED_SCALAR.update((name, kernel()(getattr(libm, name))) for name in ("exp", "log", "expm1"))
