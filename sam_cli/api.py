@@ -252,12 +252,7 @@ def merge(paths, partial=False, check_memory=None):
             _, _, datasets = store.read_results(path)
             yield shards.from_datasets({name: ds.data for name, ds in datasets.items()})
 
-    from sam_cli.experiments import module_of
-
-    part = shards.combine(parts())
-    result = module_of(spec.kind).finish(spec, part)
-    if missing:
-        result.summary.update(missing_shards=" ".join(map(str, missing)), merged_shards=f"{len(heads)} of {n}")
+    result = merged_result(spec, parts(), [k for k, _, _ in heads], n)
     result.spec = spec
     result.provenance = store.provenance(spec.kind, spec, first["spec_toml"], first["spec_id"],
                                          sum(float(root["wall_seconds"]) for _, _, root in heads), 0)
@@ -287,6 +282,19 @@ def reproduce(path, threads=None, notify=None):
             notify(line)
     result = rep.rerun(path, root, threads)
     return rep.compare(path, result, summary, datasets)
+
+
+def merged_result(spec, parts, present, count):
+    """The Result of the Partials of shards `present` (numbers) of `count`:
+    the unsharded run's, with the missing shards in the summary if any."""
+    from sam_cli import shards
+    from sam_cli.experiments import module_of
+
+    result = module_of(spec.kind).finish(spec, shards.combine(parts))
+    missing = sorted(set(range(1, count + 1)) - set(present))
+    if missing:
+        result.summary.update(missing_shards=" ".join(map(str, missing)), merged_shards=f"{len(present)} of {count}")
+    return result
 
 
 def save(result, path, cancel=None):

@@ -63,9 +63,8 @@ def version_notes(root):
 
 def rerun(path, root, threads=None):
     """The Result that the file's spec, seed and shard(s) give now."""
-    from sam_cli import api, shards
+    from sam_cli import api
     from sam_cli import spec as specs
-    from sam_cli.experiments import module_of
 
     if root.get("kind") == "campaign":
         raise UserError(path, "kind", "a campaign table: reproduce the files of its points instead")
@@ -81,12 +80,8 @@ def rerun(path, root, threads=None):
         merged = json.loads(root["shards"])
         count = int(merged[0]["shard"].split("/")[1])
         present = [int(entry["shard"].split("/")[0]) for entry in merged]
-        part = shards.combine(api.run(spec, threads, shard=(k, count)).partial for k in present)
-        result = module_of(spec.kind).finish(spec, part)
-        missing = sorted(set(range(1, count + 1)) - set(present))
-        if missing:
-            result.summary.update(missing_shards=" ".join(map(str, missing)), merged_shards=f"{len(present)} of {count}")
-        return result
+        return api.merged_result(spec, (api.run(spec, threads, shard=(k, count)).partial for k in present),
+                                 present, count)
     if root.get("shard_count"):
         return api.run(spec, threads, shard=(int(root["shard_index"]), int(root["shard_count"])))
     return api.run(spec, threads)
