@@ -20,8 +20,8 @@ division or fma on doubles, or integer work on their bit patterns.
 The functions are plain Python on floats (the NumPy reference and the
 small-run path call them) and compile in the numba kernels, where
 sam_cli.kernels.jit gives `fma`, `as_bits` and `from_bits` machine
-implementations (LLVM's fma intrinsic: the instruction where there is one,
-else the C library's fma, which IEEE 754 requires to be exact).
+implementations (LLVM's fma intrinsic where the processor has the
+instruction, else `fma_from_sums`, with the C library's exact fma at the edges).
 `exp_array`, `log_array`, ... apply them to arrays, for the statistics.
 """
 
@@ -35,8 +35,10 @@ from sam_cli.arith import jitable
 def fma(a, b, c):
     """a b + c rounded once (IEEE 754 fusedMultiplyAdd), by exact integer
     arithmetic: Python's int / int is correctly rounded."""
-    if not (abs(a) < INF and abs(b) < INF and abs(c) < INF):
+    if not (abs(a) < INF and abs(b) < INF):
         return a * b + c
+    if not abs(c) < INF:
+        return c  # the product is finite, however large: a b + inf is inf, not inf - inf
     na, da = a.as_integer_ratio()
     nb, db = b.as_integer_ratio()
     nc, dc = c.as_integer_ratio()
@@ -391,12 +393,14 @@ def log1p(x):
 # (2008), with rounding to odd), valid while no product leaves the normal range;
 # elements outside the common path go through the scalar functions.
 
+@jitable
 def _two_sum(a, b):
     s = a + b
     bb = s - a
     return s, (a - (s - bb)) + (b - bb)
 
 
+@jitable
 def _split(a):
     t = 134217729.0 * a  # 2^27 + 1 (Veltkamp)
     hi = t - (t - a)
@@ -414,6 +418,31 @@ def _fma_array(a, b, c):
     bits = np.asarray(v, dtype=np.float64).view(np.int64)
     step = np.where((rest > 0.0) == (v > 0.0), 1, -1) * ((rest != 0.0) & ((bits & 1) == 0))
     return th + (bits + step).view(np.float64)
+
+
+@jitable
+def fma_from_sums_is_exact(a, b, c):
+    """Whether `fma_from_sums` is exact for these arguments: no product or
+    split can overflow, and every partial product is a normal number."""
+    return (2.0**-450 < abs(a) < 2.0**450 and 2.0**-450 < abs(b) < 2.0**450
+            and (c == 0.0 or 2.0**-450 < abs(c) < 2.0**900))
+
+
+@jitable
+def fma_from_sums(a, b, c):
+    """`_fma_array` on scalars: the fma of a processor without the instruction,
+    30 times faster than the C library's (tested exact where
+    `fma_from_sums_is_exact`)."""
+    p = a * b
+    ahi, alo = _split(a)
+    bhi, blo = _split(b)
+    err = ((ahi * bhi - p) + ahi * blo + alo * bhi) + alo * blo
+    th, tl = _two_sum(c, p)
+    v, rest = _two_sum(tl, err)
+    bits = as_bits(v)
+    if rest != 0.0 and bits & 1 == 0:  # round to odd
+        v = from_bits(bits + 1 if (rest > 0.0) == (v > 0.0) else bits - 1)
+    return th + v
 
 
 # Filled by sam_cli.kernels.jit once numba is loaded: name -> loop(x, out) over an array, and

@@ -12,6 +12,7 @@ from numba import njit
 
 import sam_cli.kernels.jit  # noqa: F401 (gives numba fma, as_bits, from_bits)
 from sam_cli import libm
+from sam_cli.kernels.jit import _fma_without_instruction
 
 FUNCTIONS = ("exp", "log", "log1p", "expm1")  # the first three are glibc's
 
@@ -70,7 +71,15 @@ def test_python_kernels_and_arrays_give_the_same_bits(name):
             libm.COMPILED[name] = compiled
 
 
-def test_the_array_fma_is_exact():
+@njit
+def _fma_without_the_instruction(a, b, c):
+    out = np.empty(a.size)
+    for i in range(a.size):
+        out[i] = _fma_without_instruction(a[i], b[i], c[i])
+    return out
+
+
+def test_the_array_and_software_fmas_are_exact():
     rng = np.random.default_rng(2)
     n = 20000
     a = rng.standard_normal(n) * 2.0 ** rng.integers(-200, 200, n)
@@ -81,6 +90,16 @@ def test_the_array_fma_is_exact():
     exact = [float(Fraction(x) * Fraction(y) + Fraction(z)) for x, y, z in zip(a, b, c)]
     assert same_bits(libm._fma_array(a, b, c), exact).all()
     assert same_bits([libm.fma(x, y, z) for x, y, z in zip(a, b, c)], exact).all()
+    assert same_bits([libm.fma_from_sums(x, y, z) for x, y, z in zip(a, b, c)], exact).all()
+    assert same_bits(_fma_without_the_instruction(a, b, c), exact).all()
+    # a processor without the instruction at the edges of the fast path and beyond: zeros,
+    # subnormals, overflow, infinities, NaN (libm.fma, exact integer arithmetic, is checked above)
+    edges = [0.0, 5e-324, 2.0**-1022, 2.0**-451, 2.0**-449, 1.0, 1.5 + 2.0**-52, 2.0**449, 2.0**451, 2.0**901,
+             1.7976931348623157e308, np.inf, np.nan]
+    edges = np.array(edges + [-x for x in edges])
+    a, b, c = (x.ravel() for x in np.meshgrid(edges, edges, edges, indexing="ij"))
+    with np.errstate(all="ignore"):
+        assert same_bits(_fma_without_the_instruction(a, b, c), [libm.fma(x, y, z) for x, y, z in zip(a, b, c)]).all()
 
 
 def test_expm1_and_log1p_arrays_are_accurate():

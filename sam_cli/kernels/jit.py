@@ -108,7 +108,7 @@ CACHE_DIR = cache_dir()
 @intrinsic
 def _fma(typingctx, a, b, c):
     """LLVM's fma: one rounding, the instruction where the processor has one,
-    else the C library's exact fma (never a multiply and an add)."""
+    else a call of the C library's exact fma (never a multiply and an add)."""
     def codegen(context, builder, signature, args):
         double = ir.DoubleType()
         fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(double, [double] * 3), "llvm.fma.f64")
@@ -133,9 +133,28 @@ def _from_bits(typingctx, i):
     return types.float64(types.int64), codegen
 
 
+def _target_has_fma():
+    """Whether the processor numba compiles for has the fma instruction."""
+    from numba.core.codegen import get_host_cpu_features
+
+    features = config.CPU_FEATURES if config.CPU_FEATURES is not None else get_host_cpu_features()
+    return "+fma" in features.split(",")
+
+
 @overload(libm.fma)
 def _fma_overload(a, b, c):
-    return lambda a, b, c: _fma(float(a), float(b), float(c))
+    if _target_has_fma():
+        return lambda a, b, c: _fma(float(a), float(b), float(c))
+    return lambda a, b, c: _fma_without_instruction(float(a), float(b), float(c))
+
+
+@register_jitable
+def _fma_without_instruction(a, b, c):
+    """Where LLVM's fma would call the C library's, whose exact software fma
+    costs 200 ns: the same bits from sums (7 ns), the C library's at the edges."""
+    if libm.fma_from_sums_is_exact(a, b, c):
+        return libm.fma_from_sums(a, b, c)
+    return _fma(a, b, c)
 
 
 @overload(libm.as_bits)
