@@ -124,15 +124,15 @@ def test_results_have_the_stored_digests(group):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("group", GROUPS)
-def test_results_are_the_same_on_another_processor(tmp_path, group):
+def test_results_are_the_same_on_another_processor(tmp_path):
     from sam_cli.kernels.jit import cache_key
 
-    # one folder of generic kernels for every group and test process of this source (numba's cache is safe to share)
+    # one process for every case: each generic kernel is compiled once (42 s of its 48 s here, cold),
+    # into a folder kept for the next run of this source (numba's cache is safe to share)
     cache = Path(tempfile.gettempdir()) / f"sam-generic-kernels-{os.getuid()}-{cache_key()}"
     out = tmp_path / "found.json"
     code = ("import json, sys; sys.path.insert(0, 'tests'); import test_digests as t; "
-            f"json.dump(t.fingerprints({group!r}), open({str(out)!r}, 'w'))")
+            f"json.dump({{c: v for g in t.GROUPS for c, v in t.fingerprints(g).items()}}, open({str(out)!r}, 'w'))")
     done = subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).parents[1],
                           env=other_processor_environment(cache), capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-3000:]
