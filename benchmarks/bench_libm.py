@@ -16,7 +16,7 @@ import numpy as np
 import sam_cli as sam
 import sam_cli.kernels.jit  # noqa: F401 (compiles libm's loops)
 from benchmarks.timing import best_time
-from sam_cli import libm, observables
+from sam_cli import estimators, libm
 
 
 def main():
@@ -38,10 +38,10 @@ def main():
 
     def first_fit():
         observables._janssen_shapes.cache_clear()
-        observables.fit_janssen(profile)
+        estimators.fit_janssen(profile)
 
     print(f"\nJanssen fit, 501 rows: {best_time(first_fit, 5) * 1e3:.1f} ms with its grid, "
-          f"{best_time(lambda: observables.fit_janssen(profile), 5) * 1e3:.1f} ms on the cached grid")
+          f"{best_time(lambda: estimators.fit_janssen(profile), 5) * 1e3:.1f} ms on the cached grid")
     spec = sam.load_spec("configs/silo.toml", {"ensemble.n_silos": 4096}, seed=1)
     total = best_time(lambda: sam.run(spec), 3)
     print(f"configs/silo.toml with 4096 silos: {total:.3f} s for the whole run")

@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 from sam_cli import __version__, api, store  # noqa: E402
 from sam_cli import campaign as campaigns  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
-from sam_cli.observables import compare_tails, fit_log_log  # noqa: E402
+from sam_cli.estimators import compare_tails, fit_log_log  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
 
 AGREE = 4.0  # standard errors: "agrees with the paper's value" (the project's rule for statistical tests)
@@ -645,7 +645,7 @@ def _step(pts):
 
 def figures_of_fields(report, at, Rcs, plt):
     """The stress-path network at three R_c (L = 20, or the narrowest), and P(W) there."""
-    from sam_cli.plots import draw_network
+    from sam_cli.experiments.silo import draw_network
 
     L = 20.0 if any(k[1] == 20.0 for k in at) else min(k[1] for k in at)
     chosen = sorted({min(Rcs), min(Rcs, key=lambda r: abs(r - 0.5)), max(Rcs)})
@@ -747,7 +747,7 @@ def main(argv=None):
     if args.quick and args.out is None:
         parser.error("--quick needs --out (the docs hold the full report only)")
     out = (args.out or ROOT / "docs").resolve()
-    from sam_cli.plots import require_matplotlib
+    from sam_cli.figure_kit import require_matplotlib
 
     plt = require_matplotlib()
     began = time.perf_counter()

@@ -14,12 +14,11 @@ walk-through is in docs/notebook.md.
 """
 
 import math
-import os
-import sys
 import time
 from pathlib import Path
 
 from sam_cli.errors import COMMAND_LINE, UserError
+from sam_cli.kernels.threads import set_threads  # noqa: F401 (sam.api.set_threads)
 
 
 def load_spec(source, overrides=None, seed=None, *, kind=None, out=None):
@@ -31,23 +30,6 @@ def load_spec(source, overrides=None, seed=None, *, kind=None, out=None):
     from sam_cli import spec as specs
 
     return specs.resolve(specs.load_spec(source, overrides, kind), seed=seed, out=out)
-
-
-def set_threads(threads):
-    """Set numba's thread count (None: leave it, all cores by default); returns it.
-    With None and numba not imported yet, it is not imported (small runs never
-    load it): the count is numba's default, $NUMBA_NUM_THREADS or the cores
-    this process may use."""
-    if threads is None:
-        if "numba" in sys.modules:
-            return sys.modules["numba"].get_num_threads()
-        return int(os.environ.get("NUMBA_NUM_THREADS") or len(os.sched_getaffinity(0)))
-    import numba
-
-    if not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
-        raise UserError(COMMAND_LINE, "--threads", f"must be between 1 and {numba.config.NUMBA_NUM_THREADS}")
-    numba.set_num_threads(threads)
-    return threads
 
 
 def check_checkpoint_every(seconds, where="checkpoint_every"):
@@ -88,8 +70,8 @@ def run(spec, threads=None, progress=False, *, shard=None, checkpoint=None, chec
     from that checkpoint. The numbers never depend on any of these."""
     from sam_cli import memory, shards, store
     from sam_cli import spec as specs
-    from sam_cli.experiments import experiment_of
-    from sam_cli.experiments.target import run_to_target, target_of
+    from sam_cli.experiments import KINDS
+    from sam_cli.experiments.target import run_to_target
     from sam_cli.progress import reporter
 
     if not isinstance(spec, specs.Experiment):
@@ -101,7 +83,8 @@ def run(spec, threads=None, progress=False, *, shard=None, checkpoint=None, chec
     check_checkpoint_every(checkpoint_every)
     if resume and checkpoint is None:
         raise UserError(COMMAND_LINE, "resume", "resume=True needs checkpoint=PATH, the checkpoint to continue")
-    if target_of(spec) is not None and (shard is not None or checkpoint is not None or resume or stop is not None):
+    kind = KINDS[spec.kind]
+    if kind.target_of(spec) is not None and (shard is not None or checkpoint is not None or resume or stop is not None):
         raise UserError(spec.source, "target_error", "a run to a target error sizes itself: it takes no shard, "
                         "checkpoint, resume or stop (give a fixed size)")
     if checkpoint is not None and not resume:
@@ -110,8 +93,8 @@ def run(spec, threads=None, progress=False, *, shard=None, checkpoint=None, chec
     memory.check(spec, spec.source, n_threads)
     start = time.perf_counter()
     with reporter(spec.kind, progress) as report:
-        if target_of(spec) is not None:
-            result, ran = run_to_target(spec, experiment_of(spec.kind), report)
+        if kind.target_of(spec) is not None:
+            result, ran = run_to_target(kind, spec, report)
         else:
             result = _compute(spec, report, shard, checkpoint, checkpoint_every, resume, stop)
             ran = spec
@@ -125,11 +108,11 @@ def run(spec, threads=None, progress=False, *, shard=None, checkpoint=None, chec
 
 def _compute(spec, report, shard, checkpoint, every, resume, stop):
     """The segment loop: compute the assigned ranges, keeping a checkpoint."""
-    from sam_cli import shards
-    from sam_cli.experiments import module_of
+    from sam_cli import shards, work
+    from sam_cli.experiments import KINDS
 
-    module = module_of(spec.kind)
-    sizes = module.axes(spec)
+    kind = KINDS[spec.kind]
+    sizes = kind.axes(spec)
     assigned = shards.shard_ranges(sizes, *shard) if shard else [(0, size) for size, _ in sizes]
     part = _read_checkpoint(spec, checkpoint, shard) if resume else None
     total = sum(hi - lo for lo, hi in assigned)
@@ -143,8 +126,8 @@ def _compute(spec, report, shard, checkpoint, every, resume, stop):
             signalled = stop is not None and stop()
             return signalled or (checkpoint is not None and every and time.perf_counter() - began > every)
 
-        new = module.compute(spec, todo, report, pause if (checkpoint is not None or stop is not None) else None)
-        part = new if part is None else shards.combine([part, new])
+        new = kind.compute(spec, todo, report, pause if (checkpoint is not None or stop is not None) else None)
+        part = new if part is None else work.combine([part, new])
         if all(hi <= lo for lo, hi in shards.remaining(assigned, part)):
             break
         if checkpoint is not None:
@@ -152,18 +135,18 @@ def _compute(spec, report, shard, checkpoint, every, resume, stop):
         if stop is not None and stop():
             raise Stopped(sum(part.units()), total, checkpoint)
     if part is None:  # an empty shard
-        part = module.compute(spec, assigned)
-    result = module.finish(spec, part) if shard is None else _shard_result(spec, part, shard)
-    result.partial = part
+        part = kind.compute(spec, assigned)
+    result = kind.finish(spec, part) if shard is None else _shard_result(spec, part, shard)
+    result.work = part
     return result
 
 
 def _shard_result(spec, part, shard):
-    from sam_cli import shards
-    from sam_cli.experiments import Dataset, Result
+    from sam_cli import work
+    from sam_cli.results import Dataset, Result
 
     datasets = {name: Dataset(data, "", "a shard's finished work, in mergeable form (sam merge)")
-                for name, data in shards.to_datasets(part).items()}
+                for name, data in work.to_datasets(part).items()}
     summary = dict(shard=f"{shard[0]}/{shard[1]}", units=" ".join(str(u) for u in part.units()))
     return Result(spec.kind, datasets, summary)
 
@@ -185,8 +168,9 @@ def write_checkpoint(spec, part, path, shard):
 
 
 def _read_checkpoint(spec, path, shard):
-    from sam_cli import __version__, shards, store
+    from sam_cli import __version__, store, work
     from sam_cli import spec as specs
+    from sam_cli.experiments import KINDS
 
     path = Path(path)
     if not path.is_file():
@@ -201,7 +185,7 @@ def _read_checkpoint(spec, path, shard):
                         f"this is {__version__}: finish it with that version, or delete it to start afresh")
     if (root.get("shard_index"), root.get("shard_count"), bool(root.get("sharded"))) != (*(shard or (1, 1)), shard is not None):
         raise UserError(path, "shard", "the checkpoint is of another shard")
-    return shards.from_datasets({name: ds.data for name, ds in datasets.items()})
+    return work.from_datasets({name: ds.data for name, ds in datasets.items()}, KINDS[spec.kind].work_type(spec))
 
 
 def merge(paths, partial=False, check_memory=None):
@@ -212,8 +196,9 @@ def merge(paths, partial=False, check_memory=None):
     import json
     import tomllib
 
-    from sam_cli import __version__, shards, store
+    from sam_cli import __version__, store, work
     from sam_cli import spec as specs
+    from sam_cli.experiments import KINDS
 
     heads = []
     paths = list(paths)
@@ -229,28 +214,16 @@ def merge(paths, partial=False, check_memory=None):
         heads.append((index, Path(path), root))
     heads.sort(key=lambda head: head[0])
     first = heads[0][2]
-    for k, path, root in heads:
-        for key in ("spec_id", "software_version", "shard_count"):
-            if root[key] != first[key]:
-                raise UserError(path, key, f"{root[key]} differs from {first[key]} of {heads[0][1]}: not shards of one run")
-    for (k, path, _), (k2, path2, _) in zip(heads, heads[1:]):
-        if k == k2:
-            raise UserError(path2, "shard_index", f"shard {k} is given twice ({path} and {path2})")
-    if first["software_version"] != __version__:
-        raise UserError(heads[0][1], "software_version", f"written by sam {first['software_version']}; merge with that version (this is {__version__})")
-    n = int(first["shard_count"])
-    missing = sorted(set(range(1, n + 1)) - {k for k, _, _ in heads})
-    if missing and not partial:
-        raise UserError(heads[0][1], "shard_count", f"{len(missing)} of {n} shards are missing: {shards.ranges_text(missing)} "
-                        "(--partial merges what is there)")
+    n, _ = work.check_shards(heads, __version__, allow_missing=partial)
     spec = specs.validate(tomllib.loads(first["spec_toml"]), heads[0][1])
     if check_memory is not None:
         check_memory(spec, heads[0][1])
+    kind = KINDS[spec.kind]
 
     def parts():
         for _, path, _ in heads:
             _, _, datasets = store.read_results(path)
-            yield shards.from_datasets({name: ds.data for name, ds in datasets.items()})
+            yield work.from_datasets({name: ds.data for name, ds in datasets.items()}, kind.work_type(spec))
 
     result = merged_result(spec, parts(), [k for k, _, _ in heads], n)
     result.spec = spec
@@ -285,12 +258,12 @@ def reproduce(path, threads=None, notify=None):
 
 
 def merged_result(spec, parts, present, count):
-    """The Result of the Partials of shards `present` (numbers) of `count`:
+    """The Result of the Works of shards `present` (numbers) of `count`:
     the unsharded run's, with the missing shards in the summary if any."""
-    from sam_cli import shards
-    from sam_cli.experiments import module_of
+    from sam_cli import work
+    from sam_cli.experiments import KINDS
 
-    result = module_of(spec.kind).finish(spec, shards.combine(parts))
+    result = KINDS[spec.kind].finish(spec, work.combine(parts))
     missing = sorted(set(range(1, count + 1)) - set(present))
     if missing:
         result.summary.update(missing_shards=" ".join(map(str, missing)), merged_shards=f"{len(present)} of {count}")
@@ -318,7 +291,7 @@ def open(path):
     """Read a results file back into a Result (as `run` returns it)."""
     from sam_cli import spec as specs
     from sam_cli import store
-    from sam_cli.experiments import Result
+    from sam_cli.results import Result
 
     root, summary, datasets = store.read_results(path)
     spec = None

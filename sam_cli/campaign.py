@@ -156,7 +156,7 @@ def gather(campaign):
     """The campaign's table: a Result of kind 'campaign' with one row per
     point (missing or invalid points kept, with NaN and their status)."""
     from sam_cli import store
-    from sam_cli.experiments import Dataset, Result
+    from sam_cli.results import Dataset, Result
 
     rows, stats = [], []
     for point in campaign.points:

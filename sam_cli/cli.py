@@ -15,6 +15,7 @@ import typer
 
 from sam_cli import __version__
 from sam_cli.errors import COMMAND_LINE, Interrupted, UserError
+from sam_cli.experiments import KINDS
 
 app = typer.Typer(
     add_completion=False,
@@ -113,20 +114,19 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
                    shard=None, checkpoint_every=300.0, resume=False):
     """Shared driver of the run commands: spec -> api.run -> atomic results file."""
     from sam_cli import api, store
-    from sam_cli.experiments.target import target_of
 
     spec = api.load_spec(config, overrides, seed, kind=kind, out=out)
     shard = parse_shard(shard)
-    target = target_of(spec) is not None
+    target = KINDS[kind].target_of(spec) is not None
     if target and (shard or resume):
-        raise UserError(spec.source, "ensemble.target_error" if kind != "stickslip" else "scan.target_error",
+        raise UserError(spec.source, KINDS[kind].target_key,
                         "a run to a target error sizes itself: it cannot be sharded or resumed (give a fixed size)")
     api.check_checkpoint_every(checkpoint_every, "--checkpoint-every")
     path = Path(spec.output.path)
     store.check_output_path(path, force)
     checkpoint = None if target else api.checkpoint_path(path)
     if plot:
-        from sam_cli.plots import require_matplotlib
+        from sam_cli.figure_kit import require_matplotlib
 
         require_matplotlib()  # before the run, so that nothing is computed in vain
     with _Signals(keep_work=not target) as signals:
@@ -137,7 +137,7 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
             api.save(result, path, cancel=signals.stopped)
         except (KeyboardInterrupt, Interrupted):
             if checkpoint is not None and signals.writing:  # the work is done: keep it
-                api.write_checkpoint(result.spec, result.partial, checkpoint, shard)
+                api.write_checkpoint(result.spec, result.work, checkpoint, shard)
                 _stopped(signals.received, path, checkpoint, "all units done, results file not written")
             typer.echo(f"interrupted: nothing written to {path}", err=True)
             raise typer.Exit(130) from None
@@ -211,86 +211,10 @@ def with_error(value, err):
     return f"{round(value, -place):.{max(-place, 0)}f}", err_text
 
 
-def _report_silo(result, spec, path, wall, threads):
-    s = result.summary
-    rows = [
-        ("silos", s["n_silos"], None),
-        ("W (apparent weight)", s["W_mean"], s["W_mean_err"]),
-        ("std of W", s["W_std"], s["W_std_err"]),
-        ("relative std of W", s["W_relstd"], s["W_relstd_err"]),
-        ("wall load", s["absorbed_mean"], None),
-        ("grains (w_g each)", s["n_grains"], None),
-        ("max mass-balance error", s["mass_balance_max_relerr"], None),
-    ]
-    if "W_sat" in s:
-        rows += [("W_sat (Janssen)", s["W_sat"], s["W_sat_err"]), ("lambda (Janssen)", s["lambda"], s["lambda_err"])]
-        if s["janssen_fit"] != "ok":
-            rows.append(("Janssen fit", s["janssen_fit"], None))
-    if "w_bottom_tail_exponent" in s:
-        rows.append(("tail exponent of w/<w>", s["w_bottom_tail_exponent"], s["w_bottom_tail_exponent_err"]))
-        if s["w_bottom_tail_fit"] != "ok":
-            rows.append(("tail fit", s["w_bottom_tail_fit"], None))
-    rows += _target_rows(s)
-    _summary_table(f"sam silo: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
-
-
-def _report_sweep(result, spec, path, wall, threads):
-    s = result.summary
-    rows = [
-        ("silos", s["n_silos"], None),
-        ("mode", s["mode"], None),
-        ("table rows", s["n_rows"], None),
-        ("configuration changes", s["n_configuration_changes"], None),
-        ("rearrangements (|dW| > rounding bound)", s["n_rearrangements"], None),
-        ("rearrangements per silo per unit R_c", s["rearrangements_per_unit_Rc"], s["rearrangements_per_unit_Rc_err"]),
-        ("exponent of P(Delta) (error: jackknife over silos)", s["delta_exponent"], s["delta_exponent_err"]),
-        ("rank correlation of Delta with the step of R_c", s["delta_dRc_correlation"], s["delta_dRc_correlation_err"]),
-        ("fit range of Delta", f"{s['delta_fit_min']:.3g} .. {s['delta_fit_max']:.3g}", None),
-        ("smallest resolved Delta", s["delta_min"], None),
-    ]
-    if s["delta_fit"] != "ok":
-        rows.append(("fit", s["delta_fit"], None))
-    rows += _target_rows(s)
-    _summary_table(f"sam sweep-rc: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
-
-
-def _report_stickslip(result, spec, path, wall, threads):
-    s = result.summary
-    title = f"sam stickslip: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})"
-    if spec.scan is not None:
-        d = {name: ds.data for name, ds in result.datasets.items()}
-        over = s["scan_over"]
-        rows = []
-        for i, value in enumerate(d[f"scan/{over}"]):
-            rows.append((f"{over} = {value:g}: alpha_c from pi", d["scan/alpha_c"][i], d["scan/alpha_c_err"][i]))
-            rows.append((f"{over} = {value:g}: alpha_c from the drift", d["scan/alpha_c_dynamics"][i], d["scan/alpha_c_dynamics_err"][i]))
-            for name, label in (("tau_mean_exponent", "x of <tau> ~ (alpha_c - alpha)^-x"),
-                                ("slope_exponent", "y of <s> ~ (alpha - alpha_c)^y"),
-                                ("tau_exponent", "exponent of P(tau) below alpha_c")):
-                rows.append((f"{over} = {value:g}: {label}", d[f"scan/{name}"][i], d[f"scan/{name}_err"][i]))
-            if d["scan/reason"][i] != "ok":
-                rows.append((f"{over} = {value:g}", str(d["scan/reason"][i]), None))
-        _summary_table(title, rows + _target_rows(s))
-        return
-    rows = [
-        ("jam probability pi (fresh)", s["pi"], s["pi_err"]),
-        ("p / (1 + p)", s["pi_c"], None),
-        ("phase", s["phase"], None),
-        ("stick fraction", s["stick_fraction"], s["stick_fraction_err"]),
-        ("  two-state prediction", s["stick_fraction_two_state"], None),
-        ("slope F / t", s["slope"], s["slope_err"]),
-        ("  two-state prediction", s["slope_two_state"], None),
-        ("free slope (changes of configuration at F > 0)", s["slope_free"], s["slope_free_err"]),
-        ("  two-state prediction", s["slope_free_two_state"], s["slope_free_two_state_err"]),
-        ("drift per step at F > 0", s["drift"], s["drift_err"]),
-        ("<tau>, completed excursions", s["tau_mean"], s["tau_mean_err"]),
-        ("<tau>, with the censored last ones", s["tau_mean_censored"], s["tau_mean_censored_err"]),
-        ("  two-state prediction", s["tau_mean_two_state"], s["tau_mean_two_state_err"]),
-        ("returns to F = 0 (runs censored)", f"{s['n_returns']} ({s['n_censored']})", None),
-        ("exponent of P(tau)", s["tau_exponent"], s["tau_exponent_err"]),
-        ("smallest log10(F_s/F), fresh", s["log10_transmission_min"], None),
-    ]
-    _summary_table(title, rows)
+def _report(result, spec, path, wall, threads):
+    """The summary table of a finished run: its kind's rows, then a target run's."""
+    rows = KINDS[result.kind].summary_rows(result) + _target_rows(result.summary)
+    _summary_table(f"sam {result.kind}: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
 
 
 def _run_command(kind, doc, report):
@@ -319,11 +243,8 @@ def _run_command(kind, doc, report):
     app.command(kind)(command)
 
 
-_run_command("silo", "Run an ensemble of silos (docs/model.md section 4) and write an HDF5 results file.", _report_silo)
-_run_command("sweep-rc", "Sweep R_c over silos with fixed draws (docs/model.md section 5): W(R_c) and its jumps.",
-             _report_sweep)
-_run_command("stickslip", "The piston (docs/model.md section 6): F(t) traces, return times, and the phase scan.",
-             _report_stickslip)
+for _kind in KINDS.values():
+    _run_command(_kind.name, _kind.doc, _report)
 
 
 @app.command()

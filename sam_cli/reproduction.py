@@ -80,7 +80,7 @@ def rerun(path, root, threads=None):
         merged = json.loads(root["shards"])
         count = int(merged[0]["shard"].split("/")[1])
         present = [int(entry["shard"].split("/")[0]) for entry in merged]
-        return api.merged_result(spec, (api.run(spec, threads, shard=(k, count)).partial for k in present),
+        return api.merged_result(spec, (api.run(spec, threads, shard=(k, count)).work for k in present),
                                  present, count)
     if root.get("shard_count"):
         return api.run(spec, threads, shard=(int(root["shard_index"]), int(root["shard_count"])))

@@ -40,10 +40,12 @@ _UNIT = 2.0**-53
 # The q laws (docs/model.md section 2)
 LAW_UNIFORM, LAW_BAND, LAW_BETA, LAW_FIXED = 0, 1, 2, 3
 
-# Purposes: which random number of a site a draw is. New purposes append.
+# Purposes: which random number of a site a draw is. New purposes append (at most 16:
+# row_key spaces the rows 16 purposes apart).
 PURPOSE_Q = 0  # the q+ draw of a grain (section 2)
 PURPOSE_WALL = 1  # the piston's wall draw alpha_pm(n) (section 6)
-N_PURPOSES = 16
+PURPOSE_CONFIG = 2  # the piston: configuration j of a run
+PURPOSE_REDRAW = 3  # the piston: the redraw decision of step k of a run
 
 
 @jitable

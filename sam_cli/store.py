@@ -9,6 +9,7 @@ that a damaged file (a copy cut short, zeroed blocks) is refused at once
 instead of read wrongly or hanging HDF5.
 """
 
+import contextlib
 import hashlib
 import os
 import platform
@@ -73,15 +74,24 @@ def provenance(kind, spec, spec_toml, spec_id, wall_seconds, threads):
     )
 
 
-def atomic_text(path, text):
-    """Write a text file atomically (a temporary file in its folder, then a rename)."""
+@contextlib.contextmanager
+def replacing(path):
+    """Write `path` atomically: yields a hidden temporary file in the same
+    folder to write, renamed onto `path` when the block ends normally; any
+    exception (or interruption) removes it and leaves `path` as it was."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        tmp.write_text(text)
+        yield tmp
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def atomic_text(path, text):
+    """Write a text file atomically."""
+    with replacing(path) as tmp:
+        tmp.write_text(text)
 
 
 def _attr(value):
@@ -100,9 +110,7 @@ def write_results(path, result, root_attrs, cancel=None):
         if cancel is not None and cancel():
             raise Interrupted()
 
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
+    with replacing(path) as tmp:
         with h5py.File(tmp, "w", userblock_size=USERBLOCK) as f:
             for key, value in root_attrs.items():
                 f.attrs[key] = _attr(value)
@@ -127,10 +135,6 @@ def write_results(path, result, root_attrs, cancel=None):
             f.flush()
         stamp_checksum(tmp)
         check()
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def _digest(path):
@@ -181,7 +185,7 @@ def read_results(path, check=True):
     with `check`, a file whose checksum differs is refused first."""
     import h5py
 
-    from sam_cli.experiments import Dataset
+    from sam_cli.results import Dataset
 
     root, summary, _ = read_info(path, check)
     datasets = {}

@@ -88,7 +88,7 @@ def test_a_checkpoint_of_another_spec_or_version_is_refused(tmp_path):
     out = tmp_path / "r.h5"
     assert cli(*args, "-o", out, "--resume").stderr.strip() == f"error: {out}.partial: (file): no checkpoint to resume from (run without --resume)"
     spec = sam.load_spec("configs/silo.toml", {"ensemble.n_silos": 300, "lattice.H": 40})
-    sam.api.write_checkpoint(spec, sam.run(spec).partial, sam.api.checkpoint_path(out), None)
+    sam.api.write_checkpoint(spec, sam.run(spec).work, sam.api.checkpoint_path(out), None)
     result = cli(*args, "--seed", "99", "-o", out, "--resume")
     assert result.exit_code == 2 and result.stderr.startswith(f"error: {out}.partial: spec_id: the checkpoint is of another spec")
     with h5py.File(f"{out}.partial", "r+") as f:

@@ -69,7 +69,7 @@ def _shard_file(tmp, index=None):
 
 def _checkpoint_file(tmp):
     spec = sam.load_spec(write(tmp, SILO, "base.toml"))
-    sam.api.write_checkpoint(spec, sam.run(spec).partial, tmp / "c.h5.partial", None)
+    sam.api.write_checkpoint(spec, sam.run(spec).work, tmp / "c.h5.partial", None)
     return tmp / "c.h5.partial"
 
 

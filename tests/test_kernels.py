@@ -180,7 +180,7 @@ def test_observables_summed_in_the_pass_equal_numpy_on_the_per_silo_rows(N, boun
     number of silos (fewer than the lanes, not a multiple of them), equal
     Moments.of and Counts.of on the per-silo rows bit for bit."""
     from sam_cli.experiments.silo import BLOCK, group_bounds, kernel_pass
-    from sam_cli.observables import Counts, Moments
+    from sam_cli.statistics import Counts, Moments
 
     L, H = 6, 41
     spec = make_spec(L=L, H=H, boundary=boundary, R_c=0.4, n_silos=N, seed=3)

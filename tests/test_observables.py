@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from sam_cli.observables import Counts, Moments, fit_janssen, fit_power_tail, weight_statistics
+from sam_cli.estimators import fit_janssen, fit_power_tail, weight_statistics
+from sam_cli.statistics import Counts, Moments
 
 
 def test_merged_moments_equal_direct_moments():
@@ -61,7 +62,7 @@ def test_truncated_power_law_fit_recovers_the_exponent_within_its_error(g):
     """Samples of p(x) ~ x^-g on one decade: over 40 replicates the mean
     estimate is g within 4 standard errors, and the stated error matches
     the scatter within 4 standard errors of it."""
-    from sam_cli.observables import truncated_power_law_mle
+    from sam_cli.estimators import truncated_power_law_mle
 
     rng = np.random.default_rng(7)
     lo, hi = 1e-3, 1e-2
@@ -77,7 +78,7 @@ def test_truncated_power_law_fit_recovers_the_exponent_within_its_error(g):
 
 
 def test_rank_correlation_on_known_cases():
-    from sam_cli.observables import rank_correlation
+    from sam_cli.estimators import rank_correlation
 
     x = np.arange(10.0)
     assert rank_correlation(x, x**3) == 1.0 and rank_correlation(x, -np.exp(x)) == -1.0
@@ -93,7 +94,7 @@ def test_discrete_power_law_fit_recovers_the_exponent_where_the_binned_fit_does_
     maximum-likelihood fit gives 1.5 within 4 standard errors and its stated
     error matches the scatter within 4 standard errors of it; the binned
     continuous fit on log bins is off by more than 10 of its errors."""
-    from sam_cli.observables import fit_discrete_power_law
+    from sam_cli.estimators import fit_discrete_power_law
 
     rng = np.random.default_rng(2)
     k = np.arange(1, 201)
@@ -116,7 +117,7 @@ def test_tail_comparison_tells_a_power_law_from_an_exponential():
     """Vuong's ratio favours the law the samples were drawn from, on a window
     of at least a decade chosen by the KS distance; a tail that ends within a
     decade of the mean is still compared, and says it is short."""
-    from sam_cli.observables import compare_tails
+    from sam_cli.estimators import compare_tails
 
     rng = np.random.default_rng(3)
     edges = np.geomspace(1e-3, 1e3, 61)

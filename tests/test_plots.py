@@ -10,7 +10,8 @@ from typer.testing import CliRunner
 pytest.importorskip("matplotlib")
 
 from sam_cli.cli import app  # noqa: E402
-from sam_cli.plots import contacts, figures  # noqa: E402
+from sam_cli.experiments.silo import contacts  # noqa: E402
+from sam_cli.plots import figures  # noqa: E402
 
 runner = CliRunner()
 

@@ -49,7 +49,7 @@ def test_merged_shards_equal_the_unsharded_run(tmp_path, name):
 
 def test_shards_are_disjoint_slices_that_cover_the_run(tmp_path):
     spec = spec_of("silo")
-    counts = [sam.run(spec, shard=(k, 7)).partial.units()[0] for k in range(1, 8)]
+    counts = [sam.run(spec, shard=(k, 7)).work.units()[0] for k in range(1, 8)]
     assert sum(counts) == 1000 and max(counts) - min(counts) <= 64  # uneven, by blocks of 64 silos
 
 
@@ -79,7 +79,7 @@ def test_merge_refuses_what_is_not_one_complete_run(tmp_path):
     assert result.exit_code == 0, result.output
     assert "missing: 2" in result.stderr
     with h5py.File(out) as f:
-        present = sum(sam.run(spec, shard=(k, 3)).partial.units()[0] for k in (1, 3))
+        present = sum(sam.run(spec, shard=(k, 3)).work.units()[0] for k in (1, 3))
         assert f["summary"].attrs["missing_shards"] == "2" and f["silo/W"].shape == (present,)
         assert f["summary"].attrs["n_silos"] == present
 

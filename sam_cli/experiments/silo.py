@@ -1,21 +1,18 @@
 """The silo ensemble (docs/model.md section 4): spec -> Result."""
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from sam_cli import rng
-from sam_cli.experiments import Dataset, Result
+from sam_cli.estimators import fit_janssen, fit_power_tail, jackknife, weight_statistics
+from sam_cli.experiments.kind import F8, Kind
 from sam_cli.lattice import grains_in_row, n_columns, on_lattice, total_grains
-from sam_cli.observables import (
-    Counts,
-    MomentTree,
-    Moments,
-    fit_janssen,
-    fit_power_tail,
-    histogram_edges,
-    jackknife,
-    weight_statistics,
-)
-from sam_cli.shards import Partial
+from sam_cli.results import Dataset, Result
+from sam_cli.spec import SiloSpec
+from sam_cli.statistics import Counts, MomentTree, Moments, histogram_edges
+from sam_cli.work import Work, added, concatenated, trees
+
 
 LAWS = {"uniform": rng.LAW_UNIFORM, "band": rng.LAW_BAND, "beta": rng.LAW_BETA, "fixed": rng.LAW_FIXED}
 JACKKNIFE_GROUPS = 16
@@ -143,6 +140,20 @@ def run_chunk(spec, args, first, count, profile, bottom, fields_w=None, fields_q
     return out["W"], out["absorbed"], out.get("row_sums"), out.get("bottom_rows")
 
 
+@dataclass
+class SiloWork(Work):
+    """The silos done: W and the wall load per silo, the fields of the first
+    ones, the bottom row's histogram counts (with under- and overflow last)
+    and the profile's moments, a MomentTree per jackknife group."""
+
+    W: np.ndarray = concatenated()
+    absorbed: np.ndarray = concatenated()
+    fields_w: np.ndarray = concatenated()
+    fields_q: np.ndarray = concatenated()
+    w_counts: np.ndarray = added()
+    profile: list = trees()
+
+
 def axes(spec):
     """The silo ensemble's one axis of work: (silos, step of shard boundaries)."""
     return [(spec.ensemble.n_silos, BLOCK)]
@@ -155,7 +166,7 @@ def group_bounds(N):
 
 
 def compute(spec, ranges, progress=None, stop=None):
-    """Simulate silos [lo, hi) of a resolved silo spec into a Partial.
+    """Simulate silos [lo, hi) of a resolved silo spec into a SiloWork.
 
     The profile's moments are kept per jackknife group in a MomentTree of
     pieces (a BLOCK of silos cut at group boundaries), so that shards and
@@ -170,7 +181,7 @@ def compute(spec, ranges, progress=None, stop=None):
     ncols = n_columns(L, periodic)
     chunk = chunk_size(H, ncols)
     bounds = group_bounds(N)
-    trees = [MomentTree() for _ in bounds[:-1]]
+    groups = [MomentTree() for _ in bounds[:-1]]
     w_edges = histogram_edges(spec.histograms.w_bottom) if obs.hist_w_bottom else None
     w_counts = Counts(np.zeros(w_edges.size - 1, dtype=np.int64)) if obs.hist_w_bottom else None
     W, absorbed = np.zeros(hi - lo), np.zeros(hi - lo)
@@ -192,7 +203,7 @@ def compute(spec, ranges, progress=None, stop=None):
         if obs.profile:
             for p0, moments in zip(starts, out["pieces"]):
                 g = int(np.searchsorted(bounds, p0, side="right")) - 1
-                trees[g].push(p0 // BLOCK - bounds[g] // BLOCK, 1, moments)
+                groups[g].push(p0 // BLOCK - bounds[g] // BLOCK, 1, moments)
         if obs.hist_w_bottom:
             w_counts = w_counts.merge(out["w_counts"])
         end = first + count
@@ -200,35 +211,24 @@ def compute(spec, ranges, progress=None, stop=None):
             progress(end, N)
         if stop is not None and stop() and end < hi:
             break
-    part = Partial([[(lo, end)]])
-    part.arrays["W"] = W[: end - lo]
-    part.arrays["absorbed"] = absorbed[: end - lo]
+    work = SiloWork([[(lo, end)]], W=W[: end - lo], absorbed=absorbed[: end - lo])
     if obs.hist_w_bottom:
-        part.counts["w_counts"] = np.r_[w_counts.counts, w_counts.underflow, w_counts.overflow]
+        work.w_counts = np.r_[w_counts.counts, w_counts.underflow, w_counts.overflow]
     if obs.profile:
-        for g, tree in enumerate(trees):
-            part.trees[f"profile_{g}"] = tree
+        work.profile = groups
     if obs.fields:
         k0, k1 = min(lo, obs.fields), min(end, obs.fields)
-        part.arrays["fields_w"], part.arrays["fields_q"] = fields_w[k0:k1], fields_q[k0:k1]
-    return part
+        work.fields_w, work.fields_q = fields_w[k0:k1], fields_q[k0:k1]
+    return work
 
 
-def run_silo(spec, progress=None):
-    """Simulate the ensemble of a resolved silo spec and measure what it asks for.
-
-    `progress(done, total)` is called after each chunk of silos.
-    """
-    return finish(spec, compute(spec, [(0, spec.ensemble.n_silos)], progress))
-
-
-def finish(spec, part):
-    """The Result of the silos of a Partial (all of the spec's, unless a
-    partial merge left some out)."""
+def finish(spec, work):
+    """The Result of the silos of a SiloWork (all of the spec's, unless a
+    merge with missing shards left some out)."""
     args = kernel_arguments(spec)
     L, H, periodic = args["L"], args["H"], args["periodic"]
     obs = spec.observables
-    W, absorbed = part.arrays["W"], part.arrays["absorbed"]
+    W, absorbed = work.W, work.absorbed
     N = W.size
     grains = total_grains(L, H, periodic)
     mass = spec.grains.weight * grains
@@ -244,15 +244,14 @@ def finish(spec, part):
         datasets["silo/W"] = Dataset(W, "w_g", "apparent weight W = sum_i w(i, H) of each silo")
         datasets["silo/absorbed"] = Dataset(absorbed, "w_g", "load absorbed by the walls, per silo")
     if obs.profile:
-        groups = [part.trees[name].total(H + 1) for name in sorted(part.trees, key=lambda n: int(n.split("_")[1]))]
-        _profile(datasets, summary, groups, L, H, periodic)
+        _profile(datasets, summary, [tree.total(H + 1) for tree in work.profile], L, H, periodic)
     if obs.hist_W:
         edges = histogram_edges(spec.histograms.W)
         counts = Counts.of(W / summary["W_mean"], edges)
         _histogram(datasets, "W", counts, edges, "W / <W>", "<W>: ensemble mean of W")
     if obs.hist_w_bottom:
         w_edges = histogram_edges(spec.histograms.w_bottom)
-        packed = part.counts["w_counts"]
+        packed = work.w_counts
         w_counts = Counts(packed[:-2], int(packed[-2]), int(packed[-1]))
         _histogram(
             datasets, "w_bottom", w_counts, w_edges, "w(i, H) / <w>",
@@ -262,7 +261,7 @@ def finish(spec, part):
         summary.update(w_bottom_tail_exponent=gamma, w_bottom_tail_exponent_err=err,
                        w_bottom_tail_fit_min=lo, w_bottom_tail_fit_max=hi, w_bottom_tail_fit=status)
     if obs.fields:
-        fields_w, fields_q = part.arrays["fields_w"], part.arrays["fields_q"]
+        fields_w, fields_q = work.fields_w, work.fields_q
         datasets["fields/w"] = Dataset(fields_w, "w_g", "w(i, n) of the first silos, (silo, n, i + L); 0 off the lattice")
         datasets["fields/q"] = Dataset(fields_q, "1", "q+(i, n) after the slip rule, (silo, n, i + L); 0 off the lattice")
     return Result("silo", datasets, summary)
@@ -296,3 +295,174 @@ def _histogram(datasets, name, counts, edges, quantity, mean_note):
     attrs = dict(underflow=counts.underflow, overflow=counts.overflow, quantity=quantity, normalised_by=mean_note)
     datasets[f"hist/{name}/counts"] = Dataset(counts.counts, "1", f"counts of {quantity} per bin", attrs)
     datasets[f"hist/{name}/edges"] = Dataset(edges, "1", f"bin edges of {quantity}")
+
+
+def memory_parts(spec, threads):
+    """The arrays a silo run holds at once (sam_cli.memory)."""
+    H = spec.lattice.depth
+    ncols = n_columns(spec.lattice.L, spec.lattice.boundary == "periodic")
+    obs, N = spec.observables, spec.ensemble.n_silos
+    chunk = min(chunk_size(H, ncols), N)
+    # W and the wall load per silo, and the temporaries of their statistics
+    out = [("per-silo W, wall load and their statistics", 5 * F8 * N, "ensemble.n_silos")]
+    if obs.profile:  # W(n) of the silos of a block per thread, the moments of a chunk's pieces
+        pieces = chunk // BLOCK + 16
+        out.append(("profile rows and moments of a chunk", F8 * (H + 1) * (threads * BLOCK + 2 * pieces),
+                    "observables.profile"))
+    if obs.fields:
+        out.append((f"fields w, q+ of {obs.fields} silos", 2 * F8 * obs.fields * (H + 1) * ncols, "observables.fields"))
+    return out
+
+
+def summary_rows(result):
+    s = result.summary
+    rows = [
+        ("silos", s["n_silos"], None),
+        ("W (apparent weight)", s["W_mean"], s["W_mean_err"]),
+        ("std of W", s["W_std"], s["W_std_err"]),
+        ("relative std of W", s["W_relstd"], s["W_relstd_err"]),
+        ("wall load", s["absorbed_mean"], None),
+        ("grains (w_g each)", s["n_grains"], None),
+        ("max mass-balance error", s["mass_balance_max_relerr"], None),
+    ]
+    if "W_sat" in s:
+        rows += [("W_sat (Janssen)", s["W_sat"], s["W_sat_err"]), ("lambda (Janssen)", s["lambda"], s["lambda_err"])]
+        if s["janssen_fit"] != "ok":
+            rows.append(("Janssen fit", s["janssen_fit"], None))
+    if "w_bottom_tail_exponent" in s:
+        rows.append(("tail exponent of w/<w>", s["w_bottom_tail_exponent"], s["w_bottom_tail_exponent_err"]))
+        if s["w_bottom_tail_fit"] != "ok":
+            rows.append(("tail fit", s["w_bottom_tail_fit"], None))
+    return rows
+
+
+def figures(plt, root, s, d):
+    """The silo figures of a results file: histograms, the Janssen curve, stress paths."""
+    from sam_cli import figure_kit as kit
+
+    out = []
+    if "hist/W/counts" in d:
+        fig, ax = kit.panel(plt, root, "Apparent weight")
+        ax.stairs(kit.density(d["hist/W/counts"], d["hist/W/edges"]), d["hist/W/edges"], label="sam", color="C0")
+        ax.set_xlabel(r"$W / \langle W \rangle$")
+        ax.set_ylabel(r"$P(W / \langle W \rangle)$")
+        ax.text(0.97, 0.95, f"rel. std = {s['W_relstd']:.4f} ± {s['W_relstd_err']:.4f}", transform=ax.transAxes,
+                ha="right", va="top")
+        out.append(("W_hist", fig))
+    if "hist/w_bottom/counts" in d:
+        edges = d["hist/w_bottom/edges"]
+        p = kit.density(d["hist/w_bottom/counts"], edges)
+        centre = np.sqrt(edges[:-1] * edges[1:]) if edges[0] > 0 else 0.5 * (edges[:-1] + edges[1:])
+        fig, ax = kit.panel(plt, root, "Bottom local weights")
+        keep = p > 0
+        ax.plot(centre[keep], p[keep], "o", ms=3, label="sam", color="C0")
+        v = np.geomspace(max(edges[0], 1e-3), edges[-1], 300)
+        ax.plot(v, 4 * v * np.exp(-2 * v), "--", color="0.4", label=r"q-model $4v\,e^{-2v}$")
+        gamma = s.get("w_bottom_tail_exponent", np.nan)
+        if np.isfinite(gamma):
+            lo, hi = s["w_bottom_tail_fit_min"], s["w_bottom_tail_fit_max"]
+            x = np.geomspace(lo, hi, 50)
+            ref = np.interp(np.log(lo), np.log(centre[keep]), np.log(p[keep]))
+            ax.plot(x, np.exp(ref) * (x / lo) ** -gamma, "-", color="C3",
+                    label=rf"fit $v^{{-{gamma:.2f} \pm {s['w_bottom_tail_exponent_err']:.2f}}}$")
+        kit.log_axes(ax, r"$v = w(i, H) / \langle w \rangle$", r"$P(v)$")
+        if keep.any():
+            ax.set_ylim(p[keep].min() / 3, p[keep].max() * 3)
+        out.append(("w_bottom", fig))
+    if "silo/profile_mean" in d:
+        W = d["silo/profile_mean"]
+        n = np.arange(W.size)
+        err = np.sqrt(d["silo/profile_var"] / s["n_silos"])
+        fig, ax = kit.panel(plt, root, "Janssen curve")
+        ax.errorbar(n, W, yerr=err, fmt="-", color="C0", label=r"$\langle W(n) \rangle$")
+        if np.isfinite(s.get("W_sat", np.nan)):
+            ax.plot(n, s["W_sat"] * (1 - np.exp(-(n + 1) / s["lambda"])), "--", color="C3",
+                    label=rf"fit $W_{{sat}} = {s['W_sat']:.4g}$, $\lambda = {s['lambda']:.4g}$")
+        ax.set_xlabel("depth $n$ (rows)")
+        ax.set_ylabel(r"$W(n)$ ($w_g$)")
+        ax.legend(fontsize=8)
+        out.append(("janssen", fig))
+    if "fields/w" in d:
+        for k in range(d["fields/w"].shape[0]):
+            out.append((f"network_{k}", _network(plt, root, d["fields/w"][k], d["fields/q"][k], k)))
+    return out
+
+
+def contacts(w, q):
+    """Load-carrying contacts of a field: (segments, loads) with a segment
+    from grain (i, n) to (i+1, n+1) carrying q w, and to (i-1, n+1)
+    carrying w - q w; i = c - L. Contacts into the walls are left out."""
+    rows, ncols = w.shape
+    L = (ncols - 1) // 2
+    segments, loads = [], []
+    for n in range(rows - 1):
+        for c in range(ncols):
+            if w[n, c] <= 0:
+                continue
+            right = q[n, c] * w[n, c]
+            for dc, load in ((1, right), (-1, w[n, c] - right)):
+                if load > 0 and 0 <= c + dc < ncols:
+                    segments.append([(c - L, n), (c + dc - L, n + 1)])
+                    loads.append(load)
+    return segments, np.array(loads)
+
+
+def draw_network(ax, w, q):
+    """The load-carrying contacts of a field on `ax`, each as wide as its
+    load, with the walls; at equal aspect, so that a contact is at 45
+    degrees as on the lattice."""
+    from matplotlib.collections import LineCollection
+
+    segments, loads = contacts(w, q)
+    rows, ncols = w.shape
+    L = (ncols - 1) // 2
+    widths = 0.2 + 3.0 * loads / loads.max() if loads.size else []
+    ax.add_collection(LineCollection(segments, linewidths=widths, colors="k"))
+    for x in (-L - 0.5, L + 0.5):
+        ax.axvline(x, color="C1", lw=3)
+    ax.set_xlim(-L - 1, L + 1)
+    ax.set_ylim(rows, -1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("$i$ (lattice units)")
+    ax.grid(False)
+
+
+def _network(plt, root, w, q, k):
+    from sam_cli import figure_kit as kit
+
+    fig, ax = kit.panel(plt, root, f"Stress paths, silo {k}", size=(4.5, 6))
+    draw_network(ax, w, q)
+    ax.set_ylabel("depth $n$ (rows)")
+    return fig
+
+
+class Silo(Kind):
+    name = "silo"
+    doc = "Run an ensemble of silos (docs/model.md section 4) and write an HDF5 results file."
+    spec_model = SiloSpec
+    statistic = "W_relstd"
+    effects = ("arching", "walls", "random q")
+
+    def work_type(self, spec):
+        return SiloWork
+
+    axes, compute, finish = staticmethod(axes), staticmethod(compute), staticmethod(finish)
+    memory_parts, summary_rows, figures = staticmethod(memory_parts), staticmethod(summary_rows), staticmethod(figures)
+
+    def with_size(self, spec, size):
+        spec = super().with_size(spec, size)
+        spec.observables.fields = min(spec.observables.fields, size)
+        return spec
+
+    def toggles(self, spec):
+        obs, out = spec.observables, []
+        for flag in ("profile", "hist_W", "hist_w_bottom", "per_silo"):
+            if getattr(obs, flag):
+                out.append((f"observable {flag}", lambda s, f=flag: setattr(s.observables, f, False)))
+        if obs.fields:
+            out.append((f"observable fields ({obs.fields} silos)", lambda s: setattr(s.observables, "fields", 0)))
+        return out + super().toggles(spec)
+
+
+KIND = Silo()
+run_silo = KIND.run  # spec, progress=None -> Result (the benchmarks' name)

@@ -1,17 +1,22 @@
 """The piston: stick-slip dynamics and the phase scan (docs/model.md section 6)."""
 
 import math
+import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from sam_cli import libm, rng
-from sam_cli.experiments import Dataset, Result
-from sam_cli.experiments.silo import LAWS
-from sam_cli.observables import (
-    LN10, Counts, find_crossing, fit_discrete_power_law, fit_log_log, histogram_edges, hypot, jackknife_groups, log_add_array,
-    unit_groups,
+from sam_cli.estimators import (
+    LN10, find_crossing, fit_discrete_power_law, fit_log_log, hypot, jackknife_groups, log_add_array, unit_groups,
 )
-from sam_cli.shards import Partial
+from sam_cli.experiments.kind import F8, Kind
+from sam_cli.experiments.silo import LAWS
+from sam_cli.kernels.threads import set_threads
+from sam_cli.results import Dataset, Result
+from sam_cli.spec import StickslipSpec
+from sam_cli.statistics import Counts, histogram_edges
+from sam_cli.work import Work, concatenated
 
 # Fresh configurations are silos 0 .. n_fresh-1 of the seed; the runs of the
 # dynamics use silos from RUN_OFFSET on, so the two never share draws.
@@ -170,6 +175,23 @@ def two_state_errors(pi, pi_err, p, dt, dF):
     )
 
 
+def two_state_tau(pi, p, dt):
+    """<tau> of the two-state chain, elementwise: dt (1 + pi / (p (1 - pi) - pi)),
+    infinite in the sticking phase."""
+    pi = np.asarray(pi, dtype=float)
+    free = p * (1 - pi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(free > pi, dt * (1 + pi / (free - pi)), np.inf)[()]
+
+
+def two_state_free_slope(pi, p, dt, dF):
+    """The free process's slope, elementwise: (1 - p (1 - pi) / pi) dF / dt (-inf at pi = 0)."""
+    pi = np.asarray(pi, dtype=float)
+    free = p * (1 - pi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(pi > 0, (1 - free / pi) * dF / dt, -np.inf)[()]
+
+
 def two_state_predictions(pi, p, dt, dF):
     """The two-state chain's stick fraction, slope and <tau> (docs/model.md section 7), for
     configurations that jam with probability pi independently. In the
@@ -180,8 +202,8 @@ def two_state_predictions(pi, p, dt, dF):
     return dict(
         stick_fraction_two_state=pi / (pi + free) if sticking else 0.5,
         slope_two_state=(1 - free / pi) * dF / dt if sticking else 0.0,
-        tau_mean_two_state=dt * (1 + pi / (free - pi)) if free > pi else np.inf,
-        slope_free_two_state=(1 - free / pi) * dF / dt if pi > 0 else -np.inf,
+        tau_mean_two_state=float(two_state_tau(pi, p, dt)),
+        slope_free_two_state=float(two_state_free_slope(pi, p, dt, dF)),
         drift_two_state=(pi - free) / (pi + free) if pi + free > 0 else np.nan,
     )
 
@@ -205,7 +227,7 @@ def _tau_histogram(datasets, tau, spec, prefix="hist/tau"):
 
 def tau_exponent(tau, run_length, k_min):
     """x of P(tau) ~ tau^-x: tau counts steps of dt, so the discrete law on
-    k_min .. k_max by maximum likelihood (observables.fit_discrete_power_law),
+    k_min .. k_max by maximum likelihood (estimators.fit_discrete_power_law),
     with the explicit cutoff k_max = run_length / 10 (median run length in
     dt): longer excursions are cut off by the runs' end. Returns (x, err,
     k_min, k_max, status)."""
@@ -216,6 +238,32 @@ def tau_exponent(tau, run_length, k_min):
     x, err, n = fit_discrete_power_law(np.rint(tau).astype(np.int64), k_min, k_max)
     status = "ok" if np.isfinite(x) else f"{n} return times in {k_min} .. {k_max}, fewer than 30"
     return x, err, float(k_min), float(k_max), status
+
+
+@dataclass
+class PistonWork(Work):
+    """One experiment's finished fresh configurations (axis 0: log F_s/F and
+    log F_w/F) and runs (axis 1: traces, counts, return times and how many
+    each run has)."""
+
+    log_fs: np.ndarray = concatenated()
+    log_fw: np.ndarray = concatenated()
+    trace_t: np.ndarray = concatenated()
+    trace_F: np.ndarray = concatenated()
+    counts: np.ndarray = concatenated()
+    taus: np.ndarray = concatenated()
+    n_taus: np.ndarray = concatenated()
+
+
+@dataclass
+class ScanWork(Work):
+    """A scan's finished points: the (point, alpha) tables (TABLE), the
+    per-point values (POINT), the P(tau) counts and why a value is NaN."""
+
+    table: dict = concatenated()
+    point: dict = concatenated()
+    tau_counts: np.ndarray = concatenated()
+    reason: np.ndarray = concatenated()
 
 
 FRESH_CHUNK = 1 << 16  # fresh configurations per kernel call (a checkpoint may follow each)
@@ -230,16 +278,14 @@ def axes(spec):
 
 
 def compute(spec, ranges, progress=None, stop=None):
-    """Fresh configurations and runs (or scan points) of the given ranges into a Partial."""
+    """Fresh configurations and runs (or scan points) of the given ranges into a PistonWork (ScanWork)."""
     if spec.scan is not None:
         return compute_scan(spec, ranges, progress, stop)
-    import numba
-
     pst = spec.piston
     args = piston_arguments(spec)
     (f0, f1), (r0, r1) = ranges
     total = (f1 - f0) + (r1 - r0)
-    part = Partial([[], []])
+    part = PistonWork([[], []])
     fs, fw = [], []
     for first in range(f0, f1, FRESH_CHUNK):
         end = min(first + FRESH_CHUNK, f1)
@@ -254,7 +300,7 @@ def compute(spec, ranges, progress=None, stop=None):
     pi = None
     if pst.dynamics == "two-state" and r1 > r0:  # the reduction needs pi of all fresh configurations
         pi = float(jam_probability(fresh_transmission(spec, args, [pst.alpha])[0])[0][0])
-    batch = numba.get_num_threads()  # runs are independent: the batch size does not change them
+    batch = set_threads(None)  # runs are independent: the batch size does not change them
     dyns = []
     for first in range(r0, r1, batch):
         n = min(batch, r1 - first)
@@ -269,32 +315,27 @@ def compute(spec, ranges, progress=None, stop=None):
 
 def _piston_part(spec, part, fs, fw, dyns):
     pst = spec.piston
-    part.arrays["log_fs"] = np.concatenate(fs) if fs else np.zeros(0)
-    part.arrays["log_fw"] = np.concatenate(fw) if fw else np.zeros(0)
+    part.log_fs = np.concatenate(fs) if fs else np.zeros(0)
+    part.log_fw = np.concatenate(fw) if fw else np.zeros(0)
     points = -(-pst.steps // pst.trace_every) if pst.trace_every else 1
     for name, width in (("trace_t", points), ("trace_F", points), ("counts", 7)):
-        part.arrays[name] = np.concatenate([d[name] for d in dyns]) if dyns else np.zeros((0, width), dtype=np.int64)
+        setattr(part, name, np.concatenate([d[name] for d in dyns]) if dyns else np.zeros((0, width), dtype=np.int64))
     taus = [t for d in dyns for t in d["taus"]]
-    part.arrays["taus"] = np.concatenate(taus) if taus else np.zeros(0, dtype=np.int64)
-    part.arrays["n_taus"] = np.array([t.size for t in taus], dtype=np.int64)
+    part.taus = np.concatenate(taus) if taus else np.zeros(0, dtype=np.int64)
+    part.n_taus = np.array([t.size for t in taus], dtype=np.int64)
     return part
 
 
-def run_stickslip(spec, progress=None):
-    """A single stick-slip experiment, or a phase scan when the spec has one."""
-    return finish(spec, compute(spec, [(0, size) for size, _ in axes(spec)], progress))
-
-
 def finish(spec, part):
-    """The Result of a Partial: the experiment, or the scan."""
+    """The Result of a PistonWork (a ScanWork): the experiment, or the scan."""
     if spec.scan is not None:
         return finish_scan(spec, part)
     pst = spec.piston
-    log_fs, log_fw = part.arrays["log_fs"][None], part.arrays["log_fw"][None]
+    log_fs, log_fw = part.log_fs[None], part.log_fw[None]
     pi, pi_err = (float(x[0]) for x in jam_probability(log_fs))
-    bounds = np.cumsum(np.r_[0, part.arrays["n_taus"]])
-    dyn = dict(trace_t=part.arrays["trace_t"], trace_F=part.arrays["trace_F"], counts=part.arrays["counts"],
-               taus=[part.arrays["taus"][a:b] for a, b in zip(bounds[:-1], bounds[1:])])
+    bounds = np.cumsum(np.r_[0, part.n_taus])
+    dyn = dict(trace_t=part.trace_t, trace_F=part.trace_F, counts=part.counts,
+               taus=[part.taus[a:b] for a, b in zip(bounds[:-1], bounds[1:])])
     stats, tau = dynamics_statistics(dyn, spec)
     pi_c = pst.p / (1 + pst.p)
     summary = dict(pi=pi, pi_err=pi_err, pi_c=pi_c, **stats, phase=phase_of(pi, pi_err, pi_c),
@@ -313,7 +354,7 @@ def finish(spec, part):
         datasets["traces/t"] = Dataset(dyn["trace_t"] * pst.dt, "dt", f"time after every {pst.trace_every}-th step, (run, point)", resizable=True)
         datasets["traces/F"] = Dataset(dyn["trace_F"] * pst.dF, "dF", f"piston force after every {pst.trace_every}-th step, (run, point)", resizable=True)
     _tau_histogram(datasets, tau / pst.dt, spec)
-    run_length = float(np.median(part.arrays["counts"][:, 4])) if part.arrays["counts"].size else np.nan
+    run_length = float(np.median(part.counts[:, 4])) if part.counts.size else np.nan
     x, x_err, lo, hi, status = tau_exponent(tau / pst.dt, run_length, pst.tau_fit_min)
     summary.update(tau_exponent=x, tau_exponent_err=x_err, tau_fit_min=lo, tau_fit_max=hi, tau_fit=status)
     return Result("stickslip", datasets, summary)
@@ -397,7 +438,7 @@ def scan_alphas(scan):
 
 
 def compute_scan(spec, ranges, progress=None, stop=None):
-    """Scan points [lo, hi) into a Partial. Each point is computed apart from
+    """Scan points [lo, hi) into a ScanWork. Each point is computed apart from
     the others: alpha_c(p) or alpha_c(R_c) in two independent ways, the root
     of pi(alpha) = p/(1+p) on fresh configurations (common random numbers
     over alpha), and the zero of the drift of F in the dynamics."""
@@ -459,12 +500,9 @@ def compute_scan(spec, ranges, progress=None, stop=None):
         if stop is not None and stop() and end < hi:
             break
     done = end - lo
-    part = Partial([[(lo, end)]])
-    part.arrays.update({f"table/{name}": data[:done] for name, data in table.items()})
-    part.arrays.update({f"point/{name}": data[:done] for name, data in per_value.items()})
-    part.arrays["tau_counts"] = tau_counts[:done]
-    part.arrays["reason"] = np.array(reasons, dtype=object)
-    return part
+    return ScanWork([[(lo, end)]], table={name: data[:done] for name, data in table.items()},
+                    point={name: data[:done] for name, data in per_value.items()}, tau_counts=tau_counts[:done],
+                    reason=np.array(reasons, dtype=object))
 
 
 def finish_scan(spec, part):
@@ -472,9 +510,9 @@ def finish_scan(spec, part):
     scan, pst = spec.scan, spec.piston
     alphas = scan_alphas(scan)
     by_p = scan.p is not None
-    table = {name: part.arrays[f"table/{name}"] for name in TABLE}
-    per_value = {name: part.arrays[f"point/{name}"] for name in POINT}
-    reasons = list(part.arrays["reason"])
+    table = {name: part.table[name] for name in TABLE}
+    per_value = {name: part.point[name] for name in POINT}
+    reasons = list(part.reason)
     nv, na = len(reasons), alphas.size
     datasets = {
         "scan/alpha": Dataset(alphas, "1", "the alpha grid of the scan"),
@@ -496,7 +534,7 @@ def finish_scan(spec, part):
     )
     for name, data in per_value.items():
         datasets[f"scan/{name}"] = Dataset(data, units.get(name, "1"), describe[name])
-    datasets["scan/tau_hist/counts"] = Dataset(part.arrays["tau_counts"], "1",
+    datasets["scan/tau_hist/counts"] = Dataset(part.tau_counts, "1",
                                                "counts of return times per bin at tau_alpha, (scan value, bin)")
     datasets["scan/tau_hist/edges"] = Dataset(histogram_edges(spec.histograms.tau) * pst.dt, "dt", "bin edges of tau")
     table_units = dict(tau_mean="dt", tau_mean_err="dt", slope="dF/dt", slope_err="dF/dt", tau_mean_censored="dt",
@@ -506,3 +544,291 @@ def finish_scan(spec, part):
     summary = dict(scan_over="p" if by_p else "R_c", n_values=nv, n_alpha=na, dynamics=pst.dynamics,
                    all_found=bool(np.all(np.isfinite(per_value["alpha_c"]))))
     return Result("stickslip", datasets, summary)
+
+
+def memory_parts(spec, threads):
+    """The arrays a piston run or scan holds at once (sam_cli.memory)."""
+    p = spec.piston
+    runs_returns = F8 * p.n_runs * (p.steps // 2 + 1)
+    if spec.scan is not None:
+        values = len(spec.scan.p or spec.scan.R_c)
+        return [
+            ("fresh configurations at every alpha", 4 * F8 * spec.scan.n_alpha * p.n_fresh, "piston.n_fresh"),
+            ("return times at every alpha of a scan point", 2 * runs_returns * (spec.scan.n_alpha + 1), "piston.steps"),
+            ("scan tables", 16 * F8 * values * spec.scan.n_alpha, "scan.n_alpha"),
+        ]
+    points = -(-p.steps // p.trace_every) if p.trace_every else 0
+    return [
+        ("fresh configurations", 4 * F8 * p.n_fresh, "piston.n_fresh"),
+        ("return times of the runs", 3 * runs_returns, "piston.steps"),
+        ("F(t) traces", 4 * F8 * p.n_runs * points, "piston.trace_every"),
+    ]
+
+
+def summary_rows(result):
+    s = result.summary
+    if "scan_over" in s:
+        d = result.data
+        over = s["scan_over"]
+        rows = []
+        for i, value in enumerate(d[f"scan/{over}"]):
+            rows.append((f"{over} = {value:g}: alpha_c from pi", d["scan/alpha_c"][i], d["scan/alpha_c_err"][i]))
+            rows.append((f"{over} = {value:g}: alpha_c from the drift", d["scan/alpha_c_dynamics"][i], d["scan/alpha_c_dynamics_err"][i]))
+            for name, label in (("tau_mean_exponent", "x of <tau> ~ (alpha_c - alpha)^-x"),
+                                ("slope_exponent", "y of <s> ~ (alpha - alpha_c)^y"),
+                                ("tau_exponent", "exponent of P(tau) below alpha_c")):
+                rows.append((f"{over} = {value:g}: {label}", d[f"scan/{name}"][i], d[f"scan/{name}_err"][i]))
+            if d["scan/reason"][i] != "ok":
+                rows.append((f"{over} = {value:g}", str(d["scan/reason"][i]), None))
+        return rows
+    return [
+        ("jam probability pi (fresh)", s["pi"], s["pi_err"]),
+        ("p / (1 + p)", s["pi_c"], None),
+        ("phase", s["phase"], None),
+        ("stick fraction", s["stick_fraction"], s["stick_fraction_err"]),
+        ("  two-state prediction", s["stick_fraction_two_state"], None),
+        ("slope F / t", s["slope"], s["slope_err"]),
+        ("  two-state prediction", s["slope_two_state"], None),
+        ("free slope (changes of configuration at F > 0)", s["slope_free"], s["slope_free_err"]),
+        ("  two-state prediction", s["slope_free_two_state"], s["slope_free_two_state_err"]),
+        ("drift per step at F > 0", s["drift"], s["drift_err"]),
+        ("<tau>, completed excursions", s["tau_mean"], s["tau_mean_err"]),
+        ("<tau>, with the censored last ones", s["tau_mean_censored"], s["tau_mean_censored_err"]),
+        ("  two-state prediction", s["tau_mean_two_state"], s["tau_mean_two_state_err"]),
+        ("returns to F = 0 (runs censored)", f"{s['n_returns']} ({s['n_censored']})", None),
+        ("exponent of P(tau)", s["tau_exponent"], s["tau_exponent_err"]),
+        ("smallest log10(F_s/F), fresh", s["log10_transmission_min"], None),
+    ]
+
+
+def _critical(plt, root, d, over):
+    """<tau> below alpha_c and <s> above it against |alpha - alpha_c|, with
+    the fitted exponents (on the points within 0.1) and the two-state
+    predictions from the measured pi."""
+    import tomllib
+
+    from sam_cli import figure_kit as kit
+
+    piston = tomllib.loads(root["spec_toml"]).get("piston", {})
+    dt, dF = piston.get("dt", 1.0), piston.get("dF", 1.0)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.8))
+    fig.suptitle(f"Near the critical point\n{root['kind']} spec {root['spec_id'][:10]}, seed {root['seed']}", fontsize=9)
+    alpha = d["scan/alpha"]
+    for i, value in enumerate(d[f"scan/{over}"]):
+        a_c, p, pi = d["scan/alpha_c"][i], d["scan/p"][i], d["scan/pi"][i]
+        if not np.isfinite(a_c):
+            continue
+        for ax, side, name, exponent, sign in ((left, alpha < a_c, "tau_mean_censored", "tau_mean_exponent", -1),
+                                               (right, alpha > a_c, "slope_free", "slope_exponent", 1)):
+            x, y, err = np.abs(alpha - a_c)[side], d[f"scan/{name}"][i][side], d[f"scan/{name}_err"][i][side]
+            keep = np.isfinite(y) & (y > 0)
+            line = ax.errorbar(x[keep], y[keep], yerr=np.nan_to_num(err[keep]), fmt="o", ms=3, capsize=2,
+                               label=f"{over} = {value:g}")
+            two = (two_state_tau(pi, p, dt) if sign < 0 else two_state_free_slope(pi, p, dt, dF))[side]
+            ok = np.isfinite(two) & (two > 0)
+            ax.plot(x[ok], two[ok], ":", color=line[0].get_color(), lw=1)
+            e = d[f"scan/{exponent}"][i]
+            near = keep & (x <= 0.1)
+            if np.isfinite(e) and near.any():
+                grid = np.geomspace(x[near].min(), x[near].max(), 20)
+                amp = np.exp(np.mean(np.log(y[near]) - sign * e * np.log(x[near])))
+                ax.plot(grid, amp * grid ** (sign * e), "-", color=line[0].get_color(), lw=1,
+                        label=f"fit: exponent {e:.2f} ± {d[f'scan/{exponent}_err'][i]:.2f}")
+    kit.log_axes(left, r"$\alpha_c - \alpha$", r"$\langle\tau\rangle$ (censored; dotted: two-state)")
+    kit.log_axes(right, r"$\alpha - \alpha_c$", r"$\langle s\rangle$ (free slope; dotted: two-state)")
+    return fig
+
+
+def figures(plt, root, s, d):
+    """The scan's pi(alpha), phase diagram and critical laws, or one experiment's F(t) and P(tau)."""
+    from sam_cli import figure_kit as kit
+
+    out = []
+    if "scan/alpha" in d:
+        alpha = d["scan/alpha"]
+        over = s["scan_over"]
+        fig, ax = kit.panel(plt, root, r"Jam probability $\pi(\alpha)$")
+        for i, value in enumerate(d[f"scan/{over}"]):
+            line = ax.errorbar(alpha, d["scan/pi"][i], yerr=d["scan/pi_err"][i], fmt="o-", ms=3, label=f"{over} = {value:g}")
+            p = d["scan/p"][i]
+            ax.axhline(p / (1 + p), color=line[0].get_color(), ls="--", lw=0.8)
+        ax.set_xlabel(r"$\alpha$")
+        ax.set_ylabel(r"$\pi$ (dashed: $p / (1+p)$)")
+        ax.legend(fontsize=8)
+        out.append(("pi_alpha", fig))
+
+        x = d[f"scan/{over}"]
+        fig, ax = kit.panel(plt, root, rf"Phase diagram $\alpha_c({over})$")
+        ax.errorbar(x, d["scan/alpha_c"], yerr=d["scan/alpha_c_err"], fmt="o", capsize=3, label=r"from $\pi(\alpha_c) = p/(1+p)$")
+        ax.errorbar(x, d["scan/alpha_c_dynamics"], yerr=d["scan/alpha_c_dynamics_err"], fmt="s", mfc="none",
+                    capsize=3, label="from the drift of $F$")
+        ax.text(0.05, 0.92, "sticking stick-slip", transform=ax.transAxes)
+        ax.text(0.95, 0.05, "slipping stick-slip", transform=ax.transAxes, ha="right")
+        ax.set_xlabel(f"${over}$" if over == "p" else "$R_c$")
+        ax.set_ylabel(r"$\alpha_c$")
+        ax.legend(fontsize=8, loc="center right")
+        out.append(("phase_diagram", fig))
+        out.append(("critical", _critical(plt, root, d, over)))
+        if "scan/tau_hist/counts" in d and np.isfinite(d["scan/tau_alpha"]).any():
+            fig, ax = kit.panel(plt, root, r"$P(\tau)$ just below $\alpha_c$")
+            edges = d["scan/tau_hist/edges"]
+            centre = np.sqrt(edges[:-1] * edges[1:])
+            for i, value in enumerate(x):
+                if not np.isfinite(d["scan/tau_alpha"][i]):
+                    continue
+                p_tau = kit.density(d["scan/tau_hist/counts"][i], edges)
+                keep = p_tau > 0
+                line = ax.plot(centre[keep], p_tau[keep], "o", ms=3,
+                               label=f"{over} = {value:g}, alpha = {d['scan/tau_alpha'][i]:.3f}")
+                e, lo, hi = d["scan/tau_exponent"][i], d["scan/tau_fit_min"][i], d["scan/tau_fit_max"][i]
+                sel = keep & (centre >= lo) & (centre <= hi)
+                if np.isfinite(e) and sel.any():
+                    grid = np.geomspace(lo, hi, 20)
+                    amp = np.exp(np.mean(np.log(p_tau[sel]) + e * np.log(centre[sel])))
+                    ax.plot(grid, amp * grid**-e, "-", color=line[0].get_color(),
+                            label=rf"$\tau^{{-{e:.2f} \pm {d['scan/tau_exponent_err'][i]:.2f}}}$ on [{lo:g}, {hi:g}]")
+            kit.log_axes(ax, r"$\tau$ ($dt$)", r"$P(\tau)$")
+            out.append(("P_tau_critical", fig))
+        return out
+    if "traces/F" in d:
+        fig, (ax, zoom) = plt.subplots(1, 2, figsize=(9, 3.8))
+        ax.set_title(f"Piston force $F(t)$\n{root['kind']} spec {root['spec_id'][:10]}, seed {root['seed']}", fontsize=9)
+        t, F = d["traces/t"], d["traces/F"]
+        for r in range(min(F.shape[0], 4)):
+            ax.plot(t[r], F[r], lw=0.7, label=f"run {r}")
+        first = slice(0, min(400, F.shape[1]))
+        zoom.plot(t[0, first], F[0, first], "-", lw=0.8, color="C0", drawstyle="steps-post")
+        zoom.set_title("run 0, first steps: sticks rise, slips drop at fixed $t$", fontsize=9)
+        for a in (ax, zoom):
+            a.set_xlabel("$t$ ($dt$)")
+            a.set_ylabel("$F$ ($dF$)")
+        ax.legend(fontsize=8)
+        out.append(("F_t", fig))
+    edges = d["hist/tau/edges"]
+    p = kit.density(d["hist/tau/counts"], edges)
+    centre = np.sqrt(edges[:-1] * edges[1:])
+    fig, ax = kit.panel(plt, root, r"Return times $P(\tau)$")
+    keep = p > 0
+    ax.plot(centre[keep], p[keep], "o", ms=3, label="sam")
+    if keep.any():
+        ref = centre[keep][0]
+        ax.plot(centre[keep], p[keep][0] * (centre[keep] / ref) ** -1.5, "--", color="0.4", label=r"$\tau^{-3/2}$")
+    kit.log_axes(ax, r"$\tau$ ($dt$)", r"$P(\tau)$")
+    out.append(("P_tau", fig))
+    return out
+
+
+def cost_parts(spec):
+    """Seconds per fresh configuration (per alpha) and per dynamics step."""
+    args = piston_arguments(spec, spec.scan.R_c[0] if spec.scan is not None and spec.scan.R_c else None)
+    alpha = spec.piston.alpha if spec.scan is None else 0.5 * (spec.scan.alpha_min + spec.scan.alpha_max)
+    small = KIND.with_size(spec, min(spec.piston.n_fresh, 2000))
+    small.piston.n_runs, small.piston.steps = 1, min(spec.piston.steps, 200_000)
+    fresh_transmission(small, args, [alpha])  # compiles
+    run_dynamics(small, args, alpha, spec.piston.p, 0.1, 0, False)
+    t = time.perf_counter()
+    fresh_transmission(small, args, [alpha])
+    per_config = (time.perf_counter() - t) / small.piston.n_fresh
+    t = time.perf_counter()
+    run_dynamics(small, args, alpha, spec.piston.p, 0.1, 0, False)
+    per_step = (time.perf_counter() - t) / small.piston.steps
+    return per_config, per_step
+
+
+def estimate(spec):
+    """`sam cost` of the piston: fresh configurations and dynamics steps
+    separately (their numbers do not scale together), errors from the pilot."""
+    from sam_cli.experiments.cost import Estimate, memory_rows, pilot, timed
+
+    p, scan = spec.piston, spec.scan
+    per_config, per_step = cost_parts(spec)
+    values = len(scan.p or scan.R_c) if scan else 1
+    alphas = scan.n_alpha + 14 if scan else 1  # the grid, then the bisection
+    runs_per_value = scan.n_alpha if scan else 1
+    seconds = values * (per_config * p.n_fresh * alphas + per_step * p.steps * p.n_runs * runs_per_value)
+    est = Estimate("stickslip", "alpha_c" if scan else "pi", 1, 0.0, p.n_fresh, math.nan, seconds)
+    est.rows += [
+        ("seconds per fresh configuration (one alpha)", per_config),
+        ("seconds per dynamics step (one run; runs go in parallel)", per_step),
+        ("predicted seconds for the spec (one thread)", seconds),
+        *memory_rows(spec),
+    ]
+    if scan is None:
+        size, _, result = pilot(KIND, spec)
+        pi = result.summary["pi"]
+        err = math.sqrt(max(pi * (1 - pi), 1 / p.n_fresh) / p.n_fresh)
+        est.rows += [(f"pilot pi ({size} configurations)", pi), (f"predicted pi error at n_fresh = {p.n_fresh}", err)]
+        for goal in (err / 2, err / 5):
+            n = math.ceil(p.n_fresh * (err / goal) * (err / goal))
+            est.rows.append((f"to reach pi error {goal:.3g}: n_fresh, seconds", f"{n}, {per_config * n:.3g}"))
+        for name, change in KIND.toggles(spec):
+            other = KIND.fixed_size(spec)
+            change(other)
+            timed(KIND, KIND.with_size(other, 4))
+            _, t = timed(KIND, other)
+            _, base = timed(KIND, KIND.fixed_size(spec))
+            est.toggles.append((name, t, 1 - t / base))
+    return est
+
+
+class Stickslip(Kind):
+    name = "stickslip"
+    doc = "The piston (docs/model.md section 6): F(t) traces, return times, and the phase scan."
+    spec_model = StickslipSpec
+    statistic = "alpha_c"
+    pilot_start = 200
+    target_key = "scan.target_error"
+    effects = ("arching", "random q")
+
+    def work_type(self, spec):
+        return PistonWork if spec.scan is None else ScanWork
+
+    axes, compute, finish = staticmethod(axes), staticmethod(compute), staticmethod(finish)
+    memory_parts, summary_rows, figures = staticmethod(memory_parts), staticmethod(summary_rows), staticmethod(figures)
+    estimate = staticmethod(estimate)
+
+    def size_of(self, spec):
+        return spec.piston.n_fresh
+
+    def target_of(self, spec):
+        scan = spec.scan
+        if scan is None or scan.target_error is None:
+            return None
+        return scan.target_error, "alpha_c", scan.time_budget
+
+    def fixed_size(self, spec):
+        spec = spec.model_copy(deep=True)
+        if spec.scan is not None:
+            spec.scan.target_error = None
+        return spec
+
+    def resized(self, spec, factor):
+        spec = spec.model_copy(deep=True)
+        spec.piston.n_fresh = max(spec.piston.n_fresh + 1, math.ceil(spec.piston.n_fresh * factor))
+        spec.piston.n_runs = max(spec.piston.n_runs, math.ceil(spec.piston.n_runs * factor))
+        return spec
+
+    def with_size(self, spec, size):
+        spec = self.fixed_size(spec)
+        runs = max(1, round(spec.piston.n_runs * size / spec.piston.n_fresh))
+        spec.piston.n_fresh, spec.piston.n_runs = size, min(runs, spec.piston.n_runs)
+        return spec
+
+    def error_of(self, result, statistic):
+        if statistic != "alpha_c":
+            return super().error_of(result, statistic)
+        d = result.datasets
+        errs = np.concatenate([d["scan/alpha_c_err"].data, d["scan/alpha_c_dynamics_err"].data])
+        return float(np.max(errs)) if np.all(np.isfinite(errs)) else math.inf
+
+    def toggles(self, spec):
+        out = super().toggles(spec)
+        if spec.piston.dynamics == "direct":
+            out.append(("direct dynamics (-> two-state)", lambda s: setattr(s.piston, "dynamics", "two-state")))
+        if spec.piston.trace_every and spec.scan is None:
+            out.append(("F(t) traces", lambda s: setattr(s.piston, "trace_every", 0)))
+        return out
+
+
+KIND = Stickslip()
+run_stickslip = KIND.run  # spec, progress=None -> Result (the benchmarks' name)

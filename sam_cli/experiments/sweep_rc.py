@@ -1,17 +1,21 @@
 """Static avalanches: W(R_c) of silos with fixed draws (docs/model.md section 5)."""
 
+from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
 
 from sam_cli import rng
-from sam_cli.experiments import Dataset, Result
-from sam_cli.experiments.silo import LAWS
-from sam_cli.observables import (
-    Counts, fit_power_tail, histogram_edges, jackknife_groups, log10, rank_correlation, truncated_power_law_mle,
-    unit_groups,
+from sam_cli.estimators import (
+    fit_power_tail, jackknife_groups, log10, rank_correlation, truncated_power_law_mle, unit_groups,
 )
-from sam_cli.shards import Partial
+from sam_cli.experiments.kind import F8, Kind
+from sam_cli.experiments.silo import LAWS
+from sam_cli.lattice import n_columns
+from sam_cli.results import Dataset, Result
+from sam_cli.spec import SweepRcSpec
+from sam_cli.statistics import Counts, histogram_edges
+from sam_cli.work import Work, concatenated
 
 SILOS_PER_CALL = 32
 FIRST_CAPACITY = 1024
@@ -41,8 +45,24 @@ def sweep_silos(spec, first, count, full=False):
         if np.all(counts >= 0):
             break
         capacity *= 4  # a silo had more breakpoints than rows: run again
-    names = ("R_c", "W", "dW", "dW_bound", "flips")
-    return [{name: arr[s, : counts[s]] for name, arr in zip(names, out)} for s in range(count)]
+    return [{name: arr[s, : counts[s]] for name, arr in zip(COLUMNS, out)} for s in range(count)]
+
+
+COLUMNS = ("R_c", "W", "dW", "dW_bound", "flips")
+
+
+@dataclass
+class SweepWork(Work):
+    """The swept silos' tables, row by row (COLUMNS), each row's silo, and
+    the number of rows of each silo."""
+
+    R_c: np.ndarray = concatenated()
+    W: np.ndarray = concatenated()
+    dW: np.ndarray = concatenated()
+    dW_bound: np.ndarray = concatenated()
+    flips: np.ndarray = concatenated()
+    silo: np.ndarray = concatenated()
+    rows: np.ndarray = concatenated()
 
 
 def axes(spec):
@@ -51,7 +71,7 @@ def axes(spec):
 
 
 def compute(spec, ranges, progress=None, stop=None):
-    """Sweep silos [lo, hi) into a Partial: their tables, row by row."""
+    """Sweep silos [lo, hi) into a SweepWork: their tables, row by row."""
     (lo, hi), = ranges
     N = spec.ensemble.n_silos
     tables, end = [], lo
@@ -63,19 +83,14 @@ def compute(spec, ranges, progress=None, stop=None):
             progress(end, N)
         if stop is not None and stop() and end < hi:
             break
-    part = Partial([[(lo, end)]])
     tables = tables or [dict(R_c=np.zeros(0), W=np.zeros(0), dW=np.zeros(0), dW_bound=np.zeros(0),
                              flips=np.zeros(0, dtype=np.int64))]
-    for name in ("R_c", "W", "dW", "dW_bound", "flips"):
-        part.arrays[name] = np.concatenate([t[name] for t in tables])
-    part.arrays["silo"] = np.concatenate([np.full(t["R_c"].size, lo + s, dtype=np.int64) for s, t in enumerate(tables)])
-    part.arrays["rows"] = np.array([t["R_c"].size for t in tables if t["R_c"].size], dtype=np.int64)
-    return part
-
-
-def run_sweep(spec, progress=None):
-    """Sweep every silo of a resolved sweep-rc spec and measure the jumps."""
-    return finish(spec, compute(spec, [(0, spec.ensemble.n_silos)], progress))
+    return SweepWork(
+        [[(lo, end)]],
+        **{name: np.concatenate([t[name] for t in tables]) for name in COLUMNS},
+        silo=np.concatenate([np.full(t["R_c"].size, lo + s, dtype=np.int64) for s, t in enumerate(tables)]),
+        rows=np.array([t["R_c"].size for t in tables if t["R_c"].size], dtype=np.int64),
+    )
 
 
 def decade_edges(values):
@@ -87,13 +102,12 @@ def decade_edges(values):
     return np.array([float(Fraction(10) ** k) for k in range(first, last + 2)])  # 10^k correctly rounded
 
 
-def finish(spec, part):
-    """The Result of the silos of a Partial: tables, jumps and their statistics."""
+def finish(spec, work):
+    """The Result of the silos of a SweepWork: tables, jumps and their statistics."""
     sweep = spec.sweep
-    column = {name: part.arrays[name] for name in ("R_c", "W", "dW", "dW_bound", "flips")}
-    silo = part.arrays["silo"]
+    column, silo = {name: getattr(work, name) for name in COLUMNS}, work.silo
     present = np.unique(silo) if silo.size else np.zeros(0, dtype=np.int64)
-    N = part.arrays["rows"].size
+    N = work.rows.size
     first_row = np.r_[True, silo[1:] != silo[:-1]] if silo.size else np.zeros(0, dtype=bool)
     W_before = np.where(first_row, np.nan, np.r_[np.nan, column["W"][:-1]])
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -177,3 +191,102 @@ def finish(spec, part):
         "delta/local_exponent_err": Dataset(local_err, "1", "its error, jackknife over groups of silos"),
     }
     return Result("sweep-rc", datasets, summary)
+
+
+def memory_parts(spec, threads):
+    """The arrays a sweep holds at once (sam_cli.memory)."""
+    H = spec.lattice.depth
+    ncols = n_columns(spec.lattice.L, spec.lattice.boundary == "periodic")
+    sweep = spec.sweep
+    rows = FIRST_CAPACITY if sweep.mode == "exact" else sweep.grid().size
+    return [
+        ("lattice state of the silos being swept (one per thread)", 4 * F8 * threads * (H + 1) * ncols, "lattice.H"),
+        ("breakpoint tables of one call", 5 * F8 * SILOS_PER_CALL * rows, "sweep.dR" if sweep.mode == "grid" else "ensemble.n_silos"),
+        (f"the table of all silos (at least {rows} rows each)", 20 * F8 * spec.ensemble.n_silos * rows, "ensemble.n_silos"),
+    ]
+
+
+def summary_rows(result):
+    s = result.summary
+    rows = [
+        ("silos", s["n_silos"], None),
+        ("mode", s["mode"], None),
+        ("table rows", s["n_rows"], None),
+        ("configuration changes", s["n_configuration_changes"], None),
+        ("rearrangements (|dW| > rounding bound)", s["n_rearrangements"], None),
+        ("rearrangements per silo per unit R_c", s["rearrangements_per_unit_Rc"], s["rearrangements_per_unit_Rc_err"]),
+        ("exponent of P(Delta) (error: jackknife over silos)", s["delta_exponent"], s["delta_exponent_err"]),
+        ("rank correlation of Delta with the step of R_c", s["delta_dRc_correlation"], s["delta_dRc_correlation_err"]),
+        ("fit range of Delta", f"{s['delta_fit_min']:.3g} .. {s['delta_fit_max']:.3g}", None),
+        ("smallest resolved Delta", s["delta_min"], None),
+    ]
+    if s["delta_fit"] != "ok":
+        rows.append(("fit", s["delta_fit"], None))
+    return rows
+
+
+def figures(plt, root, s, d):
+    """W(R_c) of the first silos and the distribution of the jumps."""
+    from sam_cli import figure_kit as kit
+
+    out = []
+    fig, ax = kit.panel(plt, root, r"$W(R_c)$ of the first silos")
+    silo, R, W = d["sweep/silo"], d["sweep/R_c"], d["sweep/W"]
+    R_max = R.max()
+    for k in np.unique(silo)[:4]:
+        sel = silo == k
+        x = np.r_[R[sel], R_max]
+        y = np.r_[W[sel], W[sel][-1]]
+        ax.step(x, y, where="post", lw=1, label=f"silo {k}")
+        jumps = d["sweep/resolved"][sel]
+        ax.plot(R[sel][jumps], W[sel][jumps], "|", ms=6, color="k")
+    ax.set_xlabel("$R_c$")
+    ax.set_ylabel("$W$ ($w_g$)")
+    ax.legend(fontsize=8)
+    out.append(("W_of_Rc", fig))
+
+    edges = d["hist/delta/edges"]
+    p = d["hist/delta/density"]
+    centre = np.sqrt(edges[:-1] * edges[1:])
+    fig, ax = kit.panel(plt, root, r"Static avalanches: $\Delta\,P(\Delta)$")
+    keep = p > 0
+    ax.plot(centre[keep], centre[keep] * p[keep], "o", ms=3, label="sam")
+    x = s.get("delta_exponent", np.nan)
+    if np.isfinite(x):
+        lo, hi = s["delta_fit_min"], s["delta_fit_max"]
+        sel = keep & (centre >= lo) & (centre <= hi)
+        grid = np.geomspace(lo, hi, 50)
+        amp = np.exp(np.mean(np.log(centre[sel] * p[sel]) - (1 - x) * np.log(centre[sel])))
+        ax.plot(grid, amp * grid ** (1 - x), "-", color="C3", label=rf"fit $\Delta^{{-{x:.2f} \pm {s['delta_exponent_err']:.2f}}}$")
+        ax.axvspan(lo, hi, color="C3", alpha=0.06)
+    kit.log_axes(ax, r"$\Delta = |\delta W| / W$", r"$\Delta\,P(\Delta)$")
+    local = d.get("delta/local_exponent")
+    if local is not None and np.isfinite(local).any():  # the local exponent per decade, on a twin axis
+        decades = d["delta/decade_edges"]
+        centre = np.sqrt(decades[:-1] * decades[1:])
+        err = np.where(np.isfinite(d["delta/local_exponent_err"]), d["delta/local_exponent_err"], 0.0)
+        twin = ax.twinx()
+        twin.errorbar(centre, local, yerr=err, fmt="s", ms=3, color="C2", capsize=2, label="local exponent per decade")
+        twin.axhline(1.0, color="C2", lw=0.8, ls=":")
+        twin.set_ylabel("local exponent $x$ of $\\Delta^{-x}$", color="C2")
+        twin.legend(fontsize=8, loc="lower right")
+    out.append(("delta", fig))
+    return out
+
+
+class SweepRc(Kind):
+    name = "sweep-rc"
+    doc = "Sweep R_c over silos with fixed draws (docs/model.md section 5): W(R_c) and its jumps."
+    spec_model = SweepRcSpec
+    statistic = "delta_exponent"
+    effects = ("walls", "random q")
+
+    def work_type(self, spec):
+        return SweepWork
+
+    axes, compute, finish = staticmethod(axes), staticmethod(compute), staticmethod(finish)
+    memory_parts, summary_rows, figures = staticmethod(memory_parts), staticmethod(summary_rows), staticmethod(figures)
+
+
+KIND = SweepRc()
+run_sweep = KIND.run  # spec, progress=None -> Result (the benchmarks' name)

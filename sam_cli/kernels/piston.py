@@ -27,11 +27,9 @@ from numba import prange
 from sam_cli import libm
 from sam_cli.kernels.jit import kernel, specialised
 from sam_cli.kernels.silo import draw_q, slip_rule
-from sam_cli.rng import PURPOSE_Q, PURPOSE_WALL, row_key, site_draw, to_unit
+from sam_cli.rng import PURPOSE_CONFIG, PURPOSE_Q, PURPOSE_REDRAW, PURPOSE_WALL, row_key, site_draw, to_unit
 
 NEG_INF = -np.inf
-PURPOSE_CONFIG = 2  # configuration j of a run
-PURPOSE_REDRAW = 3  # the redraw decision of step k of a run
 
 
 @kernel()

@@ -127,7 +127,7 @@ def silo_chunk(law, arching):
           of the chunk (pieces of block b: block_piece[b] .. block_piece[b+1]-1)
           gets the mean and the sum of squared deviations of W(n) over its silos
           in piece_mean[k, n], piece_m2[k, n], summed in silo order exactly as
-          observables.Moments.of does;
+          statistics.Moments.of does;
         - w_counts[b]: the histogram of w(i, H) / (W / grains of row H) over the
           silos of block b, on w_edges, with underflow and overflow last;
         - row_sums[s, n] and bottom_rows[s, c]: W(n) and w(c, H) per silo (tests);
