@@ -200,9 +200,9 @@ def main():
         n = 20000 if H < 100 else 200
         keys = rng.silo_keys(1, 0, n)
         log_fs, log_fw, plain = np.zeros((1, n)), np.zeros((1, n)), np.zeros(n)
-        k = (args["L"], args["H"], args["q_lo"], args["q_span"], args["beta_a"])
-        exact = fresh_configurations(args["law"], args["arching"])
-        plain_kernel = fresh_configurations_plain(args["law"], args["arching"])
+        k = (args["L"], args["H"], args["law"])
+        exact = fresh_configurations(args["arching"])
+        plain_kernel = fresh_configurations_plain(args["arching"])
         times = {}
         for _ in range(2):
             t = time.perf_counter()

@@ -55,8 +55,7 @@ def reference_rate(spec, n):
     R_c = args["R_c"] if args["arching"] else None
     t = time.perf_counter()
     for key in keys:
-        propagate_silo(key, args["L"], args["H"], args["periodic"], args["law"], args["q_lo"],
-                       args["q_span"], args["beta_a"], R_c, args["w_g"])
+        propagate_silo(key, args["L"], args["H"], args["periodic"], args["law"], R_c, args["w_g"])
     return n * total_grains(args["L"], args["H"], args["periodic"]) / (time.perf_counter() - t)
 
 

@@ -29,6 +29,7 @@ from sam_cli import __version__, api, store  # noqa: E402
 from sam_cli import campaign as campaigns  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
 from sam_cli.estimators import compare_tails, fit_log_log  # noqa: E402
+from sam_cli.formatting import with_error  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
 
 AGREE = 4.0  # standard errors: "agrees with the paper's value" (the project's rule for statistical tests)
@@ -91,13 +92,11 @@ def value_of(point, key):
 # ---------------------------------------------------------------- formatting and verdicts
 
 def pm(value, err):
-    """value +- err with the error to two significant digits."""
+    """value ± err with the digits the error supports (sam_cli.formatting)."""
     if not np.isfinite(value):
         return "n/a"
-    if not np.isfinite(err) or err <= 0:
-        return f"{value:.3g}"
-    digits = max(0, 1 - int(np.floor(np.log10(err))))
-    return f"{value:.{digits}f} ± {err:.{digits}f}"
+    text, err_text = with_error(value, err)
+    return f"{text} ± {err_text}" if np.isfinite(err) and err > 0 else text
 
 
 def agrees(value, err, target):

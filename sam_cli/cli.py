@@ -4,7 +4,6 @@ numba, h5py and the experiments are imported inside the commands, so that
 `sam --help` and `sam --version` answer at once.
 """
 
-import math
 import re
 import signal
 import sys
@@ -16,6 +15,7 @@ import typer
 from sam_cli import __version__
 from sam_cli.errors import COMMAND_LINE, Interrupted, UserError
 from sam_cli.experiments import KINDS
+from sam_cli.formatting import plain, with_error
 
 app = typer.Typer(
     add_completion=False,
@@ -186,29 +186,6 @@ def _summary_table(title, rows):
     for name, value, err in rows:
         table.add_row(name, *with_error(value, err))
     Console().print(table)
-
-
-def _fmt(value):
-    if isinstance(value, str):
-        return value
-    return f"{value:.6g}"
-
-
-def with_error(value, err):
-    """(value, error) as text, with the digits the error supports: the error
-    to one significant digit (two when it starts with 1 or 2), the value to
-    the same decimal place: 298.3 and 0.5, 0.1819 and 0.0008."""
-    if err is None or isinstance(value, str) or not math.isfinite(err) or err <= 0 or not math.isfinite(value):
-        return _fmt(value), ("" if err is None else _fmt(err))
-    exponent = math.floor(math.log10(err))
-    digits = 2 if float(f"{err:.1e}"[0]) <= 2 else 1
-    place = exponent - digits + 1  # the last decimal place shown
-    err_text = f"{round(err, -place):.{max(-place, 0)}f}"
-    if abs(value) >= 1e6 or (value != 0 and abs(value) < 1e-4):  # both in units of the value's power of ten
-        power = math.floor(math.log10(abs(value)))
-        decimals = max(power - place, 0)
-        return f"{value / 10.0**power:.{decimals}f}e{power}", f"{err / 10.0**power:.{decimals}f}e{power}"
-    return f"{round(value, -place):.{max(-place, 0)}f}", err_text
 
 
 def _report(result, spec, path, wall, threads):
@@ -453,7 +430,7 @@ def info(file: Annotated[Path, typer.Argument(help="A sam results file (HDF5).")
             typer.echo(f"  {key:20} {root[key]}")
     typer.echo("summary")
     for key, value in summary.items():
-        typer.echo(f"  {key:28} {_fmt(value)}")
+        typer.echo(f"  {key:28} {plain(value)}")
     typer.echo("datasets")
     for name, shape in datasets:
         typer.echo(f"  /{name:27} {shape}")

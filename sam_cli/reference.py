@@ -14,6 +14,7 @@ import numpy as np
 from sam_cli import rng
 from sam_cli.arith import neumaier_add
 from sam_cli.lattice import n_columns
+from sam_cli.laws import draw_q_row
 
 
 @dataclass
@@ -28,20 +29,7 @@ class SiloState:
     wall_shares: np.ndarray  # the loads absorbed by the walls, in the order they are added
 
 
-def draw_q(rk, cols, law, q_lo, q_span, beta_a):
-    """q+ of the given columns of a row with key rk."""
-    if law == rng.LAW_FIXED:
-        return np.full(cols.shape, 0.5)
-    d = rng.site_draw(rk, cols)
-    if law == rng.LAW_UNIFORM:
-        return rng.to_unit(d)
-    if law == rng.LAW_BAND:
-        return q_lo + q_span * rng.to_unit(d)
-    assert law == rng.LAW_BETA
-    return np.array([rng.beta_symmetric(x, beta_a) for x in d])
-
-
-def propagate_silo(key, L, H, periodic, law, q_lo, q_span, beta_a, R_c, w_g):
+def propagate_silo(key, L, H, periodic, law, R_c, w_g):
     """Propagate one silo with key `key`; R_c None means no arching."""
     ncols = n_columns(L, periodic)
     w_field = np.zeros((H + 1, ncols))
@@ -57,7 +45,7 @@ def propagate_silo(key, L, H, periodic, law, q_lo, q_span, beta_a, R_c, w_g):
             w_plus = up_right[cols]
             w_minus = up_left[cols + 2]
             w = w_g + w_plus + w_minus
-            q = draw_q(rng.row_key(key, n, rng.PURPOSE_Q), cols, law, q_lo, q_span, beta_a)
+            q = draw_q_row(rng.site_draw(rng.row_key(key, n, rng.PURPOSE_Q), cols), law)
             if R_c is not None:
                 q = np.where((w_minus > w_plus) & (w_minus - w_plus >= R_c * w), 0.0, q)
                 q = np.where((w_plus > w_minus) & (w_plus - w_minus >= R_c * w), 1.0, q)
@@ -80,7 +68,7 @@ def propagate_silo(key, L, H, periodic, law, q_lo, q_span, beta_a, R_c, w_g):
     return SiloState(row_sums[H], abs_total + abs_comp, row_sums, w_field, q_field, np.array(wall_shares))
 
 
-def piston_transmission(key, L, H, law, q_lo, q_span, beta_a, R_c, alpha, F=1.0):
+def piston_transmission(key, L, H, law, R_c, alpha, F=1.0):
     """The piston (docs/model.md section 6) in plain linear floating point: returns (F_s, F_w)
     for load F. R_c None means no arching. This is what the log-space kernel
     avoids: for tall cells F_s underflows to 0 although a load path exists."""
@@ -97,7 +85,7 @@ def piston_transmission(key, L, H, law, q_lo, q_span, beta_a, R_c, alpha, F=1.0)
                 w_plus, w_minus = right[cols], left[cols + 2]
                 w = np.zeros(ncols)
                 w[cols] = w_plus + w_minus
-            q = draw_q(rng.row_key(key, n, rng.PURPOSE_Q), cols, law, q_lo, q_span, beta_a)
+            q = draw_q_row(rng.site_draw(rng.row_key(key, n, rng.PURPOSE_Q), cols), law)
             wall = (cols == 0) | (cols == ncols - 1)
             if R_c is not None and n > 0:
                 d = w_minus - w_plus

@@ -37,8 +37,6 @@ _S31 = np.uint64(31)
 SEED_SALT = np.uint64(0x5CA1AB1E0DDBA11)
 _UNIT = 2.0**-53
 
-# The q laws (docs/model.md section 2)
-LAW_UNIFORM, LAW_BAND, LAW_BETA, LAW_FIXED = 0, 1, 2, 3
 
 # Purposes: which random number of a site a draw is. New purposes append (at most 16:
 # row_key spaces the rows 16 purposes apart).

@@ -18,6 +18,7 @@ from typing import ClassVar, List, Literal, Optional
 import tomli_w
 from pydantic import BaseModel, ConfigDict, PrivateAttr, Field, ValidationError, field_validator, model_validator
 
+from sam_cli import laws
 from sam_cli.errors import COMMAND_LINE, SpecError
 
 
@@ -83,7 +84,7 @@ class Lattice(Section):
 
 class Grains(Section):
     weight: float = Field(1.0, description="Weight w_g of one grain (units of w_g).", ge=0)
-    q_law: Literal["uniform", "band", "beta", "fixed"] = Field(
+    q_law: Literal[tuple(laws.IDS)] = Field(
         "uniform",
         description="Law of q+: uniform on [0,1], band = uniform on [1/2-delta, 1/2+delta], "
         "beta(a, a), or fixed = 1/2.",

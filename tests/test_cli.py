@@ -120,7 +120,7 @@ def test_silo_writes_the_documented_layout(config, tmp_path):
 def test_summary_table_prints_the_digits_the_error_supports(config):
     result = sam("silo", "-c", config, "-f")
     assert result.exit_code == 0, result.output
-    from sam_cli.cli import with_error
+    from sam_cli.formatting import with_error
 
     with h5py.File(config.parent / "small.h5") as f:
         s = dict(f["summary"].attrs)

@@ -20,8 +20,7 @@ def test_kernel_equals_reference_bit_for_bit(boundary, law, R_c):
     keys = rng.silo_keys(spec.seed, 0, 5)
     for s, key in enumerate(keys):
         ref = propagate_silo(
-            key, args["L"], args["H"], args["periodic"], args["law"], args["q_lo"], args["q_span"],
-            args["beta_a"], R_c, 1.0,
+            key, args["L"], args["H"], args["periodic"], args["law"], R_c, 1.0,
         )
         assert ref.W == W[s] and ref.absorbed == absorbed[s]
         assert np.array_equal(ref.row_sums, row_sums[s])
@@ -161,8 +160,7 @@ def test_deep_weighted_silo_equals_the_reference_and_sums_the_wall_load_exactly(
     args = kernel_arguments(spec)
     W, absorbed, row_sums, _ = run_chunk(spec, args, 0, 2, True, False)
     for s, key in enumerate(rng.silo_keys(spec.seed, 0, 2)):
-        ref = propagate_silo(key, args["L"], args["H"], args["periodic"], args["law"], args["q_lo"],
-                             args["q_span"], args["beta_a"], 0.45, w_g)
+        ref = propagate_silo(key, args["L"], args["H"], args["periodic"], args["law"], 0.45, w_g)
         assert ref.W == W[s] and ref.absorbed == absorbed[s] and np.array_equal(ref.row_sums, row_sums[s])
         exact = math.fsum(ref.wall_shares)
         ulp = math.ulp(exact)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from sam_cli import rng
+from sam_cli import laws, rng
 from sam_cli import spec as specs
 from sam_cli.cli import app
 from sam_cli.experiments.stickslip import (
@@ -36,7 +36,7 @@ def reference_fresh(spec, alpha, F=1.0):
     a = piston_arguments(spec)
     R_c = spec.arching.R_c if spec.arching.enabled else None
     keys = rng.silo_keys(spec.seed, 0, spec.piston.n_fresh)
-    return np.array([piston_transmission(k, a["L"], a["H"], a["law"], a["q_lo"], a["q_span"], a["beta_a"], R_c, alpha, F)
+    return np.array([piston_transmission(k, a["L"], a["H"], a["law"], R_c, alpha, F)
                      for k in keys])
 
 
@@ -219,15 +219,17 @@ def test_linear_loads_jam_exactly_where_log_loads_do(L, H, R_c, alpha, n):
 
     from sam_cli.kernels.piston import NEG_INF, SMALL, transmission, transmission_linear, transmission_log
 
+    UNIFORM_LAW = (laws.UNIFORM, 0.0, 1.0, 2.0)
+
     @numba.njit
     def both(keys, arching, R_c, gap, one_sided, out, small):
         right, left = np.zeros((2, 2 * L + 3)), np.zeros((2, 2 * L + 3))
         for j in range(keys.shape[0]):
-            out[j, 0], out[j, 1] = transmission_log(keys[j], L, H, 0, 0.0, 1.0, 2.0, arching, gap, one_sided, alpha,
+            out[j, 0], out[j, 1] = transmission_log(keys[j], L, H, UNIFORM_LAW, arching, gap, one_sided, alpha,
                                                     right, left)
-            out[j, 2], out[j, 3], out[j, 4] = transmission_linear(keys[j], L, H, 0, 0.0, 1.0, 2.0, arching, R_c,
+            out[j, 2], out[j, 3], out[j, 4] = transmission_linear(keys[j], L, H, UNIFORM_LAW, arching, R_c,
                                                                   alpha, right, left, small)
-            out[j, 5], out[j, 6] = transmission(keys[j], L, H, 0, 0.0, 1.0, 2.0, arching, R_c, gap, one_sided, alpha,
+            out[j, 5], out[j, 6] = transmission(keys[j], L, H, UNIFORM_LAW, arching, R_c, gap, one_sided, alpha,
                                                 right, left, small)
 
     R = R_c or 0.0

@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sam_cli import rng
+from sam_cli import laws, rng
 from sam_cli.estimators import fit_janssen, fit_power_tail, jackknife, weight_statistics
 from sam_cli.experiments.kind import F8, Kind
 from sam_cli.lattice import grains_in_row, n_columns, on_lattice, total_grains
@@ -14,7 +14,6 @@ from sam_cli.statistics import Counts, MomentTree, Moments, histogram_edges
 from sam_cli.work import Work, added, concatenated, trees
 
 
-LAWS = {"uniform": rng.LAW_UNIFORM, "band": rng.LAW_BAND, "beta": rng.LAW_BETA, "fixed": rng.LAW_FIXED}
 JACKKNIFE_GROUPS = 16
 
 
@@ -24,15 +23,11 @@ def kernel_arguments(spec):
     w_g = grains.weight
     # R_c >= 1 with w_g > 0 can never slip (|w+ - w-| < w): compile no slip logic.
     slips = arching.enabled and (arching.R_c < 1.0 or w_g == 0.0)
-    delta = grains.q_delta
     return dict(
         L=lattice.L,
         H=lattice.depth,
         periodic=lattice.boundary == "periodic",
-        law=LAWS[grains.q_law],
-        q_lo=0.5 - delta,
-        q_span=2.0 * delta,
-        beta_a=grains.q_beta_a,
+        law=laws.pack(grains),
         arching=slips,
         R_c=arching.R_c if slips else 0.0,
         w_g=w_g,
@@ -56,7 +51,7 @@ def numpy_is_faster(args, count):
     implementation (sam_cli.reference: ~15 us + 0.3 us per column per row,
     measured; the beta law draws site by site there, so never)."""
     ncols = n_columns(args["L"], args["periodic"])
-    return args["law"] != rng.LAW_BETA and count * (args["H"] + 1) * (15e-6 + 0.3e-6 * ncols) < NUMPY_SECONDS
+    return args["law"][0] != laws.BETA and count * (args["H"] + 1) * (15e-6 + 0.3e-6 * ncols) < NUMPY_SECONDS
 
 
 def kernel_pass(spec, args, first, count, pieces=None, w_edges=None, rows=False, bottom=False,
@@ -88,9 +83,9 @@ def kernel_pass(spec, args, first, count, pieces=None, w_edges=None, rows=False,
     bottom_rows = np.zeros((count, ncols) if bottom else (0, 0))
     if fields_w is None:
         fields_w = fields_q = np.zeros((0, 0, 0))
-    silo_chunk(args["law"], args["arching"])(
+    silo_chunk(args["law"][0], args["arching"])(
         rng.silo_keys(spec.seed, first, count), first, BLOCK, L, H, args["periodic"],
-        args["q_lo"], args["q_span"], args["beta_a"], args["R_c"], args["w_g"], out["W"], out["absorbed"],
+        args["law"], args["R_c"], args["w_g"], out["W"], out["absorbed"],
         piece_start, block_piece, piece_mean, piece_m2, edges, w_counts,
         row_sums, bottom_rows, fields_w, fields_q,
     )
@@ -113,8 +108,8 @@ def _numpy_pass(spec, args, first, count, pieces, w_edges, rows, bottom, fields_
 
     L, H, periodic = args["L"], args["H"], args["periodic"]
     R_c = args["R_c"] if args["arching"] else None
-    silos = [propagate_silo(key, L, H, periodic, args["law"], args["q_lo"], args["q_span"], args["beta_a"], R_c,
-                            args["w_g"]) for key in rng.silo_keys(spec.seed, first, count)]
+    silos = [propagate_silo(key, L, H, periodic, args["law"], R_c, args["w_g"])
+             for key in rng.silo_keys(spec.seed, first, count)]
     out = dict(W=np.array([s.W for s in silos]), absorbed=np.array([s.absorbed for s in silos]))
     row_sums = np.array([s.row_sums for s in silos]).reshape(count, H + 1)
     bottom_rows = np.array([s.w[H] for s in silos]).reshape(count, n_columns(L, periodic))

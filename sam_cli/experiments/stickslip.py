@@ -6,12 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sam_cli import libm, rng
+from sam_cli import laws, libm, rng
 from sam_cli.estimators import (
     LN10, find_crossing, fit_discrete_power_law, fit_log_log, hypot, jackknife_groups, log_add_array, unit_groups,
 )
 from sam_cli.experiments.kind import F8, Kind
-from sam_cli.experiments.silo import LAWS
 from sam_cli.kernels.threads import set_threads
 from sam_cli.results import Dataset, Result
 from sam_cli.spec import StickslipSpec
@@ -31,10 +30,7 @@ def piston_arguments(spec, R_c=None):
     return dict(
         L=lattice.L,
         H=lattice.depth,
-        law=LAWS[grains.q_law],
-        q_lo=0.5 - grains.q_delta,
-        q_span=2.0 * grains.q_delta,
-        beta_a=grains.q_beta_a,
+        law=laws.pack(grains),
         arching=on,
         R_c=R,
         slip_gap=libm.log1p(R) - libm.log1p(-R) if R < 1 else math.inf,
@@ -43,7 +39,7 @@ def piston_arguments(spec, R_c=None):
 
 
 def _kernel_args(args):
-    return (args["L"], args["H"], args["q_lo"], args["q_span"], args["beta_a"], args["R_c"], args["slip_gap"],
+    return (args["L"], args["H"], args["law"], args["R_c"], args["slip_gap"],
             args["one_sided"])
 
 
@@ -56,7 +52,7 @@ def fresh_transmission(spec, args, alphas, first=0, end=None):
     end = spec.piston.n_fresh if end is None else end
     log_fs = np.zeros((len(alphas), end - first))
     log_fw = np.zeros((len(alphas), end - first))
-    fresh_configurations(args["law"], args["arching"])(
+    fresh_configurations(args["arching"])(
         rng.silo_keys(spec.seed, first, end - first), *_kernel_args(args), np.asarray(alphas, dtype=float), log_fs, log_fw
     )
     return log_fs, log_fw
@@ -84,7 +80,7 @@ def run_dynamics(spec, args, alpha, p, pi, first_run, keep_trace, n=None):
     taus = np.zeros((n, steps // 2 + 1), dtype=np.int64)
     n_taus = np.zeros(n, dtype=np.int64)
     counts = np.zeros((n, 7), dtype=np.int64)
-    stick_slip(pst.dynamics == "two-state", args["law"], args["arching"])(
+    stick_slip(pst.dynamics == "two-state", args["arching"])(
         rng.silo_keys(spec.seed, RUN_OFFSET + first_run, n), steps, p, thin,
         pi if pi is not None else 0.0, *_kernel_args(args), alpha,
         trace_t, trace_F, taus, n_taus, counts,

@@ -5,12 +5,11 @@ from fractions import Fraction
 
 import numpy as np
 
-from sam_cli import rng
+from sam_cli import laws, rng
 from sam_cli.estimators import (
     fit_power_tail, jackknife_groups, log10, rank_correlation, truncated_power_law_mle, unit_groups,
 )
 from sam_cli.experiments.kind import F8, Kind
-from sam_cli.experiments.silo import LAWS
 from sam_cli.lattice import n_columns
 from sam_cli.results import Dataset, Result
 from sam_cli.spec import SweepRcSpec
@@ -38,9 +37,8 @@ def sweep_silos(spec, first, count, full=False):
     while True:
         out = [np.zeros((count, capacity)) for _ in range(4)] + [np.zeros((count, capacity), dtype=np.int64)]
         counts = np.zeros(count, dtype=np.int64)
-        sweep_chunk(lattice.boundary == "periodic", LAWS[grains.q_law], exact)(
-            keys, lattice.L, lattice.depth, 0.5 - grains.q_delta, 2.0 * grains.q_delta, grains.q_beta_a,
-            grains.weight, R_grid, sweep.R_c_max, full, *out, counts,
+        sweep_chunk(lattice.boundary == "periodic", exact)(
+            keys, lattice.L, lattice.depth, laws.pack(grains), grains.weight, R_grid, sweep.R_c_max, full, *out, counts,
         )
         if np.all(counts >= 0):
             break

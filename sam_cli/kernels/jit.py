@@ -32,6 +32,7 @@ from numba import njit, types
 from numba.core import cgutils, config
 from numba.extending import intrinsic, overload, register_jitable
 
+import sam_cli.laws  # noqa: F401 (fills JITABLE)
 import sam_cli.rng  # noqa: F401 (fills JITABLE)
 from sam_cli import libm
 from sam_cli.arith import JITABLE

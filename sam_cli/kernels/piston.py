@@ -26,7 +26,8 @@ from numba import prange
 
 from sam_cli import libm
 from sam_cli.kernels.jit import kernel, specialised
-from sam_cli.kernels.silo import draw_q, slip_rule
+from sam_cli.kernels.silo import slip_rule
+from sam_cli.laws import draw_q
 from sam_cli.rng import PURPOSE_CONFIG, PURPOSE_Q, PURPOSE_REDRAW, PURPOSE_WALL, row_key, site_draw, to_unit
 
 NEG_INF = -np.inf
@@ -65,7 +66,7 @@ def piston_slip(q, a, b, slip_gap, one_sided):
 
 
 @kernel()
-def transmission_log(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alpha, right, left):
+def transmission_log(key, L, H, law, arching, slip_gap, one_sided, alpha, right, left):
     """Propagate one piston configuration (silo key `key`) in log loads.
 
     Returns (log(F_s/F), log(F_w/F)), natural logs; the first is -inf iff the
@@ -94,7 +95,7 @@ def transmission_log(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, on
                 right[cur, c + 1] = NEG_INF
                 left[cur, c + 1] = NEG_INF
                 continue
-            q = draw_q(rk, c, law, q_lo, q_span, beta_a)
+            q = draw_q(site_draw(rk, c), law)
             wall = c == 0 or c == ncols - 1
             if wall and to_unit(site_draw(row_key(key, n, PURPOSE_WALL), c)) < alpha:
                 log_wall = log_add(log_wall, lw + offset)
@@ -132,7 +133,7 @@ SMALL = 2.0**-500  # a row whose largest load falls below this is scaled up by a
 
 
 @kernel()
-def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left, small):
+def transmission_linear(key, L, H, law, arching, R_c, alpha, right, left, small):
     """The configuration of transmission_log in linear loads.
 
     Loads are in units of F / (L+1) times 2^-k: when a row's largest load
@@ -166,7 +167,7 @@ def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alph
                 w_plus = right[up, c]  # from (c-1, n-1), ghost offset +1
                 w_minus = left[up, c + 2]  # from (c+1, n-1)
                 w = w_plus + w_minus
-            q = draw_q(rk, c, law, q_lo, q_span, beta_a)  # drawn without a branch, even where w = 0
+            q = draw_q(site_draw(rk, c), law)  # drawn without a branch, even where w = 0
             wall = c == 0 or c == ncols - 1
             if wall and w > 0.0 and to_unit(site_draw(row_key(key, n, PURPOSE_WALL), c)) < alpha:
                 F_w += w * unit
@@ -207,7 +208,7 @@ def transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alph
 
 
 @kernel()
-def transmission(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, slip_gap, one_sided, alpha, right, left,
+def transmission(key, L, H, law, arching, R_c, slip_gap, one_sided, alpha, right, left,
                  small=SMALL):
     """Propagate one piston configuration (silo key `key`): linear loads,
     recomputed in log loads in the rare case that a share underflowed.
@@ -216,19 +217,19 @@ def transmission(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, slip_gap, o
     configuration is jammed (no load path reaches the free surface), decided
     exactly. right, left: (2, 2L+3) scratch buffers.
     """
-    log_fs, log_fw, lost = transmission_linear(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left,
+    log_fs, log_fw, lost = transmission_linear(key, L, H, law, arching, R_c, alpha, right, left,
                                                small)
     if lost:
-        return transmission_log(key, L, H, law, q_lo, q_span, beta_a, arching, slip_gap, one_sided, alpha, right, left)
+        return transmission_log(key, L, H, law, arching, slip_gap, one_sided, alpha, right, left)
     return log_fs, log_fw
 
 
 @specialised
-def fresh_configurations(law, arching):
-    """The fresh-configuration kernel for one q law and slip rule."""
+def fresh_configurations(arching):
+    """The fresh-configuration kernel with or without the slip rule."""
 
     @kernel(parallel=True)
-    def run(keys, L, H, q_lo, q_span, beta_a, R_c, slip_gap, one_sided, alphas, log_fs, log_fw):
+    def run(keys, L, H, law, R_c, slip_gap, one_sided, alphas, log_fs, log_fw):
         """Transmission of every configuration of `keys` at every alpha of
         `alphas` (common random numbers): log_fs[k, j], log_fw[k, j]."""
         for j in prange(keys.shape[0]):
@@ -236,19 +237,19 @@ def fresh_configurations(law, arching):
             left = np.full((2, 2 * L + 3), NEG_INF)
             for k in range(alphas.shape[0]):
                 log_fs[k, j], log_fw[k, j] = transmission(
-                    keys[j], L, H, law, q_lo, q_span, beta_a, arching, R_c, slip_gap, one_sided, alphas[k], right, left
+                    keys[j], L, H, law, arching, R_c, slip_gap, one_sided, alphas[k], right, left
                 )
 
     return run
 
 
 @specialised
-def stick_slip(two_state, law, arching):
-    """The stick-slip kernel for one kind of dynamics, q law and slip rule."""
+def stick_slip(two_state, arching):
+    """The stick-slip kernel for one kind of dynamics, with or without the slip rule."""
 
     @kernel(parallel=True)
     def run(
-        run_keys, steps, p, thin, pi, L, H, q_lo, q_span, beta_a, R_c, slip_gap,
+        run_keys, steps, p, thin, pi, L, H, law, R_c, slip_gap,
         one_sided, alpha, trace_t, trace_F, taus, n_taus, counts,
     ):
         """Stick-slip dynamics of F (in units of dF) and t (in units of dt), one
@@ -270,7 +271,7 @@ def stick_slip(two_state, law, arching):
             if two_state:
                 jammed = to_unit(site_draw(config_key, j)) < pi
             else:
-                jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a, arching,
+                jammed = transmission(site_draw(config_key, j), L, H, law, arching,
                                       R_c, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
             F = 0
             t = 0
@@ -305,7 +306,7 @@ def stick_slip(two_state, law, arching):
                     if two_state:
                         jammed = to_unit(site_draw(config_key, j)) < pi
                     else:
-                        jammed = transmission(site_draw(config_key, j), L, H, law, q_lo, q_span, beta_a,
+                        jammed = transmission(site_draw(config_key, j), L, H, law,
                                               arching, R_c, slip_gap, one_sided, alpha, right, left)[0] == NEG_INF
                 if bulk:  # the configuration chain away from F = 0
                     jam_to_free += was_jammed and not jammed
@@ -326,7 +327,7 @@ def stick_slip(two_state, law, arching):
 
 
 @kernel()
-def transmission_plain(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left):
+def transmission_plain(key, L, H, law, arching, R_c, alpha, right, left):
     """The same configuration in plain linear float64 with F = 1 and no
     renormalisation, jammed iff F_s == 0.0: the naive method, kept only to
     measure what exactness costs (F_s underflows to 0 in tall cells)."""
@@ -345,7 +346,7 @@ def transmission_plain(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha
                 w_plus = right[up, c]
                 w_minus = left[up, c + 2]
                 w = w_plus + w_minus
-            q = draw_q(rk, c, law, q_lo, q_span, beta_a)
+            q = draw_q(site_draw(rk, c), law)
             wall = c == 0 or c == ncols - 1
             if wall and to_unit(site_draw(row_key(key, n, PURPOSE_WALL), c)) < alpha:
                 F_w += w
@@ -372,15 +373,15 @@ def transmission_plain(key, L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha
 
 
 @specialised
-def fresh_configurations_plain(law, arching):
-    """The plain-float fresh-configuration kernel for one q law and slip rule."""
+def fresh_configurations_plain(arching):
+    """The plain-float fresh-configuration kernel with or without the slip rule."""
 
     @kernel(parallel=True)
-    def run(keys, L, H, q_lo, q_span, beta_a, R_c, alpha, F_s):
+    def run(keys, L, H, law, R_c, alpha, F_s):
         """F_s of every configuration by the plain method (for the cost study)."""
         for j in prange(keys.shape[0]):
             right = np.zeros((2, 2 * L + 3))
             left = np.zeros((2, 2 * L + 3))
-            F_s[j] = transmission_plain(keys[j], L, H, law, q_lo, q_span, beta_a, arching, R_c, alpha, right, left)[0]
+            F_s[j] = transmission_plain(keys[j], L, H, law, arching, R_c, alpha, right, left)[0]
 
     return run

@@ -22,43 +22,8 @@ from numba.extending import register_jitable
 
 from sam_cli.arith import neumaier_add
 from sam_cli.kernels.jit import kernel, specialised
-from sam_cli.rng import LAW_BAND, LAW_BETA, LAW_FIXED, LAW_UNIFORM, PURPOSE_Q, beta_symmetric, row_key, site_draw, to_unit
-
-
-@register_jitable
-def q_uniform(rk, c, q_lo, q_span, beta_a):
-    return to_unit(site_draw(rk, c))
-
-
-@register_jitable
-def q_band(rk, c, q_lo, q_span, beta_a):
-    return q_lo + q_span * to_unit(site_draw(rk, c))
-
-
-@register_jitable
-def q_beta(rk, c, q_lo, q_span, beta_a):
-    return beta_symmetric(site_draw(rk, c), beta_a)
-
-
-@register_jitable
-def q_fixed(rk, c, q_lo, q_span, beta_a):
-    return 0.5
-
-
-Q_DRAWS = {LAW_UNIFORM: q_uniform, LAW_BAND: q_band, LAW_BETA: q_beta, LAW_FIXED: q_fixed}
-
-
-@kernel()
-def draw_q(rk, c, law, q_lo, q_span, beta_a):
-    """The random q+ of column c in a row with key rk, for a law given at run
-    time (the piston and the sweep); the silo kernel takes Q_DRAWS[law] itself."""
-    if law == LAW_FIXED:
-        return q_fixed(rk, c, q_lo, q_span, beta_a)
-    if law == LAW_UNIFORM:
-        return q_uniform(rk, c, q_lo, q_span, beta_a)
-    if law == LAW_BAND:
-        return q_band(rk, c, q_lo, q_span, beta_a)
-    return q_beta(rk, c, q_lo, q_span, beta_a)
+from sam_cli.laws import draw_q
+from sam_cli.rng import PURPOSE_Q, row_key, site_draw
 
 
 @register_jitable
@@ -105,15 +70,14 @@ def bin_of(v, edges):
 
 
 @specialised
-def silo_chunk(law, arching):
+def silo_chunk(law_id, arching):
     """The silo kernel for one q law and slip rule (compiled once per pair):
     only that law's draw and, with arching, the slip rule are compiled in."""
-    draw = Q_DRAWS[law]
     slip = slip_rule if arching else no_slip
 
     @kernel(parallel=True)
     def chunk(
-        keys, first_silo, block, L, H, periodic, q_lo, q_span, beta_a, R_c, w_g,
+        keys, first_silo, block, L, H, periodic, law, R_c, w_g,
         W, absorbed, piece_start, block_piece, piece_mean, piece_m2, w_edges, w_counts,
         row_sums, bottom_rows, fields_w, fields_q,
     ):
@@ -139,8 +103,10 @@ def silo_chunk(law, arching):
         are dropped. Every silo sees exactly the operations of a pass of its own,
         so the bits do not depend on the lanes, the threads or the chunking.
         The law and the slip rule are constants of the closure; everything else
-        is decided per row or per silo, outside the grain loop.
+        is decided per row or per silo, outside the grain loop. `law`: the
+        packed q law (sam_cli.laws), its id that of the closure.
         """
+        this_law = (law_id, law[1], law[2], law[3])  # the id a constant: its branch of draw_q alone remains
         ncols = 2 * L + 2 if periodic else 2 * L + 1
         count = keys.shape[0]
         n_fields = fields_w.shape[0]
@@ -178,7 +144,7 @@ def silo_chunk(law, arching):
                         for lane in range(LANES):
                             w_plus, w_minus = right[up, c, lane], left[up, c + 2, lane]
                             w = w_g + w_plus + w_minus  # with w_g = 0 exactly w+ + w-
-                            q = slip(draw(rk[lane], c, q_lo, q_span, beta_a), w_plus, w_minus, w, R_c)
+                            q = slip(draw_q(site_draw(rk[lane], c), this_law), w_plus, w_minus, w, R_c)
                             share = q * w
                             right[cur, c + 1, lane] = share
                             left[cur, c + 1, lane] = w - share
@@ -192,7 +158,7 @@ def silo_chunk(law, arching):
                             for c in range(cur, ncols, 2):
                                 w_plus, w_minus = right[up, c, lane], left[up, c + 2, lane]
                                 w = w_g + w_plus + w_minus
-                                q = slip(draw(rk[lane], c, q_lo, q_span, beta_a), w_plus, w_minus, w, R_c)
+                                q = slip(draw_q(site_draw(rk[lane], c), this_law), w_plus, w_minus, w, R_c)
                                 if gs < n_fields:
                                     fields_w[gs, n, c] = w
                                     fields_q[gs, n, c] = q

@@ -17,8 +17,9 @@ import numpy as np
 from numba import prange
 
 from sam_cli.kernels.jit import kernel, specialised
-from sam_cli.kernels.silo import draw_q, slip_rule
-from sam_cli.rng import PURPOSE_Q, row_key
+from sam_cli.kernels.silo import slip_rule
+from sam_cli.laws import draw_q
+from sam_cli.rng import PURPOSE_Q, row_key, site_draw
 
 UNIT_ROUNDOFF = 2.0**-53
 
@@ -73,13 +74,13 @@ def _decide(w_plus, w_minus, w, draw, R_c):
 
 
 @kernel()
-def initial_state(key, H, ncols, periodic, law, q_lo, q_span, beta_a, w_g, R_c, w, q, draws, unslip, row_min):
-    """Direct run of one silo at R_c, keeping everything a sweep needs."""
+def initial_state(key, H, ncols, periodic, law, w_g, R_c, w, q, draws, unslip, row_min):
+    """Direct run of one silo at R_c, keeping everything a sweep needs (`law`: sam_cli.laws.pack)."""
     for n in range(H + 1):
         rk = row_key(key, n, PURPOSE_Q)
         row_min[n] = np.inf
         for c in range(n & 1, ncols, 2):
-            draws[n, c] = draw_q(rk, c, law, q_lo, q_span, beta_a)
+            draws[n, c] = draw_q(site_draw(rk, c), law)
             w_plus, w_minus = _incoming(w, q, n, c, ncols, periodic)
             w[n, c] = w_g + w_plus + w_minus
             q[n, c], unslip[n, c] = _decide(w_plus, w_minus, w[n, c], draws[n, c], R_c)
@@ -194,12 +195,13 @@ def advance(H, ncols, periodic, w_g, R_c, full, w, q, draws, unslip, row_min, d_
 
 
 @specialised
-def sweep_chunk(periodic, law, exact):
-    """The sweep kernel for one boundary, q law and mode (compiled once per combination)."""
+def sweep_chunk(periodic, exact):
+    """The sweep kernel for one boundary and mode (compiled once per pair);
+    the q law is drawn once per site, before the sweep, so it is an argument."""
 
     @kernel(parallel=True)
     def run(
-        keys, L, H, q_lo, q_span, beta_a, w_g, R_grid, R_max, full,
+        keys, L, H, law, w_g, R_grid, R_max, full,
         out_R, out_W, out_dW, out_bound, out_flips, counts,
     ):
         """Sweep each silo of `keys` from R_grid[0]: through the points of R_grid
@@ -223,8 +225,7 @@ def sweep_chunk(periodic, law, exact):
             cleared = np.zeros((2, 2), dtype=np.int64)
             cleared[:, 1] = -1
             R_c = R_grid[0]
-            initial_state(keys[s], H, ncols, periodic, law, q_lo, q_span, beta_a, w_g, R_c,
-                          w, q, draws, unslip, row_min)
+            initial_state(keys[s], H, ncols, periodic, law, w_g, R_c, w, q, draws, unslip, row_min)
             out_R[s, 0] = R_c
             out_W[s, 0] = bottom_weight(w, H, ncols)
             out_dW[s, 0] = np.nan
