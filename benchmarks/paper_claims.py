@@ -705,12 +705,12 @@ How the verdicts are made, fixed before looking at the numbers:
 - Tails (claim 2) are tested the Clauset, Shalizi and Newman way on each point's binned counts: the
   lower end of the power-law window by the KS distance, and Vuong's likelihood-ratio test of that
   power law against an exponential on the same window. `sam` extends its own fitters
-  (`sam_cli.observables.compare_tails`, and the discrete truncated fit of τ) rather than depend on
+  (`sam_cli.estimators.compare_tails`, and the discrete truncated fit of τ) rather than depend on
   the `powerlaw` package: that package needs the raw samples, while `sam` accumulates w(i, H) in
   histograms inside the kernel's pass (keeping every bottom weight would cost memory and time for
   nothing else); its discrete fits have no upper cutoff, which the finite runs of the piston need;
   and it would add scipy and mpmath to the dependencies fixed by the users. The same estimators
-  are unit-tested on samples of known laws (tests/test_observables.py).
+  are unit-tested on samples of known laws (tests/test_estimators.py).
 
 ## Summary
 

@@ -253,8 +253,36 @@ def reproduce(path, threads=None, notify=None):
     for line in notes:
         if notify is not None:
             notify(line)
-    result = rep.rerun(path, root, threads)
+    result = _rerun(path, root, threads)
     return rep.compare(path, result, summary, datasets)
+
+
+def _rerun(path, root, threads=None):
+    """The Result that the file's spec, seed and shard(s) give now."""
+    import json
+    import tomllib
+
+    from sam_cli import spec as specs
+
+    if root.get("kind") == "campaign":
+        raise UserError(path, "kind", "a campaign table: reproduce the files of its points instead")
+    if root.get("checkpoint"):
+        raise UserError(path, "checkpoint", "a checkpoint, not a results file: finish its run with --resume")
+    if not root.get("spec_toml"):
+        raise UserError(path, "spec_toml", "the file holds no spec to rerun")
+    try:
+        spec = specs.validate(tomllib.loads(root["spec_toml"]), path)
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(path, "spec_toml", f"not valid TOML: {exc}") from None
+    if root.get("shards"):  # a merged file: every shard it names, combined as sam merge does
+        merged = json.loads(root["shards"])
+        count = int(merged[0]["shard"].split("/")[1])
+        present = [int(entry["shard"].split("/")[0]) for entry in merged]
+        return merged_result(spec, (run(spec, threads, shard=(k, count)).work for k in present),
+                                 present, count)
+    if root.get("shard_count"):
+        return run(spec, threads, shard=(int(root["shard_index"]), int(root["shard_count"])))
+    return run(spec, threads)
 
 
 def merged_result(spec, parts, present, count):

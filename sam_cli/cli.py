@@ -14,7 +14,7 @@ import typer
 
 from sam_cli import __version__
 from sam_cli.errors import COMMAND_LINE, Interrupted, UserError
-from sam_cli.experiments import KINDS
+from sam_cli.experiments import COMMANDS
 from sam_cli.formatting import plain, with_error
 
 app = typer.Typer(
@@ -114,6 +114,7 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
                    shard=None, checkpoint_every=300.0, resume=False):
     """Shared driver of the run commands: spec -> api.run -> atomic results file."""
     from sam_cli import api, store
+    from sam_cli.experiments import KINDS
 
     spec = api.load_spec(config, overrides, seed, kind=kind, out=out)
     shard = parse_shard(shard)
@@ -190,6 +191,8 @@ def _summary_table(title, rows):
 
 def _report(result, spec, path, wall, threads):
     """The summary table of a finished run: its kind's rows, then a target run's."""
+    from sam_cli.experiments import KINDS
+
     rows = KINDS[result.kind].summary_rows(result) + _target_rows(result.summary)
     _summary_table(f"sam {result.kind}: {path} ({wall:.2f} s, {threads} threads, seed {spec.seed})", rows)
 
@@ -220,8 +223,8 @@ def _run_command(kind, doc, report):
     app.command(kind)(command)
 
 
-for _kind in KINDS.values():
-    _run_command(_kind.name, _kind.doc, _report)
+for _kind, _doc in COMMANDS.items():
+    _run_command(_kind, _doc, _report)
 
 
 @app.command()

@@ -1,21 +1,17 @@
-"""`sam reproduce`: rerun what a results file records and compare every bit
-(docs/reproducibility.md).
+"""`sam reproduce`: compare a rerun with the results file it reran, every
+bit (docs/reproducibility.md).
 
 A results file holds its resolved spec (with the seed) and, for a shard, its
 shard; a merged file names every shard it was merged from. The rerun
-computes exactly that (each shard of a merged file, combined as `sam merge`
-does) and every dataset and summary value is compared bit for bit with the
-file's; time stamps, host and other provenance are not compared.
+(sam_cli.api.reproduce) computes exactly that (each shard of a merged file,
+combined as `sam merge` does) and every dataset and summary value is
+compared bit for bit with the file's; time stamps, host and other
+provenance are not compared.
 """
 
-import json
-import tomllib
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from sam_cli.errors import UserError
-
 
 @dataclass
 class Difference:
@@ -59,32 +55,6 @@ def version_notes(root):
     return [f"the file was written by {names[key]} {root.get(key)}, this is {names[key]} {value}"
             + (": another version of sam may compute other numbers by design" if key == "software_version" else "")
             for key, value in ours.items() if key in root and str(root[key]) != value]
-
-
-def rerun(path, root, threads=None):
-    """The Result that the file's spec, seed and shard(s) give now."""
-    from sam_cli import api
-    from sam_cli import spec as specs
-
-    if root.get("kind") == "campaign":
-        raise UserError(path, "kind", "a campaign table: reproduce the files of its points instead")
-    if root.get("checkpoint"):
-        raise UserError(path, "checkpoint", "a checkpoint, not a results file: finish its run with --resume")
-    if not root.get("spec_toml"):
-        raise UserError(path, "spec_toml", "the file holds no spec to rerun")
-    try:
-        spec = specs.validate(tomllib.loads(root["spec_toml"]), path)
-    except tomllib.TOMLDecodeError as exc:
-        raise UserError(path, "spec_toml", f"not valid TOML: {exc}") from None
-    if root.get("shards"):  # a merged file: every shard it names, combined as sam merge does
-        merged = json.loads(root["shards"])
-        count = int(merged[0]["shard"].split("/")[1])
-        present = [int(entry["shard"].split("/")[0]) for entry in merged]
-        return api.merged_result(spec, (api.run(spec, threads, shard=(k, count)).work for k in present),
-                                 present, count)
-    if root.get("shard_count"):
-        return api.run(spec, threads, shard=(int(root["shard_index"]), int(root["shard_count"])))
-    return api.run(spec, threads)
 
 
 def _compare_arrays(name, found, stored):

@@ -8,6 +8,7 @@ the size, errors as 1/sqrt(size), from the pilot's own variance.
 """
 
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -105,4 +106,4 @@ def estimate(spec):
     """`sam cost` of a spec: its kind's estimate."""
     from sam_cli.experiments import KINDS
 
-    return KINDS[spec.kind].estimate(spec)
+    return KINDS[spec.kind].estimate(spec, sys.modules[__name__])

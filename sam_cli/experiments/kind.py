@@ -16,7 +16,6 @@ F8 = 8  # bytes of a float64 or int64
 
 class Kind:
     name = ""  # the spec's `kind` and the command
-    doc = ""  # the command's help
     spec_model = None  # its pydantic model (sam_cli.spec)
     statistic = ""  # what a target run and `sam cost` follow by default
     target_key = "ensemble.target_error"  # the spec key that asks for a target run
@@ -95,11 +94,11 @@ class Kind:
         how to turn it off in a copy (`sam cost` times the spec without each)."""
         return [(label(spec), change) for label, on, change in (EFFECTS[e] for e in self.effects) if on(spec)]
 
-    def estimate(self, spec):
-        """`sam cost`: time, memory and error predicted from a pilot run."""
-        from sam_cli.experiments.cost import estimate_by_pilot
-
-        return estimate_by_pilot(self, spec)
+    def estimate(self, spec, cost):
+        """`sam cost`: time, memory and error predicted from a pilot run.
+        `cost` is sam_cli.experiments.cost, passed in (it lies above the
+        kinds): its Estimate, pilot, timed and memory_rows."""
+        return cost.estimate_by_pilot(self, spec)
 
     # -- what the command prints and draws
 

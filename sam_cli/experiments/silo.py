@@ -433,7 +433,6 @@ def _network(plt, root, w, q, k):
 
 class Silo(Kind):
     name = "silo"
-    doc = "Run an ensemble of silos (docs/model.md section 4) and write an HDF5 results file."
     spec_model = SiloSpec
     statistic = "W_relstd"
     effects = ("arching", "walls", "random q")

@@ -731,26 +731,25 @@ def cost_parts(spec):
     return per_config, per_step
 
 
-def estimate(spec):
+def estimate(spec, cost):
     """`sam cost` of the piston: fresh configurations and dynamics steps
-    separately (their numbers do not scale together), errors from the pilot."""
-    from sam_cli.experiments.cost import Estimate, memory_rows, pilot, timed
-
+    separately (their numbers do not scale together), errors from the pilot;
+    `cost`: the module sam_cli.experiments.cost."""
     p, scan = spec.piston, spec.scan
     per_config, per_step = cost_parts(spec)
     values = len(scan.p or scan.R_c) if scan else 1
     alphas = scan.n_alpha + 14 if scan else 1  # the grid, then the bisection
     runs_per_value = scan.n_alpha if scan else 1
     seconds = values * (per_config * p.n_fresh * alphas + per_step * p.steps * p.n_runs * runs_per_value)
-    est = Estimate("stickslip", "alpha_c" if scan else "pi", 1, 0.0, p.n_fresh, math.nan, seconds)
+    est = cost.Estimate("stickslip", "alpha_c" if scan else "pi", 1, 0.0, p.n_fresh, math.nan, seconds)
     est.rows += [
         ("seconds per fresh configuration (one alpha)", per_config),
         ("seconds per dynamics step (one run; runs go in parallel)", per_step),
         ("predicted seconds for the spec (one thread)", seconds),
-        *memory_rows(spec),
+        *cost.memory_rows(spec),
     ]
     if scan is None:
-        size, _, result = pilot(KIND, spec)
+        size, _, result = cost.pilot(KIND, spec)
         pi = result.summary["pi"]
         err = math.sqrt(max(pi * (1 - pi), 1 / p.n_fresh) / p.n_fresh)
         est.rows += [(f"pilot pi ({size} configurations)", pi), (f"predicted pi error at n_fresh = {p.n_fresh}", err)]
@@ -760,16 +759,15 @@ def estimate(spec):
         for name, change in KIND.toggles(spec):
             other = KIND.fixed_size(spec)
             change(other)
-            timed(KIND, KIND.with_size(other, 4))
-            _, t = timed(KIND, other)
-            _, base = timed(KIND, KIND.fixed_size(spec))
+            cost.timed(KIND, KIND.with_size(other, 4))
+            _, t = cost.timed(KIND, other)
+            _, base = cost.timed(KIND, KIND.fixed_size(spec))
             est.toggles.append((name, t, 1 - t / base))
     return est
 
 
 class Stickslip(Kind):
     name = "stickslip"
-    doc = "The piston (docs/model.md section 6): F(t) traces, return times, and the phase scan."
     spec_model = StickslipSpec
     statistic = "alpha_c"
     pilot_start = 200

@@ -274,7 +274,6 @@ def figures(plt, root, s, d):
 
 class SweepRc(Kind):
     name = "sweep-rc"
-    doc = "Sweep R_c over silos with fixed draws (docs/model.md section 5): W(R_c) and its jumps."
     spec_model = SweepRcSpec
     statistic = "delta_exponent"
     effects = ("walls", "random q")
