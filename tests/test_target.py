@@ -114,6 +114,21 @@ def test_cost_command_prints_the_estimate():
     assert result.exit_code == 2 and "ensemble.target_error" in result.stderr
 
 
+@pytest.mark.parametrize("config, overrides, texts", [
+    ("configs/sweep_rc.toml", ["ensemble.n_silos=8"], ["seconds per silo", "delta_exponent", "without effect walls"]),
+    ("configs/stickslip.toml", ["piston.n_fresh=400", "piston.n_runs=2", "piston.steps=2000"],
+     ["seconds per dynamics step", "pilot pi", "without F(t) traces", "without effect arching"]),
+    ("configs/stickslip_scan.toml", ["piston.n_fresh=400", "piston.n_runs=2", "piston.steps=2000", "scan.p=[0.1]"],
+     ["seconds per fresh configuration", "predicted seconds for the spec"]),
+])
+def test_cost_command_prints_the_estimate_of_every_kind(config, overrides, texts):
+    args = [x for o in overrides for x in ("--set", o)]
+    result = sam("cost", config, *args)
+    assert result.exit_code == 0, result.output
+    for text in texts + ["predicted memory"]:
+        assert text in result.output, text
+
+
 def test_stickslip_scan_runs_to_a_target_on_alpha_c(tmp_path):
     out = tmp_path / "scan.h5"
     result = sam("stickslip", "-c", "configs/stickslip_scan.toml", "-o", out, "-q",
