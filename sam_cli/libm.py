@@ -62,7 +62,6 @@ def from_bits(i):
 
 
 INF = float("inf")
-NAN = float("nan")
 
 
 def _doubles(bits):
