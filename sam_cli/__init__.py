@@ -1,15 +1,15 @@
 """sam: experiment runner for the Scalar Arching Model of granular silos.
 
 `import sam_cli as sam` gives the Python API (sam_cli.api, docs/notebook.md):
-load_spec, run, save, open, plot, merge, reproduce, and UserError for bad input. They are
+load_spec, run, save, open, plot, merge, reproduce, scaling, and UserError for bad input. They are
 imported on first use, so that `sam --help` stays instant.
 """
 
 from sam_cli.errors import UserError
 
 __version__ = "0.1.0"
-__all__ = ["UserError", "__version__", "load_spec", "merge", "open", "plot", "reproduce", "run", "save"]
-_API = ("load_spec", "run", "save", "open", "plot", "merge", "reproduce")
+__all__ = ["UserError", "__version__", "load_spec", "merge", "open", "plot", "reproduce", "run", "save", "scaling"]
+_API = ("load_spec", "run", "save", "open", "plot", "merge", "reproduce", "scaling")
 
 
 def __getattr__(name):

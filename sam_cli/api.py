@@ -298,6 +298,32 @@ def merged_result(spec, parts, present, count):
     return result
 
 
+def scaling(table, x, y, by=None):
+    """Finite-size scaling of a campaign table (a path or its Result, as
+    `sam campaign gather` writes it): the local exponents of statistic `y`
+    against grid parameter `x` and the asymptotic exponent with its
+    statistical and systematic errors, per value of grid parameter `by`
+    (docs/model.md section 7.1). Returns a Result of kind "scaling";
+    `save` writes it."""
+    from types import SimpleNamespace
+
+    from sam_cli import finite_size as fss
+    from sam_cli import store
+
+    if isinstance(table, (str, Path)):
+        source = Path(table)
+        root, summary, datasets = store.read_results(source)
+        data = {name: ds.data for name, ds in datasets.items()}
+    else:
+        source, root, summary, data = table.kind, table.provenance, table.summary, table.data
+    result = fss.scaling(root, summary, data, x, y, by, source)
+    result.provenance = store.provenance("scaling", SimpleNamespace(seed=root.get("seed")), root.get("spec_toml", ""),
+                                         root.get("spec_id", ""), 0.0, 1)
+    result.provenance.update(source_table=str(source),
+                             source_sha256=store.file_digest(source) if isinstance(source, Path) else "")
+    return result
+
+
 def save(result, path, cancel=None):
     """Write a Result to `path` (HDF5, docs/results-format.md), exactly the
     file the command line writes; an existing file is replaced. The write is

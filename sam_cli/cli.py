@@ -4,6 +4,7 @@ numba, h5py and the experiments are imported inside the commands, so that
 `sam --help` and `sam --version` answer at once.
 """
 
+import math
 import re
 import signal
 import sys
@@ -398,6 +399,47 @@ def _campaign_cost(file, threads):
         rows.append((f"point {point.index} ({point.label}): seconds", "done" if state == "done" else seconds, None))
     rows.append(("predicted seconds for the points not done", total, None))
     _summary_table(f"sam cost: {file} ({len(plan.points)} points, {n_threads} threads; a pilot of each)", rows)
+
+
+@app.command("scaling")
+def scaling_cmd(
+    table: Annotated[Path, typer.Argument(help="A campaign table (sam campaign gather).")],
+    x: Annotated[str, typer.Option("--x", help="The grid parameter the law is about (for example lattice.L).")],
+    y: Annotated[str, typer.Option("--y", help="The statistic (its _err column gives the errors), e.g. lambda.")],
+    by: Annotated[Optional[str], typer.Option("--by", help="A grid parameter: one analysis per value.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Write the table (HDF5, and CSV beside it).")] = None,
+    force: ForceOpt = False,
+):
+    """Finite-size scaling: local exponents of y against x and their limit, with statistical and systematic errors."""
+    from sam_cli import api, store
+    from sam_cli import finite_size as fss
+
+    try:
+        if out is not None:
+            if out.suffix != ".h5":
+                raise UserError(out, "--out", "the table is HDF5, its CSV is written beside it: give a name ending in .h5")
+            store.check_output_path(out, force)
+            store.check_output_path(out.with_suffix(".csv"), force)
+        result = api.scaling(table, x, y, by)
+        if out is not None:
+            api.save(result, out)
+            store.atomic_text(out.with_suffix(".csv"), fss.table_csv(result))
+    except UserError as error:
+        fail(error)
+    d = result.data
+    rows = []
+    for i, value in enumerate(d[f"scaling/{by or 'group'}"]):
+        head = f"{by} = {value:g}: " if by else ""
+        for at, e, err in zip(d["scaling/local_x"][i], d["scaling/local_exponent"][i], d["scaling/local_exponent_err"][i]):
+            if math.isfinite(at):
+                rows.append((f"{head}local exponent at {x} = {at:.4g}", e, err))
+        rows.append((f"{head}asymptotic exponent (statistical error)", d["scaling/exponent_asymptotic"][i],
+                     d["scaling/exponent_asymptotic_err"][i]))
+        rows.append((f"{head}  systematic error (correction forms)", d["scaling/exponent_asymptotic_syst"][i], None))
+        rows.append((f"{head}  chi^2 / dof", d["scaling/chi2_dof"][i], None))
+        if d["scaling/status"][i] != "ok":
+            rows.append((f"{head}  status", str(d["scaling/status"][i]), None))
+    _summary_table(f"sam scaling: {y} against {x} in {table}" + (f" -> {out}" if out else ""), rows)
 
 
 @app.command("validate")

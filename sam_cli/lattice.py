@@ -44,3 +44,12 @@ def mean_field_profile(L, H, periodic, w_g=1.0):
             from_right[-1] = 0.0
         w[n] = np.where(on_lattice(L, n, periodic), w_g + from_left + from_right, 0.0)
     return w
+
+
+def q_model_screening_length(L):
+    """-1 / ln cos(pi / (2L + 2)): the slowest decay of the pure q-model's
+    mean profile with absorbing walls, W_sat - W(n) ~ exp(-n / lambda),
+    about 8 (L + 1)^2 / pi^2 - 1/3 (docs/model.md section 7.1)."""
+    import math
+
+    return -1.0 / math.log(math.cos(math.pi / (2 * L + 2)))

@@ -17,8 +17,10 @@ def figures_of(root, summary, data, source="results"):
     """(name, Figure) pairs for a kind's root attributes, summary and data."""
     from sam_cli.experiments import KINDS
 
-    plt = require_matplotlib()
     kind = root.get("kind")
+    if kind == "scaling":
+        return scaling_figure(root, summary, data)
+    plt = require_matplotlib()
     if kind not in KINDS:
         raise UserError(source, "kind", f"no figures for results of kind {kind!r}")
     return KINDS[kind].figures(plt, root, summary, data)
@@ -86,6 +88,36 @@ def campaign_figure(root, summary, data, x, y, source="table"):
     if others:
         ax.legend(fontsize=8)
     return [(f"{y}_vs_{x}", fig)]
+
+
+def scaling_figure(root, summary, data):
+    """Local exponents against 1/x, per group, with the extrapolation
+    e_inf + c / x and both e_inf at 1/x = 0 (sam scaling)."""
+    plt = require_matplotlib()
+    x, y, by = summary.get("x"), summary.get("y"), summary.get("by") or ""
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    ax.set_title(f"Local exponents of {y} against {x} (square: e_inf + c/x; triangle: + c2/x^2)\n"
+                 f"scaling of a campaign table, seed {root.get('seed')}", fontsize=9)
+    groups = data[f"scaling/{by or 'group'}"]
+    for i, value in enumerate(groups):
+        at, e, err = data["scaling/local_x"][i], data["scaling/local_exponent"][i], data["scaling/local_exponent_err"][i]
+        keep = np.isfinite(at)
+        label = f"{by} = {_text(value)}" if by else y
+        line = ax.errorbar(1 / at[keep], e[keep], yerr=err[keep], fmt="o", capsize=3, label=label)
+        e_inf, c = data["scaling/exponent_asymptotic"][i], data["scaling/correction"][i]
+        if np.isfinite(e_inf) and keep.any():
+            grid = np.linspace(0.0, (1 / at[keep]).max(), 50)
+            color = line[0].get_color()
+            ax.plot(grid, e_inf + c * grid, "-", color=color, lw=1)
+            ax.errorbar([0.0], [e_inf], yerr=[data["scaling/exponent_asymptotic_err"][i]], fmt="s", color=color, capsize=3)
+            second = data["scaling/exponent_asymptotic_second"][i]
+            if np.isfinite(second):
+                ax.plot([0.0], [second], "^", mfc="none", color=color)
+    ax.set_xlabel(f"1 / {x}")
+    ax.set_ylabel(f"local exponent of {y}")
+    ax.set_xlim(left=-0.005)
+    ax.legend(fontsize=8)
+    return [(f"{y}_scaling", fig)]
 
 
 def _text(value):

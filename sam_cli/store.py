@@ -137,7 +137,7 @@ def write_results(path, result, root_attrs, cancel=None):
         check()
 
 
-def _digest(path):
+def file_digest(path):
     """SHA-256 (hex) of a file's bytes after its user block."""
     h = hashlib.sha256()
     with open(path, "rb") as fh:
@@ -149,7 +149,7 @@ def _digest(path):
 
 def stamp_checksum(path):
     """Write the SHA-256 of the file after its user block into the user block, and sync."""
-    header = CHECKSUM_TAG + _digest(path).encode() + b"\n"
+    header = CHECKSUM_TAG + file_digest(path).encode() + b"\n"
     with open(path, "r+b") as fh:
         fh.write(header.ljust(USERBLOCK, b"\0"))
         fh.flush()
@@ -163,7 +163,7 @@ def checksum_status(path):
     if not head.startswith(CHECKSUM_TAG):
         return "none"
     stored = head[len(CHECKSUM_TAG):].split(b"\n", 1)[0].decode("ascii", "replace")
-    return "ok" if stored == _digest(path) else "differs"
+    return "ok" if stored == file_digest(path) else "differs"
 
 
 def verify(path):

@@ -18,7 +18,7 @@ LAYERS = [
     ["statistics", "estimators", "results", "spec", "reference", "shards", "work", "store", "figure_kit",
      "reproduction"],
     ["experiments", "experiments.kind", "experiments.silo", "experiments.sweep_rc", "experiments.stickslip"],
-    ["memory", "experiments.target", "experiments.cost", "campaign", "plots"],
+    ["memory", "experiments.target", "experiments.cost", "campaign", "finite_size", "plots"],
     ["api"],
     ["cli", "__main__"],
 ]

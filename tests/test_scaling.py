@@ -1,0 +1,142 @@
+"""`sam scaling`: local and asymptotic exponents of a campaign table (docs/model.md section 7.1)."""
+
+import csv
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+import sam_cli as sam
+from sam_cli.estimators import fit_janssen
+from sam_cli.lattice import mean_field_profile, q_model_screening_length
+from sam_cli.finite_size import scale
+from test_cli import sam as cli
+
+X = np.array([8.0, 16.0, 32.0, 64.0, 128.0])
+
+
+def synthetic(rng, e_inf=1.5, b=2.0, rel=0.01):
+    """y = 3 x^e_inf (1 + b / x), each point with a relative error `rel`: the local
+    exponent is e_inf + ln((1 + b/x2) / (1 + b/x1)) / ln(x2/x1), a correction of order 1/x."""
+    exact = 3.0 * X**e_inf * (1 + b / X)
+    return exact * (1 + rel * rng.standard_normal(X.size)), rel * exact
+
+
+def test_the_asymptotic_exponent_of_synthetic_data_is_recovered_and_its_error_is_the_scatter():
+    rng = np.random.default_rng(11)
+    found = [scale(X.tolist(), *(v.tolist() for v in synthetic(rng))) for _ in range(400)]
+    e = np.array([r["exponent_asymptotic"] for r in found])
+    stat = np.array([r["exponent_asymptotic_err"] for r in found])
+    syst = np.array([r["exponent_asymptotic_syst"] for r in found])
+    one = found[0]
+    assert abs(one["exponent_asymptotic"] - 1.5) < 4 * math.hypot(one["exponent_asymptotic_err"], one["exponent_asymptotic_syst"])
+    # the mean over 400 data sets: within its own error and the systematic one of the correction form
+    assert abs(e.mean() - 1.5) < 4 * e.std() / math.sqrt(e.size) + syst.mean()
+    # the statistical error is the scatter over data sets (the std of 400 estimates is known to 3.5 %)
+    assert abs(e.std() / stat.mean() - 1) < 4 * 0.035
+    # local exponents: their errors are the scatter too, and their mean the exact local exponent
+    local = np.array([r["local_exponent"] for r in found])
+    exact = 1.5 + np.log((1 + 2 / X[1:]) / (1 + 2 / X[:-1])) / np.log(2.0)
+    err = np.array([r["local_exponent_err"] for r in found]).mean(axis=0)
+    assert np.all(np.abs(local.mean(axis=0) - exact) < 4 * err / math.sqrt(local.shape[0]))
+    assert np.all(np.abs(local.std(axis=0) / err - 1) < 4 * 0.035)
+    assert all(r["status"] == "ok" for r in found)
+
+
+def test_too_few_points_say_so():
+    r = scale([8.0, 16.0], [1.0, 2.0], [0.1, 0.1])
+    assert math.isnan(r["exponent_asymptotic"]) and "need 3" in r["status"] and len(r["local_exponent"]) == 1
+    r = scale([8.0, 16.0, 32.0], [1.0, 2.0, 4.1], [0.01, 0.02, 0.04])
+    assert math.isfinite(r["exponent_asymptotic"]) and math.isnan(r["exponent_asymptotic_syst"]) and "need 4" in r["status"]
+
+
+def test_the_slowest_mode_of_the_mean_profile_is_the_q_models_screening_length():
+    """docs/model.md section 7.1: W_sat - W(n) of the exact mean profile decays as cos(pi / (2L + 2))^n."""
+    for L in (3, 10):
+        W = mean_field_profile(L, 6 * L * L, False).sum(axis=1)
+        rate = (W[-1] - W[-3]) / (W[-3] - W[-5])  # two rows at a time (the rows alternate sublattices)
+        assert rate == pytest.approx(math.exp(-2 / q_model_screening_length(L)), rel=1e-9)
+
+
+CAMPAIGN = """kind = "campaign"
+[base]
+kind = "silo"
+seed = 5
+lattice = {{ L = 4, H = 240, boundary = "absorbing" }}
+ensemble = {{ n_silos = 400 }}
+output = {{ path = "unused.h5" }}
+[grid]
+"lattice.L" = [4, 6, 8, 12]
+"lattice.H" = [240, 540, 960, 2160]
+zip = true
+[output]
+dir = "{out}"
+"""
+
+
+@pytest.mark.slow
+def test_the_pure_q_models_lambda_scales_as_the_exact_lambda_and_extrapolates_to_two(tmp_path):
+    """A real campaign of the pure q-model (H = 15 L^2), gathered and scaled: every lambda equals the
+    Janssen fit of the exact mean profile within its error, the local exponents those of the exact
+    lambda(L), and the extrapolated exponent is 2 (docs/model.md section 7.1)."""
+    config = tmp_path / "q.toml"
+    config.write_text(CAMPAIGN.format(out=tmp_path / "points"))
+    assert cli("campaign", "run", "-c", config).exit_code == 0
+    table = tmp_path / "table.h5"
+    assert cli("campaign", "gather", "-c", config, "-o", table).exit_code == 0
+    out = tmp_path / "scaling.h5"
+    done = cli("scaling", table, "--x", "lattice.L", "--y", "lambda", "-o", out)
+    assert done.exit_code == 0, done.output
+    assert "asymptotic exponent" in done.output
+    with h5py.File(table) as f:
+        L, lam, err = (f[f"campaign/{k}"][()] for k in ("lattice.L", "lambda", "lambda_err"))
+    exact = np.array([fit_janssen(mean_field_profile(int(l), 15 * int(l) ** 2, False).sum(axis=1))[1] for l in L])
+    assert np.all(np.abs(lam - exact) < 4 * err), (lam, exact, err)
+    with h5py.File(out) as f:
+        d = {name: f[f"scaling/{name}"][()] for name in ("local_exponent", "local_exponent_err", "exponent_asymptotic",
+                                                        "exponent_asymptotic_err", "exponent_asymptotic_syst")}
+        assert f.attrs["kind"] == "scaling" and f.attrs["source_table"] == str(table)
+    exact_local = np.log(exact[1:] / exact[:-1]) / np.log(L[1:] / L[:-1])
+    assert np.all(np.abs(d["local_exponent"][0] - exact_local) < 4 * d["local_exponent_err"][0])
+    total = math.hypot(d["exponent_asymptotic_err"][0], d["exponent_asymptotic_syst"][0])
+    assert abs(d["exponent_asymptotic"][0] - 2.0) < 4 * total
+    with open(out.with_suffix(".csv")) as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 1 and float(rows[0]["exponent_asymptotic"]) == d["exponent_asymptotic"][0]
+    api = sam.scaling(table, x="lattice.L", y="lambda")
+    assert api.data["scaling/exponent_asymptotic"][0] == d["exponent_asymptotic"][0]
+
+
+def test_scaling_by_a_parameter_and_its_bad_input(tmp_path):
+    """One row per value of --by; a key that is not there, a table that is not one: one error line."""
+    from sam_cli.results import Dataset, Result
+
+    rng = np.random.default_rng(3)
+    xs, ys, errs, groups = [], [], [], []
+    for g, e_inf in ((0.3, 1.0), (0.7, 2.0)):
+        y, err = synthetic(rng, e_inf=e_inf)
+        xs += X.tolist()
+        ys += y.tolist()
+        errs += err.tolist()
+        groups += [g] * X.size
+    data = {"campaign/lattice.L": np.array(xs), "campaign/arching.R_c": np.array(groups),
+            "campaign/lambda": np.array(ys), "campaign/lambda_err": np.array(errs)}
+    table = Result("campaign", {k: Dataset(v, "", "") for k, v in data.items()},
+                   dict(grid_keys="arching.R_c lattice.L"), provenance=dict(kind="campaign", seed=1))
+    r = sam.scaling(table, x="lattice.L", y="lambda", by="arching.R_c")
+    assert list(r.data["scaling/arching.R_c"]) == [0.3, 0.7]
+    e, stat, syst = (r.data[f"scaling/{k}"] for k in ("exponent_asymptotic", "exponent_asymptotic_err",
+                                                       "exponent_asymptotic_syst"))
+    assert np.all(np.abs(e - [1.0, 2.0]) < 4 * np.hypot(stat, syst))
+    path = tmp_path / "s.h5"
+    sam.save(r, path)
+    assert sam.open(path).data["scaling/exponent_asymptotic"].tolist() == e.tolist()
+    drawn = cli("plot", path, "-o", tmp_path)
+    assert drawn.exit_code == 0 and (tmp_path / "s_lambda_scaling.png").exists(), drawn.output
+    for kwargs, key in ((dict(x="lattice.H", y="lambda"), "--x"), (dict(x="lattice.L", y="nope"), "nope"),
+                        (dict(x="lattice.L", y="lambda", by="seed"), "--by")):
+        with pytest.raises(sam.UserError, match=key):
+            sam.scaling(table, **kwargs)
+    result = cli("scaling", path, "--x", "lattice.L", "--y", "lambda")
+    assert result.exit_code == 2 and "not a campaign table" in result.stderr and "Traceback" not in result.output
