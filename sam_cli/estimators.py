@@ -189,6 +189,69 @@ def fit_discrete_power_law(k, k_min, k_max):
     return x, (1 / np.sqrt(curvature) if curvature > 0 else np.nan), int(k.size)
 
 
+def fit_discrete_power_law_cutoff(k, k_min, k_max, iterations=100):
+    """x and tau_star of P(k) ~ k^-x exp(-k / tau_star) on the integers
+    k_min .. k_max, by maximum likelihood from the samples inside. The law
+    is an exponential family in (x, 1 / tau_star) with the statistics (ln k,
+    k), so the negative log-likelihood is convex and Newton's method (with
+    halving steps) finds its minimum; 1 / tau_star >= 0 (at 0: no cutoff
+    within the window). Errors from the inverse Fisher information.
+    Returns (x, x_err, tau_star, tau_star_err, n used, status); NaN with
+    fewer than 30 samples or a window of fewer than 3 integers."""
+    k = np.asarray(k)
+    k = k[(k >= k_min) & (k <= k_max)].astype(np.float64)
+    support = np.arange(int(k_min), int(k_max) + 1, dtype=np.float64)
+    if k.size < 30 or support.size < 3:
+        return np.nan, np.nan, np.nan, np.nan, int(k.size), f"{k.size} samples in {k_min} .. {k_max}, fewer than 30"
+    n, mean_log, mean_k = k.size, np.mean(log_array(k)), np.mean(k)
+    log_support = log_array(support)
+
+    def moments(x, beta):
+        """Per-sample NLL, gradient and Hessian of (x, beta)."""
+        a = -x * log_support - beta * support
+        top = a.max()
+        weight = exp_array(a - top)
+        z = np.sum(weight)
+        p = weight / z
+        e1, e2 = np.sum(p * log_support), np.sum(p * support)
+        d1, d2 = log_support - e1, support - e2
+        nll = x * mean_log + beta * mean_k + top + log_array(z)
+        return nll, (mean_log - e1, mean_k - e2), ((np.sum(p * d1 * d1), np.sum(p * d1 * d2)),
+                                                    (np.sum(p * d1 * d2), np.sum(p * d2 * d2)))
+
+    x, beta = 1.5, 0.0
+    nll, grad, hess = moments(x, beta)
+    for _ in range(iterations):
+        det = hess[0][0] * hess[1][1] - hess[0][1] * hess[1][0]
+        if not det > 0:
+            break
+        dx = -(hess[1][1] * grad[0] - hess[0][1] * grad[1]) / det
+        db = -(hess[0][0] * grad[1] - hess[1][0] * grad[0]) / det
+        if beta == 0.0 and db < 0.0:  # held at the bound: Newton in x alone
+            dx, db = -grad[0] / hess[0][0], 0.0
+        step = 1.0
+        while step > 1e-12:
+            new = (x + step * dx, max(beta + step * db, 0.0))
+            trial = moments(*new)
+            if trial[0] <= nll:
+                break
+            step *= 0.5
+        else:
+            break
+        moved = abs(new[0] - x) + abs(new[1] - beta) * support[-1]
+        (x, beta), (nll, grad, hess) = new, trial
+        if moved < 1e-12:
+            break
+    if beta == 0.0:  # on the boundary: the exponent alone, its error from its own curvature
+        return (float(x), float(1 / np.sqrt(n * hess[0][0])) if hess[0][0] > 0 else np.nan, np.inf, np.nan, n,
+                "no cutoff within the window (1 / tau_star at its bound 0)")
+    det = hess[0][0] * hess[1][1] - hess[0][1] * hess[1][0]
+    if not det > 0:
+        return np.nan, np.nan, np.nan, np.nan, n, "the likelihood is flat: no estimate"
+    var_x, var_b = hess[1][1] / det / n, hess[0][0] / det / n
+    return float(x), float(np.sqrt(var_x)), float(1 / beta), float(np.sqrt(var_b) / (beta * beta)), n, "ok"
+
+
 def rank_correlation(x, y):
     """Spearman's rank correlation of x and y (average ranks for ties); NaN
     with fewer than 3 pairs or a constant variable."""

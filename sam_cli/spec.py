@@ -346,6 +346,10 @@ class Scan(Section):
     alpha_min: float = Field(0.0, description="Lower end of the alpha search.", ge=0, le=1)
     alpha_max: float = Field(1.0, description="Upper end of the alpha search.", ge=0, le=1)
     n_alpha: int = Field(11, description="Points of the alpha grid.", ge=3, le=1001)
+    refine: bool = Field(False, description="After the grid, add points within refine_width of each alpha_c estimate.")
+    refine_width: float = Field(0.03, description="Half-width of the refined window around alpha_c.", gt=0, le=1)
+    refine_points: int = Field(16, description="Points added per scan value (shared by the estimates of alpha_c).",
+                               ge=2, le=1000)
     target_error: Optional[float] = Field(
         None, description="Grow n_fresh and n_runs until every alpha_c error is below this.", gt=0
     )

@@ -131,3 +131,30 @@ def test_tail_comparison_tells_a_power_law_from_an_exponential():
     assert short["status"].startswith("short") and short["decades"] < 1 and short["lr_normalised"] < -4
     empty = compare_tails(np.histogram(rng.random(50) * 3, edges)[0], edges)
     assert empty["status"].startswith("fewer") and np.isnan(empty["gamma"])
+
+
+def _discrete(rng, n, x, tau_star, k_min, k_max):
+    k = np.arange(k_min, k_max + 1)
+    p = k**-x * np.exp(-k / tau_star)
+    return rng.choice(k, size=n, p=p / p.sum())
+
+
+def test_power_law_with_a_cutoff_is_recovered_with_errors_that_match_the_scatter():
+    from sam_cli.estimators import fit_discrete_power_law, fit_discrete_power_law_cutoff
+
+    rng = np.random.default_rng(4)
+    fits = np.array([fit_discrete_power_law_cutoff(_discrete(rng, 3000, 1.5, 200.0, 5, 3000), 5, 3000)[:4]
+                     for _ in range(150)])
+    x, x_err, tau, tau_err = fits.T
+    # the means within 4 errors of the mean; the errors within 4 sigma of the scatter (std known to 5.8 %)
+    assert abs(x.mean() - 1.5) < 4 * x.std() / np.sqrt(x.size)
+    assert abs(tau.mean() - 200.0) < 4 * tau.std() / np.sqrt(tau.size)
+    assert abs(x.std() / x_err.mean() - 1) < 4 * 0.058
+    assert abs(tau.std() / tau_err.mean() - 1) < 4 * 0.058
+    # without a cutoff in the window: 1 / tau_star at its bound 0, and the exponent of the plain fit
+    k = _discrete(rng, 3000, 1.2, 1e12, 5, 500)
+    x0, err0, tau0, _, n, status = fit_discrete_power_law_cutoff(k, 5, 500)
+    plain = fit_discrete_power_law(k, 5, 500)
+    assert tau0 == np.inf and "no cutoff" in status and x0 == pytest.approx(plain[0], abs=1e-6)  # two optimisers
+    assert err0 == pytest.approx(plain[1], rel=1e-6)
+    assert np.isnan(fit_discrete_power_law_cutoff(k[:20], 5, 500)[0])

@@ -18,6 +18,9 @@ RUNS = {
                                              "piston.dynamics": "two-state"}),
     "scan": ("configs/stickslip_scan.toml", {"piston.steps": 1000, "piston.n_fresh": 300, "piston.n_runs": 2,
                                              "scan.n_alpha": 4, "scan.p": [0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5]}),
+    "refined scan": ("configs/stickslip_scan.toml", {"piston.steps": 1000, "piston.n_fresh": 300, "piston.n_runs": 2,
+                                                     "scan.n_alpha": 5, "scan.p": [0.05, 0.1, 0.2], "scan.refine": True,
+                                                     "scan.refine_points": 4}),
 }
 
 

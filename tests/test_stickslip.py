@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import sam_cli as sam
 from sam_cli import laws, rng
 from sam_cli import spec as specs
 from sam_cli.cli import app
@@ -287,3 +288,48 @@ def test_critical_exponents_use_only_the_asymptotic_points_and_carry_the_error_o
     s, s_err = critical_exponent(s_alpha, (s_alpha - a_c) ** 0.5, np.full(20, 1e-4), a_c, 0.0, +1)
     assert abs(s - 0.5) < 4 * s_err
     assert np.isnan(critical_exponent(np.array([0.75, 0.78, 0.6]), np.ones(3), np.ones(3), a_c, 0.0, -1)[0])
+
+
+def test_a_refined_scan_adds_marked_points_near_alpha_c_with_the_same_draws():
+    """refine = true: refine_points more columns, marked, within refine_width of
+    the estimates of alpha_c; pi there is the fresh configurations' (common
+    random numbers), and the grid's columns are those of the scan without it."""
+    from sam_cli.experiments.stickslip import fresh_transmission, jam_probability, piston_arguments
+
+    over = {"scan.p": [0.1], "piston.steps": 4000, "piston.n_fresh": 1000, "piston.n_runs": 2}
+    plain = sam.run(sam.load_spec("configs/stickslip_scan.toml", over, seed=3)).data
+    spec = sam.load_spec("configs/stickslip_scan.toml", {**over, "scan.refine": True, "scan.refine_points": 6}, seed=3)
+    d = sam.run(spec).data
+    na = plain["scan/alpha"].size
+    assert d["scan/pi"].shape == (1, na + 6) and d["scan/refined"][0].tolist() == [False] * na + [True] * 6
+    added = d["scan/alpha_points"][0, na:]
+    estimates = [d["scan/alpha_c"][0], d["scan/alpha_c_dynamics"][0]]
+    assert np.all(np.min(np.abs(added[:, None] - np.array(estimates)[None]), axis=1) <= 0.03 + 1e-12)
+    pi = jam_probability(fresh_transmission(spec, piston_arguments(spec), added)[0])[0]
+    assert np.array_equal(d["scan/pi"][0, na:], pi)
+    for name in ("pi", "drift", "tau_mean_censored"):
+        assert np.array_equal(d[f"scan/{name}"][0, :na], plain[f"scan/{name}"][0], equal_nan=True)
+    assert d["scan/window"].tolist() == [0.1, 0.05, 0.02, 0.01]
+    assert d["scan/tau_mean_exponent_window"].shape == (1, 4)
+    assert d["scan/tau_mean_exponent_window"][0, 0] == d["scan/tau_mean_exponent"][0]
+
+
+def test_window_exponents_of_the_exact_two_state_chain_approach_one():
+    """docs/model.md section 6.2: with pi(alpha) smooth through pi_c, the
+    two-state chain's <tau> = dt (1 + pi / ((1+p)(pi_c - pi))) and free slope
+    have exponents 1 as alpha -> alpha_c, and at a distance d the local ones
+    1 / (1 + (1+p) pi' d) and about 1 - pi' d / pi_c. The estimator, fed the
+    exact curves, follows them window by window towards 1."""
+    from sam_cli.experiments.stickslip import WINDOWS, critical_exponent, two_state_free_slope, two_state_tau
+
+    p, slope = 0.1, 0.56  # pi'(alpha_c) of the shipped cell
+    pi_c = p / (1 + p)
+    a_c = 0.9
+    alphas = np.r_[np.linspace(0.6, 1.0, 41), a_c + np.geomspace(1e-4, 0.02, 12), a_c - np.geomspace(1e-4, 0.02, 12)]
+    pi = pi_c + slope * (alphas - a_c)
+    for curve, side, local in ((two_state_tau(pi, p, 1.0), -1, lambda d: 1 / (1 + (1 + p) * slope * d)),
+                               (two_state_free_slope(pi, p, 1.0, 1.0), +1, lambda d: 1 - slope * d / (pi_c + slope * d))):
+        found = [critical_exponent(alphas, curve, 1e-6 * np.abs(curve), a_c, 0.0, side, w)[0] for w in WINDOWS]
+        assert np.all(np.diff(np.abs(np.array(found) - 1)) < 0)  # closer to 1 as the window shrinks
+        for w, e in zip(WINDOWS, found):  # between the local exponent at the window's edge and 1
+            assert min(local(w), 1.0) - 1e-9 <= e <= 1.0 + 1e-9, (w, e, local(w))

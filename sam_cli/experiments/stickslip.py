@@ -8,7 +8,8 @@ import numpy as np
 
 from sam_cli import laws, libm, rng
 from sam_cli.estimators import (
-    LN10, find_crossing, fit_discrete_power_law, fit_log_log, hypot, jackknife_groups, log_add_array, unit_groups,
+    LN10, find_crossing, fit_discrete_power_law, fit_discrete_power_law_cutoff, fit_log_log, hypot, jackknife_groups,
+    log_add_array, unit_groups,
 )
 from sam_cli.experiments.kind import F8, Kind
 from sam_cli.kernels.threads import set_threads
@@ -221,6 +222,18 @@ def _tau_histogram(datasets, tau, spec, prefix="hist/tau"):
     datasets[f"{prefix}/edges"] = Dataset(edges * spec.piston.dt, "dt", "bin edges of tau")
 
 
+def tau_cutoff_fit(tau, run_length, k_min):
+    """x and tau_star of P(tau) ~ tau^-x exp(-tau / tau_star) on the window of
+    `tau_exponent` (k_min .. a tenth of the run length), by discrete maximum
+    likelihood (estimators.fit_discrete_power_law_cutoff). Returns (x, err,
+    tau_star, err); NaN where the window or the samples are too few."""
+    k_min = int(math.ceil(k_min))
+    k_max = int(run_length // 10) if np.isfinite(run_length) else 0
+    if k_max < k_min + 2:
+        return np.nan, np.nan, np.nan, np.nan
+    return fit_discrete_power_law_cutoff(np.rint(tau).astype(np.int64), k_min, k_max)[:4]
+
+
 def tau_exponent(tau, run_length, k_min):
     """x of P(tau) ~ tau^-x: tau counts steps of dt, so the discrete law on
     k_min .. k_max by maximum likelihood (estimators.fit_discrete_power_law),
@@ -353,6 +366,8 @@ def finish(spec, part):
     run_length = float(np.median(part.counts[:, 4])) if part.counts.size else np.nan
     x, x_err, lo, hi, status = tau_exponent(tau / pst.dt, run_length, pst.tau_fit_min)
     summary.update(tau_exponent=x, tau_exponent_err=x_err, tau_fit_min=lo, tau_fit_max=hi, tau_fit=status)
+    summary.update(zip(("tau_cutoff_exponent", "tau_cutoff_exponent_err", "tau_star", "tau_star_err"),
+                       tau_cutoff_fit(tau / pst.dt, run_length, pst.tau_fit_min)))
     return Result("stickslip", datasets, summary)
 
 
@@ -405,18 +420,24 @@ ASYMPTOTIC = 0.1  # exponents near alpha_c are fitted on the grid points within 
 MIN_POINTS = 3  # ... and only with at least this many there
 POINT = ("p", "R_c", "alpha_c", "alpha_c_err", "alpha_c_dynamics", "alpha_c_dynamics_err", "tau_exponent",
          "tau_exponent_err", "tau_mean_exponent", "tau_mean_exponent_err", "slope_exponent", "slope_exponent_err",
-         "tau_alpha", "tau_fit_min", "tau_fit_max")
+         "tau_alpha", "tau_fit_min", "tau_fit_max", "tau_cutoff_exponent", "tau_cutoff_exponent_err", "tau_star",
+         "tau_star_err")
+TAU_MINS = (1, 2, 5, 10, 20, 50)  # tau_min (units of dt) of the cutoff fits of P(tau) by window
+BY_MIN = ("tau_exponent_by_min", "tau_exponent_by_min_err")
 
 
-def critical_exponent(alphas, y, y_err, a_c, a_err, side):
+def critical_exponent(alphas, y, y_err, a_c, a_err, side, window=None):
     """e in y ~ |alpha - alpha_c|^e on one side of alpha_c (side -1: below,
     for <tau> ~ (alpha_c - alpha)^-x, returned as x; +1: above, for <s>):
-    weighted log-log least squares on the grid points within ASYMPTOTIC of
-    alpha_c where y > 0, NaN with fewer than MIN_POINTS. The error adds the
-    fit's and the shift of the exponent when alpha_c moves by its error."""
+    weighted log-log least squares on the points within `window` (default
+    ASYMPTOTIC) of alpha_c where y > 0, NaN with fewer than MIN_POINTS. The
+    error adds the fit's and the shift of the exponent when alpha_c moves by
+    its error."""
+    window = ASYMPTOTIC if window is None else window
+
     def fit(centre):
         d = side * (alphas - centre)
-        near = (d > 0) & (d <= ASYMPTOTIC) & (np.asarray(y) > 0)
+        near = (d > 0) & (d <= window) & (np.asarray(y) > 0)
         if near.sum() < MIN_POINTS:
             return np.nan, np.nan
         return fit_log_log(d[near], y[near], y_err[near], negate=side < 0)
@@ -433,6 +454,25 @@ def scan_alphas(scan):
     return np.linspace(scan.alpha_min, scan.alpha_max, scan.n_alpha)
 
 
+WINDOWS = (0.1, 0.05, 0.02, 0.01)  # half-widths of the windows of the exponents by window
+WINDOW = ("tau_mean_exponent_window", "tau_mean_exponent_window_err", "slope_exponent_window",
+          "slope_exponent_window_err")
+
+
+def refine_alphas(scan, estimates):
+    """The refine_points alphas added around the finite estimates of alpha_c
+    (shared between them), evenly spaced within refine_width of each and
+    inside [0, 1]; NaN-padded to refine_points when there is no estimate."""
+    centres = [c for c in estimates if np.isfinite(c)]
+    out = np.full(scan.refine_points, np.nan)
+    if centres:
+        counts = [scan.refine_points // len(centres) + (k < scan.refine_points % len(centres)) for k in range(len(centres))]
+        points = np.concatenate([np.linspace(c - scan.refine_width, c + scan.refine_width, n)
+                                 for c, n in zip(centres, counts)])
+        out[:] = np.sort(np.clip(points, 0.0, 1.0))
+    return out
+
+
 def compute_scan(spec, ranges, progress=None, stop=None):
     """Scan points [lo, hi) into a ScanWork. Each point is computed apart from
     the others: alpha_c(p) or alpha_c(R_c) in two independent ways, the root
@@ -444,8 +484,14 @@ def compute_scan(spec, ranges, progress=None, stop=None):
     by_p = scan.p is not None
     values = scan.p if by_p else scan.R_c
     nv, na = len(values), alphas.size
-    table = {name: np.full((hi - lo, na), np.nan) for name in TABLE}
+    extra = scan.refine_points if scan.refine else 0
+    table = {name: np.full((hi - lo, na + extra), np.nan) for name in TABLE}
+    if scan.refine:
+        table["alpha_points"] = np.full((hi - lo, na + extra), np.nan)
+        table["refined"] = np.zeros((hi - lo, na + extra), dtype=bool)
     per_value = {name: np.full(hi - lo, np.nan) for name in POINT}
+    per_value.update({name: np.full((hi - lo, len(TAU_MINS)), np.nan) for name in BY_MIN})
+    per_value.update({name: np.full((hi - lo, len(WINDOWS)), np.nan) for name in WINDOW})
     tau_edges = histogram_edges(spec.histograms.tau)
     tau_counts = np.zeros((hi - lo, tau_edges.size - 1), dtype=np.int64)
     reasons = []
@@ -458,7 +504,7 @@ def compute_scan(spec, ranges, progress=None, stop=None):
         per_value["p"][j] = p
         per_value["R_c"][j] = value if not by_p else (spec.arching.R_c if spec.arching.enabled else np.nan)
         pi, pi_err = jam_probability(fresh_transmission(spec, args, alphas)[0])
-        table["pi"][j], table["pi_err"][j] = pi, pi_err
+        table["pi"][j, :na], table["pi_err"][j, :na] = pi, pi_err
         taus, run_lengths = [], []
         for k, alpha in enumerate(alphas):
             dyn = run_dynamics(spec, args, alpha, p, pi[k], (i * na + k) * pst.n_runs, False)
@@ -473,24 +519,51 @@ def compute_scan(spec, ranges, progress=None, stop=None):
         a_c, a_err, k, why = find_crossing(alphas, pi, pi_err, target, "pi(alpha)", "p/(1+p)")
         if k >= 0:
             a_c, a_err = critical_alpha(spec, args, alphas[k], alphas[k + 1], pi[k], pi[k + 1], target)
-        d_c, d_err, kd, why_d = find_crossing(alphas, table["drift"][j], table["drift_err"][j], 0.0, "the drift of F", "0")
+        d_c, d_err, kd, why_d = find_crossing(alphas, table["drift"][j, :na], table["drift_err"][j, :na], 0.0,
+                                              "the drift of F", "0")
         if kd >= 0:
             d_c, d_err = critical_alpha_dynamics(spec, args, p, alphas[kd], alphas[kd + 1],
                                                  (i * na + na) * pst.n_runs + RUN_OFFSET // 2)
         per_value["alpha_c"][j], per_value["alpha_c_err"][j] = a_c, a_err
         per_value["alpha_c_dynamics"][j], per_value["alpha_c_dynamics_err"][j] = d_c, d_err
         reasons.append("; ".join(r for r in (why, why_d) if r) or "ok")
+        points = alphas
+        if scan.refine:  # the same dynamics at points around each estimate of alpha_c
+            added = refine_alphas(scan, (a_c, d_c))
+            added = added[np.isfinite(added)]
+            points = np.r_[alphas, added]
+            table["alpha_points"][j, : points.size] = points
+            table["refined"][j, na : points.size] = True
+            if added.size:
+                pi_r, pi_r_err = jam_probability(fresh_transmission(spec, args, added)[0])
+                table["pi"][j, na : points.size], table["pi_err"][j, na : points.size] = pi_r, pi_r_err
+                for r, alpha in enumerate(added):
+                    first = RUN_OFFSET // 4 + (i * scan.refine_points + r) * pst.n_runs
+                    stats, _ = dynamics_statistics(run_dynamics(spec, args, alpha, p, pi_r[r], first, False), spec)
+                    for name in TABLE[2:]:
+                        table[name][j, na + r] = stats[name]
         if np.isfinite(a_c):
             below = alphas < a_c
-            per_value["tau_mean_exponent"][j], per_value["tau_mean_exponent_err"][j] = critical_exponent(
-                alphas, table["tau_mean_censored"][j], table["tau_mean_censored_err"][j], a_c, a_err, -1)
-            per_value["slope_exponent"][j], per_value["slope_exponent_err"][j] = critical_exponent(
-                alphas, table["slope_free"][j], table["slope_free_err"][j], a_c, a_err, +1)
+            n_points = points.size
+            curves = {"tau_mean": ("tau_mean_censored", -1), "slope": ("slope_free", +1)}
+            for label, (name, side) in curves.items():
+                y, y_err = table[name][j, :n_points], table[f"{name}_err"][j, :n_points]
+                per_value[f"{label}_exponent"][j], per_value[f"{label}_exponent_err"][j] = critical_exponent(
+                    points, y, y_err, a_c, a_err, side)
+                for m, width in enumerate(WINDOWS):
+                    per_value[f"{label}_exponent_window"][j, m], per_value[f"{label}_exponent_window_err"][j, m] = (
+                        critical_exponent(points, y, y_err, a_c, a_err, side, width))
             if below.any():
                 k = int(np.nonzero(below)[0][-1])
                 fit = tau_exponent(taus[k] / pst.dt, run_lengths[k], pst.tau_fit_min)
                 per_value["tau_exponent"][j], per_value["tau_exponent_err"][j] = fit[0], fit[1]
                 per_value["tau_alpha"][j], per_value["tau_fit_min"][j], per_value["tau_fit_max"][j] = alphas[k], fit[2], fit[3]
+                cut = tau_cutoff_fit(taus[k] / pst.dt, run_lengths[k], pst.tau_fit_min)
+                for name, value in zip(("tau_cutoff_exponent", "tau_cutoff_exponent_err", "tau_star", "tau_star_err"), cut):
+                    per_value[name][j] = value
+                for m, k_min in enumerate(TAU_MINS):
+                    per_value["tau_exponent_by_min"][j, m], per_value["tau_exponent_by_min_err"][j, m] = tau_cutoff_fit(
+                        taus[k] / pst.dt, run_lengths[k], k_min)[:2]
                 tau_counts[j] = Counts.of(taus[k] / pst.dt, tau_edges).counts
         end = i + 1
         if stop is not None and stop() and end < hi:
@@ -506,8 +579,8 @@ def finish_scan(spec, part):
     scan, pst = spec.scan, spec.piston
     alphas = scan_alphas(scan)
     by_p = scan.p is not None
-    table = {name: part.table[name] for name in TABLE}
-    per_value = {name: part.point[name] for name in POINT}
+    table = {name: part.table[name] for name in TABLE + (("alpha_points", "refined") if scan.refine else ())}
+    per_value = {name: part.point[name] for name in POINT + BY_MIN + WINDOW}
     reasons = list(part.reason)
     nv, na = len(reasons), alphas.size
     datasets = {
@@ -527,16 +600,30 @@ def finish_scan(spec, part):
         slope_exponent_err="its error, with that of alpha_c propagated",
         tau_alpha="the grid alpha just below alpha_c where P(tau) is measured (NaN: none)",
         tau_fit_min="first tau (units of dt) of the P(tau) fit", tau_fit_max="its explicit cutoff (a tenth of the run length)",
+        tau_cutoff_exponent="x of P(tau) ~ tau^-x exp(-tau / tau_star) on the same window (discrete maximum likelihood)",
+        tau_cutoff_exponent_err="its error", tau_star="tau_star of that fit (units of dt; inf: no cutoff in the window)",
+        tau_star_err="its error",
+        tau_exponent_by_min="x of the cutoff fit from each tau_min of /scan/tau_min_grid, (scan value, tau_min)",
+        tau_exponent_by_min_err="its error",
+        tau_mean_exponent_window="x of <tau> ~ (alpha_c - alpha)^-x on the points within each /scan/window of alpha_c",
+        tau_mean_exponent_window_err="its error", slope_exponent_window="y of <s> ~ (alpha - alpha_c)^y, by window",
+        slope_exponent_window_err="its error",
     )
     for name, data in per_value.items():
         datasets[f"scan/{name}"] = Dataset(data, units.get(name, "1"), describe[name])
+    datasets["scan/window"] = Dataset(np.array(WINDOWS), "1", "half-widths in alpha of the exponents by window")
+    datasets["scan/tau_min_grid"] = Dataset(np.array(TAU_MINS, dtype=float), "dt", "tau_min of the fits by window")
     datasets["scan/tau_hist/counts"] = Dataset(part.tau_counts, "1",
                                                "counts of return times per bin at tau_alpha, (scan value, bin)")
     datasets["scan/tau_hist/edges"] = Dataset(histogram_edges(spec.histograms.tau) * pst.dt, "dt", "bin edges of tau")
     table_units = dict(tau_mean="dt", tau_mean_err="dt", slope="dF/dt", slope_err="dF/dt", tau_mean_censored="dt",
                        tau_mean_censored_err="dt", slope_free="dF/dt", slope_free_err="dF/dt")
+    where = "(scan value, point): the grid, then the refined points" if scan.refine else "(scan value, alpha) grid"
     for name, data in table.items():
-        datasets[f"scan/{name}"] = Dataset(data, table_units.get(name, "1"), f"{name} on the (scan value, alpha) grid")
+        datasets[f"scan/{name}"] = Dataset(data, table_units.get(name, "1"), f"{name} on the {where}")
+    if scan.refine:
+        datasets["scan/alpha_points"].description = "alpha of each column of the tables (NaN: no point)"
+        datasets["scan/refined"].description = "a point added near alpha_c (refine = true), not of the grid"
     summary = dict(scan_over="p" if by_p else "R_c", n_values=nv, n_alpha=na, dynamics=pst.dynamics,
                    all_found=bool(np.all(np.isfinite(per_value["alpha_c"]))))
     return Result("stickslip", datasets, summary)
@@ -548,10 +635,11 @@ def memory_parts(spec, threads):
     runs_returns = F8 * p.n_runs * (p.steps // 2 + 1)
     if spec.scan is not None:
         values = len(spec.scan.p or spec.scan.R_c)
+        columns = spec.scan.n_alpha + (spec.scan.refine_points if spec.scan.refine else 0)
         return [
-            ("fresh configurations at every alpha", 4 * F8 * spec.scan.n_alpha * p.n_fresh, "piston.n_fresh"),
+            ("fresh configurations at every alpha", 4 * F8 * columns * p.n_fresh, "piston.n_fresh"),
             ("return times at every alpha of a scan point", 2 * runs_returns * (spec.scan.n_alpha + 1), "piston.steps"),
-            ("scan tables", 16 * F8 * values * spec.scan.n_alpha, "scan.n_alpha"),
+            ("scan tables", 16 * F8 * values * columns, "scan.n_alpha"),
         ]
     points = -(-p.steps // p.trace_every) if p.trace_every else 0
     return [
@@ -598,40 +686,60 @@ def summary_rows(result):
 
 
 def _critical(plt, root, d, over):
-    """<tau> below alpha_c and <s> above it against |alpha - alpha_c|, with
-    the fitted exponents (on the points within 0.1) and the two-state
-    predictions from the measured pi."""
+    """<tau> below alpha_c and <s> above it against |alpha - alpha_c| (grid
+    points filled, refined ones open), with the fitted exponents (on the
+    points within 0.1) and the two-state predictions from the measured pi;
+    and both exponents against the width of the window they are fitted on."""
     import tomllib
 
     from sam_cli import figure_kit as kit
 
     piston = tomllib.loads(root["spec_toml"]).get("piston", {})
     dt, dF = piston.get("dt", 1.0), piston.get("dF", 1.0)
-    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.8))
+    fig, (left, right, by_window) = plt.subplots(1, 3, figsize=(13, 3.8))
     fig.suptitle(f"Near the critical point\n{root['kind']} spec {root['spec_id'][:10]}, seed {root['seed']}", fontsize=9)
-    alpha = d["scan/alpha"]
     for i, value in enumerate(d[f"scan/{over}"]):
         a_c, p, pi = d["scan/alpha_c"][i], d["scan/p"][i], d["scan/pi"][i]
         if not np.isfinite(a_c):
             continue
+        alpha = d["scan/alpha_points"][i] if "scan/alpha_points" in d else d["scan/alpha"]
+        refined = d["scan/refined"][i] if "scan/refined" in d else np.zeros(alpha.size, dtype=bool)
         for ax, side, name, exponent, sign in ((left, alpha < a_c, "tau_mean_censored", "tau_mean_exponent", -1),
                                                (right, alpha > a_c, "slope_free", "slope_exponent", 1)):
             x, y, err = np.abs(alpha - a_c)[side], d[f"scan/{name}"][i][side], d[f"scan/{name}_err"][i][side]
             keep = np.isfinite(y) & (y > 0)
-            line = ax.errorbar(x[keep], y[keep], yerr=np.nan_to_num(err[keep]), fmt="o", ms=3, capsize=2,
+            grid_point, added = keep & ~refined[side], keep & refined[side]
+            line = ax.errorbar(x[grid_point], y[grid_point], yerr=np.nan_to_num(err[grid_point]), fmt="o", ms=3, capsize=2,
                                label=f"{over} = {value:g}")
+            color = line[0].get_color()
+            if added.any():
+                ax.errorbar(x[added], y[added], yerr=np.nan_to_num(err[added]), fmt="o", ms=3, mfc="none", capsize=2,
+                            color=color)
             two = (two_state_tau(pi, p, dt) if sign < 0 else two_state_free_slope(pi, p, dt, dF))[side]
             ok = np.isfinite(two) & (two > 0)
-            ax.plot(x[ok], two[ok], ":", color=line[0].get_color(), lw=1)
+            order = np.argsort(x[ok])
+            ax.plot(x[ok][order], two[ok][order], ":", color=color, lw=1)
             e = d[f"scan/{exponent}"][i]
             near = keep & (x <= 0.1)
             if np.isfinite(e) and near.any():
                 grid = np.geomspace(x[near].min(), x[near].max(), 20)
                 amp = np.exp(np.mean(np.log(y[near]) - sign * e * np.log(x[near])))
-                ax.plot(grid, amp * grid ** (sign * e), "-", color=line[0].get_color(), lw=1,
+                ax.plot(grid, amp * grid ** (sign * e), "-", color=color, lw=1,
                         label=f"fit: exponent {e:.2f} ± {d[f'scan/{exponent}_err'][i]:.2f}")
+        if "scan/window" in d:
+            for name, marker, label in (("tau_mean_exponent_window", "o", "x of <tau>"), ("slope_exponent_window", "s", "y of <s>")):
+                e, err = d[f"scan/{name}"][i], d[f"scan/{name}_err"][i]
+                ok = np.isfinite(e)
+                by_window.errorbar(d["scan/window"][ok], e[ok], yerr=np.nan_to_num(err[ok]), fmt=marker + "-", ms=4,
+                                   capsize=2, mfc="none" if marker == "s" else None,
+                                   label=f"{label}, {over} = {value:g}")
     kit.log_axes(left, r"$\alpha_c - \alpha$", r"$\langle\tau\rangle$ (censored; dotted: two-state)")
     kit.log_axes(right, r"$\alpha - \alpha_c$", r"$\langle s\rangle$ (free slope; dotted: two-state)")
+    by_window.axhline(1.0, color="0.4", ls="--", lw=0.8)
+    by_window.set_xscale("log")
+    by_window.set_xlabel(r"window: points within this of $\alpha_c$")
+    by_window.set_ylabel("exponent (paper: 1)")
+    by_window.legend(fontsize=7)
     return fig
 
 
@@ -645,7 +753,10 @@ def figures(plt, root, s, d):
         over = s["scan_over"]
         fig, ax = kit.panel(plt, root, r"Jam probability $\pi(\alpha)$")
         for i, value in enumerate(d[f"scan/{over}"]):
-            line = ax.errorbar(alpha, d["scan/pi"][i], yerr=d["scan/pi_err"][i], fmt="o-", ms=3, label=f"{over} = {value:g}")
+            a = d["scan/alpha_points"][i] if "scan/alpha_points" in d else alpha  # with refined points, in order
+            order = np.argsort(a)[: int(np.isfinite(a).sum())]
+            line = ax.errorbar(a[order], d["scan/pi"][i][order], yerr=d["scan/pi_err"][i][order], fmt="o-", ms=3,
+                               label=f"{over} = {value:g}")
             p = d["scan/p"][i]
             ax.axhline(p / (1 + p), color=line[0].get_color(), ls="--", lw=0.8)
         ax.set_xlabel(r"$\alpha$")
@@ -738,8 +849,9 @@ def estimate(spec, cost):
     p, scan = spec.piston, spec.scan
     per_config, per_step = cost_parts(spec)
     values = len(scan.p or scan.R_c) if scan else 1
-    alphas = scan.n_alpha + 14 if scan else 1  # the grid, then the bisection
-    runs_per_value = scan.n_alpha if scan else 1
+    refined = scan.refine_points if scan and scan.refine else 0
+    alphas = scan.n_alpha + 14 + refined if scan else 1  # the grid, the bisection, the refined points
+    runs_per_value = scan.n_alpha + refined if scan else 1
     seconds = values * (per_config * p.n_fresh * alphas + per_step * p.steps * p.n_runs * runs_per_value)
     est = cost.Estimate("stickslip", "alpha_c" if scan else "pi", 1, 0.0, p.n_fresh, math.nan, seconds)
     est.rows += [
