@@ -44,6 +44,7 @@ PURPOSE_Q = 0  # the q+ draw of a grain (section 2)
 PURPOSE_WALL = 1  # the piston's wall draw alpha_pm(n) (section 6)
 PURPOSE_CONFIG = 2  # the piston: configuration j of a run
 PURPOSE_REDRAW = 3  # the piston: the redraw decision of step k of a run
+PURPOSE_PERTURB = 4  # the sweep's perturbation experiment: R_c and dR_c of perturbation j (row 0)
 
 
 @jitable
@@ -62,10 +63,14 @@ def to_unit(x):
 
 def silo_keys(seed, first, count):
     """Keys of silos first .. first+count-1 of `seed` (uint64 array)."""
+    return silo_keys_at(seed, np.arange(first, first + count, dtype=np.uint64))
+
+
+def silo_keys_at(seed, silos):
+    """Keys of the silos with the given indices (uint64 array)."""
     with np.errstate(over="ignore"):
         seed_key = mix64(np.uint64(seed) ^ SEED_SALT)
-        index = np.arange(first, first + count, dtype=np.uint64) + np.uint64(1)
-        return mix64(seed_key + GOLDEN * index)
+        return mix64(seed_key + GOLDEN * (np.asarray(silos, dtype=np.uint64) + np.uint64(1)))
 
 
 @jitable

@@ -263,6 +263,10 @@ class Sweep(Section):
     dR: Optional[float] = Field(None, description="Grid step (grid mode).", gt=0)
     delta_fit_min: float = Field(1e-6, description="Lower end of the fit of P(Delta) ~ Delta^-x.", gt=0)
     delta_fit_max: float = Field(1e-1, description="Upper end of the fit of P(Delta).", gt=0)
+    perturbations: int = Field(0, description="Perturbations R_c -> R_c + dR_c per silo (exact mode; 0: none).",
+                               ge=0, le=1_000_000)
+    perturb_min: float = Field(1e-8, description="Smallest dR_c of the perturbations (log-uniform).", gt=0)
+    perturb_max: float = Field(1e-2, description="Largest dR_c of the perturbations.", gt=0)
 
     @model_validator(mode="after")
     def _range(self):
@@ -275,6 +279,13 @@ class Sweep(Section):
                 raise ValueError("more than 1e7 grid points: use a larger dR or the exact mode")
         if self.delta_fit_min >= self.delta_fit_max:
             raise ValueError("delta_fit_min must be below delta_fit_max")
+        if self.perturbations:
+            if self.mode != "exact":
+                raise KeyedValueError("perturbations", "perturbations need the exact mode (W between grid points is unknown)")
+            if self.perturb_min >= self.perturb_max:
+                raise KeyedValueError("perturb_min", "perturb_min must be below perturb_max")
+            if self.perturb_max >= self.R_c_max - self.R_c_min:
+                raise KeyedValueError("perturb_max", f"perturb_max must be below R_c_max - R_c_min = {self.R_c_max - self.R_c_min:g}")
         return self
 
     def grid(self):

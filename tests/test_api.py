@@ -103,7 +103,7 @@ def test_plot_draws_the_same_figures_from_a_result_and_from_its_file(tmp_path):
 
 
 FITS = {"janssen_fit": ("W_sat", "lambda"), "w_bottom_tail_fit": ("w_bottom_tail_",),
-        "delta_fit": ("delta_exponent", "delta_fit_min", "delta_fit_max", "delta_min"), "tau_fit": ("tau_exponent", "tau_fit_")}
+        "delta_fit": ("delta_exponent", "delta_fit_min", "delta_fit_max", "delta_min"), "tau_fit": ("tau_exponent", "tau_fit_", "tau_cutoff_exponent", "tau_star")}
 
 
 def _explained(key, summary):
@@ -121,6 +121,10 @@ def _explained(key, summary):
         return summary["n_returns"] < 2
     if key.startswith("delta_dRc_correlation"):
         return summary["mode"] == "grid" or summary["n_rearrangements"] < 3
+    if key.startswith("tau_star"):
+        return summary["tau_star"] == np.inf  # the best cutoff lies beyond the window: inf, its error NaN
+    if key.startswith("perturb_delta_dRc_correlation"):
+        return summary["perturb_rearranged"] < 3
     return False
 
 
@@ -153,7 +157,16 @@ def test_nan_and_inf_appear_only_where_documented(config, overrides):
         elif name in ("scan/tau_alpha", "scan/tau_fit_min", "scan/tau_fit_max"):  # no grid alpha below alpha_c
             bad = ~np.isfinite(value)
             assert np.all(~np.isfinite(d["scan/alpha_c"][bad]) | (d["scan/alpha"].min() >= d["scan/alpha_c"][bad])), name
+        elif name.startswith("perturb/"):  # decades without perturbations, or with fewer than 10 rearrangements
+            hits, n = d["perturb/n_rearranged"], d["perturb/n"]
+            bad = ~np.isfinite(value)
+            if name.startswith("perturb/probability"):
+                assert np.all(n[bad.reshape(n.shape)] == 0), name
+            elif name == "perturb/delta_quartiles":
+                assert np.all(hits[bad.any(axis=1)] < 10), name
+            else:
+                assert np.all(np.minimum(hits[:-1], hits[1:])[bad] < 10), name
         elif name.startswith("scan/alpha_c"):
             assert np.all(d["scan/reason"][~np.isfinite(value)] != "ok"), name
         else:
-            assert name.startswith("scan/") and "exponent" in name, name  # a fit with too few points
+            assert name.startswith("scan/") and ("exponent" in name or "tau_star" in name), name  # a fit with too few points

@@ -112,6 +112,15 @@ CASES = {
     "sweep lattice larger than memory": option_case(
         lambda tmp: ["sweep-rc", "-c", "configs/sweep_rc.toml", "--set", "lattice.L=100000", "--set", "lattice.H=1000000"],
         lambda tmp: "configs/sweep_rc.toml", "lattice.H"),
+    "sweep perturbations in grid mode": option_case(
+        lambda tmp: ["sweep-rc", "-c", "configs/sweep_rc.toml", "--set", "sweep.perturbations=10", "--set", "sweep.mode=grid",
+                     "--set", "sweep.dR=0.01"], lambda tmp: "configs/sweep_rc.toml", "sweep.perturbations"),
+    "sweep perturbation wider than the window": option_case(
+        lambda tmp: ["sweep-rc", "-c", "configs/sweep_rc.toml", "--set", "sweep.perturbations=10", "--set", "sweep.perturb_max=0.5"],
+        lambda tmp: "configs/sweep_rc.toml", "sweep.perturb_max"),
+    "scaling of a file that is no table": option_case(
+        lambda tmp: ["scaling", "configs/silo.toml", "--x", "lattice.L", "--y", "lambda"],
+        lambda tmp: "configs/silo.toml", "(file)"),
     "validate, unknown key": option_case(
         lambda tmp: ["validate", write(tmp, SILO + "[ensemble2]\nx = 1\n")], lambda tmp: tmp / "spec.toml", "ensemble2"),
     "cost, out of range": option_case(

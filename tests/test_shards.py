@@ -12,7 +12,7 @@ from test_api import assert_same_results
 
 RUNS = {
     "silo": ("configs/silo.toml", {"ensemble.n_silos": 1000, "lattice.H": 60, "observables.fields": 3}),
-    "sweep-rc": ("configs/sweep_rc.toml", {"ensemble.n_silos": 9, "lattice.H": 40}),
+    "sweep-rc": ("configs/sweep_rc.toml", {"ensemble.n_silos": 9, "lattice.H": 40, "sweep.perturbations": 50}),
     "stickslip": ("configs/stickslip.toml", {"piston.steps": 3000, "piston.n_fresh": 700, "piston.n_runs": 9}),
     "two-state": ("configs/stickslip.toml", {"piston.steps": 3000, "piston.n_fresh": 700, "piston.n_runs": 9,
                                              "piston.dynamics": "two-state"}),

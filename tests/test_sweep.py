@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import sam_cli as sam
 from conftest import make_spec
 from sam_cli import spec as specs
 from sam_cli.cli import app
@@ -146,7 +147,8 @@ def test_tiny_jump_is_computed_without_cancellation():
 def test_bad_sweep_specs_get_one_line_and_exit_code_2(tmp_path, change, key):
     out = tmp_path / "s.h5"
     result = CliRunner().invoke(app, ["sweep-rc", "-c", "configs/sweep_rc.toml", "-o", str(out),
-                                      "--set", "sweep.mode=grid", "--set", "sweep.dR=0.01", "--set", change])
+                                      "--set", "sweep.mode=grid", "--set", "sweep.dR=0.01", "--set", "sweep.perturbations=0",
+                                      "--set", change])
     assert result.exit_code == 2, result.output
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and f"configs/sweep_rc.toml: {key}" in lines[0], lines
@@ -242,3 +244,39 @@ def test_local_exponents_cover_the_jumps_decade_by_decade(tmp_path):
     inside = np.histogram(jumps, edges)[0]
     local = d["delta/local_exponent"]
     assert np.array_equal(np.isfinite(local), inside >= 30)
+
+
+def test_perturbations_read_W_of_direct_runs_from_the_table_and_the_jumps_between():
+    """docs/model.md section 5: each perturbation's W(R_c) is the direct run's at
+    R_c (bit for bit), Delta is |sum of the jumps in (R_c, R_c + dR_c]| / W(R_c)
+    and 0 without a change there; the draws are the silo's own (shards agree)."""
+    spec = sam.load_spec("configs/sweep_rc.toml", {"ensemble.n_silos": 3, "lattice.H": 60,
+                                                  "sweep.perturbations": 200}, seed=8)
+    d = sam.run(spec).data
+    R, dR, delta, silo = (d[f"perturb/{k}"] for k in ("R_c", "dRc", "delta", "silo"))
+    assert R.size == 600 and np.all((R >= 0.3) & (R + dR <= 0.6)) and np.all((dR >= 1e-8) & (dR <= 1e-2))
+    table_silo, table_R, table_W, table_dW = (d[f"sweep/{k}"] for k in ("silo", "R_c", "W", "dW"))
+    for m in (0, 250, 599, int(np.argmax(delta))):
+        rows = table_silo == silo[m]
+        i0 = np.searchsorted(table_R[rows], R[m], side="right") - 1
+        i1 = np.searchsorted(table_R[rows], R[m] + dR[m], side="right") - 1
+        assert delta[m] == abs(np.sum(table_dW[rows][i0 + 1 : i1 + 1])) / table_W[rows][i0]
+        direct = sam.run(sam.load_spec("configs/silo.toml", {"lattice.L": 20, "lattice.H": 60, "arching.R_c": float(R[m]),
+                                                            "ensemble.n_silos": int(silo[m]) + 1, "observables.fields": 0},
+                                        seed=8)).data["silo/W"]
+        assert direct[silo[m]] == table_W[rows][i0]
+    assert np.all(delta[~d["perturb/rearranged"]] <= 1e-12)
+    assert d["perturb/n"].sum() == 600 and np.all(d["perturb/n_rearranged"] <= d["perturb/n"])
+    one = sam.run(sam.load_spec("configs/sweep_rc.toml", {"ensemble.n_silos": 1, "lattice.H": 60,
+                                                         "sweep.perturbations": 200}, seed=8)).data
+    assert np.array_equal(one["perturb/dRc"], dR[:200]) and np.array_equal(one["perturb/delta"], delta[:200])
+
+
+def test_ks_distance_tells_equal_from_different_samples():
+    from sam_cli.experiments.sweep_rc import ks_two_sample
+
+    rng = np.random.default_rng(9)
+    p_same = [ks_two_sample(rng.exponential(size=300), rng.exponential(size=400))[1] for _ in range(200)]
+    assert 0.4 < np.mean(p_same) < 0.6  # uniform p-values under the null (mean 1/2, error 0.02)
+    distance, p = ks_two_sample(rng.exponential(size=300), 1.5 * rng.exponential(size=400))
+    assert p < 1e-4 and 0 < distance < 1

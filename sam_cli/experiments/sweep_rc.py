@@ -5,9 +5,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from sam_cli import laws, rng
+from sam_cli import laws, libm, rng
 from sam_cli.estimators import (
-    fit_power_tail, jackknife_groups, log10, rank_correlation, truncated_power_law_mle, unit_groups,
+    LN10, fit_power_tail, jackknife_groups, log10, rank_correlation, truncated_power_law_mle, unit_groups,
 )
 from sam_cli.experiments.kind import F8, Kind
 from sam_cli.lattice import n_columns
@@ -100,6 +100,118 @@ def decade_edges(values):
     return np.array([float(Fraction(10) ** k) for k in range(first, last + 2)])  # 10^k correctly rounded
 
 
+MIN_REARRANGED = 10  # a decade's quartiles and distances need this many rearrangements
+
+
+def perturbations(spec, silo, column, resolved):
+    """The perturbation experiment (docs/model.md section 5): for each silo
+    of the table, `sweep.perturbations` draws of R_c uniform in the window
+    and dR_c log-uniform in [perturb_min, perturb_max] (counter-based: silo
+    s's draws depend on s only); Delta = |W(R_c + dR_c) - W(R_c)| / W(R_c)
+    from the table's jumps in (R_c, R_c + dR_c], without cancellation, and
+    whether a rearrangement lies there. Returns (datasets, summary)."""
+    sweep = spec.sweep
+    present = np.unique(silo)
+    K = sweep.perturbations
+    with np.errstate(over="ignore"):
+        rows = rng.row_key(rng.silo_keys_at(spec.seed, present), 0, rng.PURPOSE_PERTURB)[:, None]
+        j = np.arange(K, dtype=np.uint64)[None, :]
+        u_where = rng.to_unit(rng.site_draw(rows, 2 * j)).ravel()
+        u_size = rng.to_unit(rng.site_draw(rows, 2 * j + 1)).ravel()
+    lo, hi = libm.log(sweep.perturb_min), libm.log(sweep.perturb_max)
+    dR = libm.exp_array(lo + u_size * (hi - lo))
+    R = sweep.R_c_min + u_where * ((sweep.R_c_max - sweep.R_c_min) - dR)
+    which = np.repeat(present, K)
+    first = np.searchsorted(silo, present)  # each silo's rows are contiguous, R_c ascending
+    end = np.r_[first[1:], silo.size]
+    delta, changed = np.zeros(R.size), np.zeros(R.size, dtype=bool)
+    for k, s in enumerate(present):
+        rows_R = column["R_c"][first[k]:end[k]]
+        at = slice(k * K, (k + 1) * K)
+        i0 = np.searchsorted(rows_R, R[at], side="right") - 1
+        i1 = np.searchsorted(rows_R, R[at] + dR[at], side="right") - 1
+        W0 = column["W"][first[k] + i0]
+        for m in np.flatnonzero(i1 > i0):  # the jumps of W in (R, R + dR]
+            a, b = first[k] + i0[m] + 1, first[k] + i1[m] + 1
+            delta[k * K + m] = abs(float(np.sum(column["dW"][a:b]))) / W0[m]
+            changed[k * K + m] = bool(resolved[a:b].any())
+    decades = decade_edges(np.array([sweep.perturb_min, sweep.perturb_max * 0.999999999]))
+    decade = np.searchsorted(decades, dR, side="right") - 1
+    group = unit_groups(which)
+    n_dec = decades.size - 1
+
+    def probability(keep):
+        n = np.bincount(decade[keep], minlength=n_dec)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.bincount(decade[keep & changed], minlength=n_dec) / n
+
+    prob = probability(np.ones(R.size, dtype=bool))
+    counts = np.bincount(decade, minlength=n_dec)
+    hits = np.bincount(decade[changed], minlength=n_dec)
+    quartiles = np.full((n_dec, 3), np.nan)
+    for d in range(n_dec):
+        if hits[d] >= MIN_REARRANGED:
+            quartiles[d] = np.quantile(delta[changed & (decade == d)], [0.25, 0.5, 0.75])
+    ks, ks_p = np.full(max(n_dec - 1, 0), np.nan), np.full(max(n_dec - 1, 0), np.nan)
+    for d in range(n_dec - 1):
+        if hits[d] >= MIN_REARRANGED and hits[d + 1] >= MIN_REARRANGED:
+            ks[d], ks_p[d] = ks_two_sample(delta[changed & (decade == d)], delta[changed & (decade == d + 1)])
+    log_dR = libm.log_array(dR) / LN10
+
+    def correlation(keep):
+        return rank_correlation(delta[keep & changed], dR[keep & changed])
+
+    def median_slope(keep):
+        """d log10(median Delta) / d log10(dR_c), least squares over the decades with enough rearrangements."""
+        x, y = [], []
+        for d in range(n_dec):
+            sel = keep & changed & (decade == d)
+            if sel.sum() >= MIN_REARRANGED and np.median(delta[sel]) > 0:
+                x.append(np.mean(log_dR[sel]))
+                y.append(libm.log(float(np.median(delta[sel]))) / LN10)
+        if len(x) < 2:
+            return np.nan
+        x, y = np.array(x) - np.mean(x), np.array(y) - np.mean(y)
+        return float(np.sum(x * y) / np.sum(x * x))
+
+    everything = np.ones(R.size, dtype=bool)
+    rho, slope = correlation(everything), median_slope(everything)
+    datasets = {
+        "perturb/silo": Dataset(which, "1", "silo of each perturbation"),
+        "perturb/R_c": Dataset(R, "1", "R_c perturbed (uniform in the window, R_c + dR_c inside it)"),
+        "perturb/dRc": Dataset(dR, "1", "the perturbation dR_c (log-uniform in [perturb_min, perturb_max])"),
+        "perturb/delta": Dataset(delta, "1", "|W(R_c + dR_c) - W(R_c)| / W(R_c), from the jumps in between"),
+        "perturb/rearranged": Dataset(changed, "1", "a rearrangement (a resolved jump) in (R_c, R_c + dR_c]"),
+        "perturb/decade_edges": Dataset(decades, "1", "decades of dR_c"),
+        "perturb/n": Dataset(counts, "1", "perturbations per decade"),
+        "perturb/n_rearranged": Dataset(hits, "1", "rearrangements per decade"),
+        "perturb/probability": Dataset(prob, "1", "probability of a rearrangement per decade of dR_c"),
+        "perturb/probability_err": Dataset(jackknife_groups(probability, group, prob), "1", "its error, jackknife over silos"),
+        "perturb/delta_quartiles": Dataset(quartiles, "1", f"quartiles of Delta given a rearrangement, (decade, q), NaN below {MIN_REARRANGED}"),
+        "perturb/ks_distance": Dataset(ks, "1", "Kolmogorov-Smirnov distance of Delta between consecutive decades"),
+        "perturb/ks_pvalue": Dataset(ks_p, "1", "its asymptotic p-value (no difference between the decades)"),
+    }
+    summary = dict(
+        perturb_n=int(R.size), perturb_rearranged=int(changed.sum()),
+        perturb_delta_dRc_correlation=rho, perturb_delta_dRc_correlation_err=jackknife_groups(correlation, group, rho),
+        perturb_median_slope=slope, perturb_median_slope_err=jackknife_groups(median_slope, group, slope),
+    )
+    return datasets, summary
+
+
+def ks_two_sample(a, b):
+    """Kolmogorov-Smirnov distance of two samples and its asymptotic p-value."""
+    a, b = np.sort(a), np.sort(b)
+    both = np.concatenate([a, b])
+    distance = float(np.max(np.abs(np.searchsorted(a, both, side="right") / a.size
+                                    - np.searchsorted(b, both, side="right") / b.size)))
+    n = a.size * b.size / (a.size + b.size)
+    lam = (np.sqrt(n) + 0.12 + 0.11 / np.sqrt(n)) * distance
+    k = np.arange(1, 101)
+    terms = libm.exp_array(-2.0 * k * k * lam * lam) * np.where(k % 2 == 1, 1.0, -1.0)
+    return distance, float(min(max(2.0 * np.sum(terms), 0.0), 1.0)) if lam > 0 else 1.0
+
+
 def finish(spec, work):
     """The Result of the silos of a SweepWork: tables, jumps and their statistics."""
     sweep = spec.sweep
@@ -188,6 +300,10 @@ def finish(spec, work):
                                         "maximum-likelihood x of P(Delta) ~ Delta^-x truncated to each decade (NaN below 30 jumps)"),
         "delta/local_exponent_err": Dataset(local_err, "1", "its error, jackknife over groups of silos"),
     }
+    if sweep.perturbations and silo.size:
+        more, extra = perturbations(spec, silo, column, resolved)
+        datasets.update(more)
+        summary.update(extra)
     return Result("sweep-rc", datasets, summary)
 
 
@@ -269,6 +385,26 @@ def figures(plt, root, s, d):
         twin.set_ylabel("local exponent $x$ of $\\Delta^{-x}$", color="C2")
         twin.legend(fontsize=8, loc="lower right")
     out.append(("delta", fig))
+    if "perturb/probability" in d:  # the perturbation experiment
+        fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.8))
+        left.set_title(f"Perturbing R_c by dR_c\n{root['kind']} spec {root['spec_id'][:10]}, seed {root['seed']}", fontsize=9)
+        edges = d["perturb/decade_edges"]
+        centre = np.sqrt(edges[:-1] * edges[1:])
+        prob, err = d["perturb/probability"], d["perturb/probability_err"]
+        keep = prob > 0
+        left.errorbar(centre[keep], prob[keep], yerr=err[keep], fmt="o", capsize=3, label="sam")
+        if keep.any():
+            ref = centre[keep][-1]
+            left.plot(centre, prob[keep][-1] * centre / ref, ":", color="0.4", label=r"$\propto dR_c$")
+        kit.log_axes(left, "$dR_c$", "P(a rearrangement)")
+        q = d["perturb/delta_quartiles"]
+        ok = np.isfinite(q[:, 1])
+        right.errorbar(centre[ok], q[ok, 1], yerr=[q[ok, 1] - q[ok, 0], q[ok, 2] - q[ok, 1]], fmt="s", capsize=3,
+                       label="median and quartiles")
+        kit.log_axes(right, "$dR_c$", r"$\Delta$ given a rearrangement")
+        right.text(0.03, 0.95, f"rank correlation with dR_c: {s['perturb_delta_dRc_correlation']:.3f} ± "
+                   f"{s['perturb_delta_dRc_correlation_err']:.3f}", transform=right.transAxes, va="top", fontsize=8)
+        out.append(("perturb", fig))
     return out
 
 
