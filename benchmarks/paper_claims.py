@@ -95,8 +95,9 @@ def pm(value, err):
     """value ± err with the digits the error supports (sam_cli.formatting)."""
     if not np.isfinite(value):
         return "n/a"
-    text, err_text = with_error(value, err)
-    return f"{text} ± {err_text}" if np.isfinite(err) and err > 0 else text
+    if not (np.isfinite(err) and err > 0):
+        return f"{value:.3g}"
+    return " ± ".join(with_error(value, err))
 
 
 def agrees(value, err, target):
