@@ -175,7 +175,7 @@ def _read_checkpoint(spec, path, shard):
     path = Path(path)
     if not path.is_file():
         raise UserError(path, "(file)", "no checkpoint to resume from (run without --resume)")
-    root, _, datasets = store.read_results(path)
+    root, _, data = store.read_data(path)
     if not root.get("checkpoint"):
         raise UserError(path, "(file)", "not a sam checkpoint")
     if root.get("spec_id") != specs.spec_id(spec):
@@ -185,7 +185,7 @@ def _read_checkpoint(spec, path, shard):
                         f"this is {__version__}: finish it with that version, or delete it to start afresh")
     if (root.get("shard_index"), root.get("shard_count"), bool(root.get("sharded"))) != (*(shard or (1, 1)), shard is not None):
         raise UserError(path, "shard", "the checkpoint is of another shard")
-    return work.from_datasets({name: ds.data for name, ds in datasets.items()}, KINDS[spec.kind].work_type(spec))
+    return work.from_datasets(data, KINDS[spec.kind].work_type(spec))
 
 
 def merge(paths, partial=False, check_memory=None):
@@ -222,8 +222,7 @@ def merge(paths, partial=False, check_memory=None):
 
     def parts():
         for _, path, _ in heads:
-            _, _, datasets = store.read_results(path)
-            yield work.from_datasets({name: ds.data for name, ds in datasets.items()}, kind.work_type(spec))
+            yield work.from_datasets(store.read_data(path)[2], kind.work_type(spec))
 
     result = merged_result(spec, parts(), [k for k, _, _ in heads], n)
     result.spec = spec
@@ -312,8 +311,7 @@ def scaling(table, x, y, by=None):
 
     if isinstance(table, (str, Path)):
         source = Path(table)
-        root, summary, datasets = store.read_results(source)
-        data = {name: ds.data for name, ds in datasets.items()}
+        root, summary, data = store.read_data(source)
     else:
         source, root, summary, data = table.kind, table.provenance, table.summary, table.data
     result = fss.scaling(root, summary, data, x, y, by, source)

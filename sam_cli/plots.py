@@ -26,16 +26,11 @@ def figures_of(root, summary, data, source="results"):
     return KINDS[kind].figures(plt, root, summary, data)
 
 
-def _read(path):
-    from sam_cli.store import read_results
-
-    root, summary, datasets = read_results(path)
-    return root, summary, {name: ds.data for name, ds in datasets.items()}
-
-
 def figures(path):
     """(name, Figure) pairs for a results file, chosen by its kind."""
-    return figures_of(*_read(path), source=path)
+    from sam_cli.store import read_data
+
+    return figures_of(*read_data(path), source=path)
 
 
 def save_figures(pairs, out_dir, stem, fmt="png", close=True):
@@ -128,7 +123,9 @@ def plot_file(path, out_dir=None, fmt="png", x=None, y=None):
     """Draw and save every figure of a results file (for a campaign table,
     the statistic y against the parameter x); returns the paths."""
     path = Path(path)
-    root, summary, data = _read(path)
+    from sam_cli.store import read_data
+
+    root, summary, data = read_data(path)
     if root.get("checkpoint"):
         raise UserError(path, "(file)", "a checkpoint, not a results file: finish its run with --resume, then plot that")
     if root.get("shard_count") and not root.get("shards"):

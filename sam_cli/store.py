@@ -208,6 +208,12 @@ def read_results(path, check=True):
     return root, summary, datasets
 
 
+def read_data(path, check=True):
+    """read_results with the datasets as plain arrays: (root, summary, {path: array})."""
+    root, summary, datasets = read_results(path, check)
+    return root, summary, {name: ds.data for name, ds in datasets.items()}
+
+
 def read_info(path, check=True):
     """Root attributes and summary of a sam results file (as Python values);
     with `check`, a file whose checksum differs is refused first."""
