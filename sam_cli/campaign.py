@@ -18,9 +18,7 @@ before anything runs. All points share the base's seed (common random
 numbers across parameters), which a campaign therefore requires.
 """
 
-import csv
 import hashlib
-import io
 import itertools
 import math
 import re
@@ -186,15 +184,3 @@ def gather(campaign):
     summary = dict(n_points=len(rows), n_done=len(rows) - len(missing), base_kind=campaign.base_kind,
                    grid_keys=" ".join(campaign.keys), not_done=" ".join(map(str, missing)))
     return Result("campaign", datasets, summary)
-
-
-def table_csv(result):
-    """The table as CSV text: a column per dataset of /campaign."""
-    names = [n for n in result.datasets]
-    columns = [np.asarray(result.datasets[n].data) for n in names]
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow([n.removeprefix("campaign/") for n in names])
-    for i in range(columns[0].size):
-        writer.writerow([repr(float(c[i])) if c.dtype.kind == "f" else str(c[i]) for c in columns])
-    return out.getvalue()

@@ -319,6 +319,7 @@ def campaign_gather(
     """Gather the points' summaries into one table (HDF5 and CSV); points not done are listed, with NaN."""
     from sam_cli import api, store
     from sam_cli import campaign as campaigns
+    from sam_cli.results import table_csv
 
     try:
         plan = campaigns.load_campaign(config)
@@ -330,7 +331,7 @@ def campaign_gather(
         result.provenance = store.provenance("campaign", plan.points[0].spec, plan.text, campaigns.campaign_id(plan),
                                              0.0, 1)
         api.save(result, out)
-        store.atomic_text(out.with_suffix(".csv"), campaigns.table_csv(result))
+        store.atomic_text(out.with_suffix(".csv"), table_csv(result, "campaign/"))
     except UserError as error:
         fail(error)
     s = result.summary
@@ -412,7 +413,7 @@ def scaling_cmd(
 ):
     """Finite-size scaling: local exponents of y against x and their limit, with statistical and systematic errors."""
     from sam_cli import api, store
-    from sam_cli import finite_size as fss
+    from sam_cli.results import table_csv
 
     try:
         if out is not None:
@@ -423,7 +424,7 @@ def scaling_cmd(
         result = api.scaling(table, x, y, by)
         if out is not None:
             api.save(result, out)
-            store.atomic_text(out.with_suffix(".csv"), fss.table_csv(result))
+            store.atomic_text(out.with_suffix(".csv"), table_csv(result, "scaling/"))
     except UserError as error:
         fail(error)
     d = result.data

@@ -163,24 +163,3 @@ def scaling(root, summary, data, x, y, by=None, source="table"):
         datasets[f"scaling/{name}"] = Dataset(np.array([r[name] for r in rows], dtype=float), "1", text)
     summary = dict(x=x, y=y, by=by or "", n_groups=len(rows), forms="e_inf + c/x; e_inf + c/x + c2/x^2 (systematic)")
     return Result("scaling", datasets, summary)
-
-
-def table_csv(result):
-    """The scaling table as CSV: a row per group; the local exponents as columns local_*_K."""
-    import csv
-    import io
-
-    columns = []
-    for name, ds in result.datasets.items():
-        data = np.asarray(ds.data)
-        short = name.removeprefix("scaling/")
-        if data.ndim == 2:
-            columns += [(f"{short}_{k}", data[:, k]) for k in range(data.shape[1])]
-        else:
-            columns.append((short, data))
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow([name for name, _ in columns])
-    for i in range(columns[0][1].size):
-        writer.writerow([repr(float(c[i])) if c.dtype.kind == "f" else str(c[i]) for _, c in columns])
-    return out.getvalue()

@@ -38,3 +38,23 @@ class Result:
     def __repr__(self):
         names = ", ".join(self.datasets)
         return f"Result(kind={self.kind!r}, seed={getattr(self.spec, 'seed', None)}, datasets=[{names}])"
+
+
+def table_csv(result, prefix):
+    """A table Result (one row per point or group) as CSV text: a column per
+    dataset under `prefix`, named without it; a 2-D dataset gives columns NAME_K."""
+    import csv
+    import io
+
+    import numpy as np
+
+    columns = []
+    for name, ds in result.datasets.items():
+        data, short = np.asarray(ds.data), name.removeprefix(prefix)
+        columns += [(f"{short}_{k}", data[:, k]) for k in range(data.shape[1])] if data.ndim == 2 else [(short, data)]
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow([name for name, _ in columns])
+    for i in range(columns[0][1].size):
+        writer.writerow([repr(float(c[i])) if c.dtype.kind == "f" else str(c[i]) for _, c in columns])
+    return out.getvalue()

@@ -8,13 +8,16 @@ them names a kind. The defaults here suit an ensemble of silos sized by
 """
 
 import math
+from abc import ABC, abstractmethod
 
 import numpy as np
 
 F8 = 8  # bytes of a float64 or int64
 
 
-class Kind:
+class Kind(ABC):
+    """The protocol: a kind must give the abstract methods; the rest have defaults."""
+
     name = ""  # the spec's `kind` and the command
     spec_model = None  # its pydantic model (sam_cli.spec)
     statistic = ""  # what a target run and `sam cost` follow by default
@@ -24,23 +27,23 @@ class Kind:
 
     # -- the work: axes of independent units, computed in ranges, finished once
 
+    @abstractmethod
     def work_type(self, spec):
         """The sam_cli.work.Work subclass of this kind's mergeable fields."""
-        raise NotImplementedError
 
+    @abstractmethod
     def axes(self, spec):
         """[(units, step of shard boundaries)] per axis of work."""
-        raise NotImplementedError
 
+    @abstractmethod
     def compute(self, spec, ranges, progress=None, stop=None):
         """The Work of the units in `ranges` (one [lo, hi) per axis);
         `progress(done, total)` after each piece; stops early (returning what
         is done) once `stop()` says True."""
-        raise NotImplementedError
 
+    @abstractmethod
     def finish(self, spec, work):
         """The Result (sam_cli.results) of a Work."""
-        raise NotImplementedError
 
     def run(self, spec, progress=None):
         """The whole run of a spec, in memory."""
@@ -48,9 +51,9 @@ class Kind:
 
     # -- what a run holds (sam_cli.memory)
 
+    @abstractmethod
     def memory_parts(self, spec, threads):
         """[(what, bytes, spec key that sizes it)] of the largest arrays a run holds at once."""
-        raise NotImplementedError
 
     # -- size, target runs and cost (sam_cli.experiments.target, .cost)
 
@@ -102,13 +105,13 @@ class Kind:
 
     # -- what the command prints and draws
 
+    @abstractmethod
     def summary_rows(self, result):
         """[(quantity, value, error or None)] of the command's table."""
-        raise NotImplementedError
 
+    @abstractmethod
     def figures(self, plt, root, summary, data):
         """[(name, Figure)] of a results file's root attributes, summary and datasets."""
-        raise NotImplementedError
 
 
 def _set(path, value):
