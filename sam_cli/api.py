@@ -313,7 +313,7 @@ def scaling(table, x, y, by=None):
         source = Path(table)
         root, summary, data = store.read_data(source)
     else:
-        source, root, summary, data = table.kind, table.provenance, table.summary, table.data
+        source, root, summary, data = table.kind, {**table.provenance, "kind": table.kind}, table.summary, table.data
     result = fss.scaling(root, summary, data, x, y, by, source)
     result.provenance = store.provenance("scaling", SimpleNamespace(seed=root.get("seed")), root.get("spec_toml", ""),
                                          root.get("spec_id", ""), 0.0, 1)

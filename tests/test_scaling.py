@@ -106,6 +106,11 @@ def test_the_pure_q_models_lambda_scales_as_the_exact_lambda_and_extrapolates_to
     assert len(rows) == 1 and float(rows[0]["exponent_asymptotic"]) == d["exponent_asymptotic"][0]
     api = sam.scaling(table, x="lattice.L", y="lambda")
     assert api.data["scaling/exponent_asymptotic"][0] == d["exponent_asymptotic"][0]
+    from sam_cli import campaign
+
+    gathered = campaign.gather(campaign.load_campaign(config))  # the table as a Result, never written
+    assert sam.scaling(gathered, x="lattice.L", y="lambda").data["scaling/exponent_asymptotic"][0] == \
+        d["exponent_asymptotic"][0]
 
 
 def test_scaling_by_a_parameter_and_its_bad_input(tmp_path):
