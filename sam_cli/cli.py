@@ -111,8 +111,11 @@ def parse_shard(text):
     return check_shard((k, n), "--shard")
 
 
+RESUME_HINT = "resume with the same command and --resume"
+
+
 def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, plot, report,
-                   shard=None, checkpoint_every=300.0, resume=False):
+                   shard=None, checkpoint_every=300.0, resume=False, resume_hint=RESUME_HINT):
     """Shared driver of the run commands: spec -> api.run -> atomic results file."""
     from sam_cli import api, store
     from sam_cli.experiments import KINDS
@@ -140,11 +143,11 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
         except (KeyboardInterrupt, Interrupted):
             if checkpoint is not None and signals.writing:  # the work is done: keep it
                 api.write_checkpoint(result.spec, result.work, checkpoint, shard)
-                _stopped(signals.received, path, checkpoint, "all units done, results file not written")
+                _stopped(signals.received, checkpoint, "all units done, results file not written", resume_hint)
             typer.echo(f"interrupted: nothing written to {path}", err=True)
             raise typer.Exit(130) from None
         except api.Stopped as stop:
-            _stopped(signals.received, path, checkpoint, f"{stop.done} of {stop.total} units done")
+            _stopped(signals.received, checkpoint, f"{stop.done} of {stop.total} units done", resume_hint)
     if checkpoint is not None:
         checkpoint.unlink(missing_ok=True)
     if signals.received is not None:
@@ -163,10 +166,9 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
             typer.echo(str(figure))
 
 
-def _stopped(signum, path, checkpoint, how_far):
+def _stopped(signum, checkpoint, how_far, resume_hint):
     name = signal.Signals(signum).name if signum else "a signal"
-    typer.echo(f"stopped by {name}: {how_far}, kept in {checkpoint}; resume with the same command and --resume",
-               err=True)
+    typer.echo(f"stopped by {name}: {how_far}, kept in {checkpoint}; {resume_hint}", err=True)
     raise typer.Exit(130)
 
 
@@ -290,7 +292,7 @@ def campaign_run(
             data = specs.spec_dict(point.spec)
             resume = api.checkpoint_path(point.path).exists()
             run_experiment(point.spec.kind, data, None, None, threads, None, True, False, False, _no_report,
-                           None, checkpoint_every, resume)
+                           None, checkpoint_every, resume, "rerun the same command: it resumes the point")
             typer.echo(f"{where}: {'resumed and ' if resume else ''}done, {point.path}")
     except UserError as error:
         fail(error)

@@ -99,3 +99,25 @@ def test_a_checkpoint_of_another_spec_or_version_is_refused(tmp_path):
     result = cli(*args, "--seed", str(spec.seed), "-o", out, "--resume")
     assert result.exit_code == 2 and "software_version: the checkpoint was written by sam 0.0.1" in result.stderr
     assert len(result.stderr.splitlines()) == 1 and not out.exists()
+
+
+@pytest.mark.slow
+def test_a_signalled_campaign_point_resumes_when_the_same_command_runs_again(tmp_path):
+    """`sam campaign run` resumes a point's checkpoint by itself, so its stop message says to rerun
+    the command (it has no --resume), and the resumed point equals an uninterrupted run."""
+    config = tmp_path / "c.toml"
+    config.write_text(f'kind = "campaign"\nbase = "{os.path.abspath("configs/silo.toml")}"\n'
+                      f'[grid]\n"ensemble.n_silos" = [200000]\n[output]\ndir = "{tmp_path / "points"}"\n')
+    proc = subprocess.Popen([sys.executable, "-m", "sam_cli", "campaign", "run", "-c", str(config)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = proc.stderr.readline()
+    assert line.startswith("sam silo: "), line
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err
+    assert "rerun the same command: it resumes the point" in err and "--resume" not in err
+    again = cli("campaign", "run", "-c", config)
+    assert again.exit_code == 0 and "resumed and done" in again.output, again.output
+    whole = tmp_path / "whole.h5"
+    assert cli("silo", "-c", "configs/silo.toml", "--set", "ensemble.n_silos=200000", "-o", whole, "-q").exit_code == 0
+    assert_same_results(sam.open(tmp_path / "points" / "point-000.h5"), sam.open(whole))
