@@ -1,22 +1,28 @@
-"""Which of the paper's statements the model reproduces: docs/paper-claims.md.
+"""Which of the paper's statements the model reproduces: docs/paper-claims.md
+and docs/paper-claims.json.
 
-    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (9 min on 2 cores)
-    python benchmarks/paper_claims.py --quick --out /tmp/claims   # fewer points and samples: under a minute
+    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (about 35 min on 2 cores)
+    python benchmarks/paper_claims.py --quick --out /tmp/claims   # fewer points and samples: a few minutes
 
-Each claim is measured by the campaigns of configs/paper/ (points already
-done are not rerun), then judged by the rules written at the top of the
-report: a value agrees with the paper's when it lies within AGREE standard
-errors of it. The full run writes docs/paper-claims.md, its figures in
+Each statement of Claudin & Bouchaud's paper is measured by the campaigns of
+configs/paper/ (points already done are not rerun) and judged by the rules
+written at the top of the report (RULES below, fixed before the campaigns
+ran): every verdict weighs the statistical and the systematic error, and a
+law about a limit is judged by the extrapolation to it. The full run writes
+docs/paper-claims.md, docs/paper-claims.json, the figures in
 docs/paper-claims/ and the summary block of the README; --quick writes the
 same report from reduced campaigns (their files are kept under OUT) to OUT
-and leaves the README alone.
+and leaves the docs and the README alone.
 """
 
 import argparse
 import datetime
+import json
+import math
 import re
 import sys
 import time
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -28,25 +34,78 @@ sys.path.insert(0, str(ROOT))
 from sam_cli import __version__, api, store  # noqa: E402
 from sam_cli import campaign as campaigns  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
-from sam_cli.estimators import compare_tails, fit_log_log  # noqa: E402
+from sam_cli.estimators import (compare_tails, jackknife_groups, rank_correlation,  # noqa: E402
+                                truncated_power_law_mle, unit_groups)
+from sam_cli.finite_size import fit_corrections  # noqa: E402
 from sam_cli.formatting import with_error  # noqa: E402
+from sam_cli.lattice import q_model_screening_length  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
 
-AGREE = 4.0  # standard errors: "agrees with the paper's value" (the project's rule for statistical tests)
-BAND = (0.18, 0.22)  # claim 1: "about 20 %", read as 20 % +- 2 %
-CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "traces")
+SIGMAS = 4.0  # a value agrees with a law when within SIGMAS total errors of it
+RESOLUTION = 0.25  # undecided when SIGMAS total errors exceed this fraction of the law's own number
+BAND = (0.10, 0.25)  # P1: the experiments' range of std(W)/<W> the paper's introduction quotes
+NEGLIGIBLE = 0.1  # P3: |rank correlation| below this is no correlation (Cohen's "small" effect)
+SINGLE = 0.1  # P3: "a very small change": decades of dR_c where at most this fraction rearranges
+VERDICTS = ("holds", "holds asymptotically", "holds only where", "contradicted", "undecided")
+
+
+def verdict_word(text):
+    """Which of the five verdicts a verdict's text is (the longest that starts it)."""
+    return max((w for w in VERDICTS if text.startswith(w)), key=len)
+CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "critical", "traces")
 # --quick: the same campaigns on fewer points and samples (overrides of the base, replaced grid lists).
 QUICK_PISTON = {"piston.steps": 5000, "piston.n_runs": 4, "piston.n_fresh": 4000, "scan.n_alpha": 21}
 QUICK = {
-    "silo_rc_L": ({"ensemble.n_silos": 4000}, {"arching.R_c": [0.1, 0.3, 0.5, 1.0], "lattice.L": [10, 20]}),
-    "janssen_qmodel": ({"ensemble.n_silos": 200}, {"lattice.L": [10, 20], "lattice.H": [1500, 6000]}),
-    "sweep_L": ({}, {"lattice.L": [10, 20], "ensemble.n_silos": [80, 20]}),
+    "silo_rc_L": ({"ensemble.n_silos": 2000}, {"arching.R_c": [0.3, 0.6, 1.0], "lattice.L": [10, 20, 40]}),
+    "janssen_qmodel": ({}, {"lattice.L": [10, 20, 40], "lattice.H": [1500, 6000, 24000],
+                            "ensemble.n_silos": [200, 200, 100]}),
+    "sweep_L": ({}, {"lattice.L": [10, 20, 40], "ensemble.n_silos": [80, 20, 8], "sweep.perturbations": [500, 2000, 5000]}),
     "scan_b_p": (QUICK_PISTON | {"scan.p": [0.05, 0.1]}, {"lattice.b": [0.5, 0.75]}),
     "scan_rc": (QUICK_PISTON | {"scan.R_c": [0.3, 0.6]}, {"piston.p": [0.1]}),
+    "critical": (QUICK_PISTON | {"scan.p": [0.1], "scan.alpha_min": 0.8, "scan.n_alpha": 11, "scan.refine_points": 6},
+                 {"lattice.b": [0.75]}),
     "traces": ({"piston.steps": 4000, "piston.n_fresh": 4000}, {}),
 }
 README_BEGIN = "<!-- paper-claims summary: written by benchmarks/paper_claims.py -->"
 README_END = "<!-- end of the paper-claims summary -->"
+PAPER = "Claudin & Bouchaud, the scalar arching model"
+
+RULES = f"""How the verdicts are made. These rules were written before the campaigns of this report ran and
+were not changed after seeing their numbers (they replace those of the earlier report, whose
+finite-distance verdicts a reader of the paper could not accept):
+
+- Every value is quoted as value ± stat ± syst. The statistical error comes from the samples
+  (jackknife over groups of silos or runs, or a fit's covariance); the systematic error is what an
+  analysis choice the law does not fix is worth (the correction form of an extrapolation, a fit
+  window, the estimator of α_c, the definition of λ), each stated where it is made. The total error
+  is σ = √(stat² + syst²); a value agrees with a law when it lies within {SIGMAS:g} σ of it.
+- **holds**: the statement is true at every case measured, within {SIGMAS:g} σ.
+- **holds asymptotically**: a law about a limit (large L, α → α_c, long τ) whose finite-distance
+  values approach it, and whose extrapolation to the limit agrees with it within {SIGMAS:g} σ.
+- **holds only where ...**: true in the cases named, and false (beyond {SIGMAS:g} σ) in the others.
+- **contradicted**: false beyond {SIGMAS:g} σ in every case, or the extrapolation to the limit
+  disagrees with the law beyond {SIGMAS:g} σ.
+- **undecided**: the total error is too large to tell ({SIGMAS:g} σ above {100 * RESOLUTION:g} % of the
+  law's own number), or the limit cannot be extrapolated; the verdict says what would decide.
+- Extrapolations in L use e(L) = e_∞ + c/L (generalized least squares with the full covariance;
+  `sam scaling` for power laws of a campaign table), the systematic error being the shift of e_∞
+  when a c₂/L² term is added; where the fit's χ²/dof exceeds 1 its statistical error is scaled by
+  √(χ²/dof). Extrapolations of an exponent measured on shrinking windows (in α, or
+  from τ_min upwards) use the same form in the window's width, with the covariance of nested
+  samples (the larger window's variance between two windows).
+- Statement-specific readings, fixed with the rules: the paper's "as large as 20 %, as found
+  experimentally" is judged against the range its introduction gives for experiments,
+  {100 * BAND[0]:g}–{100 * BAND[1]:g} %, at the largest L, the change since the L before counting as the
+  systematic error of that limit (how the spread goes on with L is measured beside it); "not correlated" is judged by the size of the
+  correlation, |ρ| < {NEGLIGIBLE:g} (a "small" effect in Cohen's convention), not by its significance, and
+  against the change of R_c of the perturbation experiment, restricted to the "very small"
+  changes: decades of δR_c where at most {100 * SINGLE:g} % of the perturbations rearrange the network.
+- A power-law tail (P2) is judged at the largest L by Vuong's likelihood-ratio test of a power law
+  against an exponential on the window the KS distance selects (Clauset, Shalizi and Newman):
+  R > {SIGMAS:g} favours the power law, R < -{SIGMAS:g} the exponential. `sam` has its own fitters
+  (`sam_cli.estimators`, unit-tested on samples of known laws) rather than the `powerlaw` package,
+  which needs the raw samples (`sam` keeps w(i, H) as histograms) and would add scipy to the
+  dependencies the users fixed."""
 
 
 # ---------------------------------------------------------------- campaigns
@@ -71,7 +130,7 @@ def prepare(name, quick, out):
 
 
 def run_campaign(plan):
-    """Run the points not done yet; return [(point, summary, data)] in point order."""
+    """Run the points not done yet; return [(point, summary, data)] in point order and their wall time."""
     rows = []
     for point in plan.points:
         if campaigns.status(point) != "done":
@@ -89,7 +148,7 @@ def value_of(point, key):
     return point.overrides.get(key, specs.spec_dict(point.spec)[key.split(".")[0]].get(key.split(".")[1]))
 
 
-# ---------------------------------------------------------------- formatting and verdicts
+# ---------------------------------------------------------------- numbers, errors and verdicts
 
 def pm(value, err):
     """value ± err with the digits the error supports (sam_cli.formatting)."""
@@ -100,8 +159,84 @@ def pm(value, err):
     return " ± ".join(with_error(value, err))
 
 
-def agrees(value, err, target):
-    return bool(np.isfinite(value) and np.isfinite(err) and abs(value - target) <= AGREE * err)
+def pm2(value, stat, syst):
+    """value ± stat ± syst, the digits set by the larger error."""
+    if not np.isfinite(value):
+        return "n/a"
+    big = max(e for e in (stat, syst, 0.0) if np.isfinite(e))
+    if big <= 0:
+        return f"{value:.4g}"
+    digits = max(0, 1 - int(math.floor(math.log10(big))))
+    return " ± ".join(f"{v:.{digits}f}" for v in (value, stat if np.isfinite(stat) else 0, syst if np.isfinite(syst) else 0))
+
+
+def total(stat, syst):
+    """The total error; an unknown systematic counts as none (said where it happens)."""
+    return float(math.hypot(stat, syst if np.isfinite(syst) else 0.0))
+
+
+def agrees(value, stat, syst, target):
+    sigma = total(stat, syst)
+    return bool(np.isfinite(value) and np.isfinite(sigma) and abs(value - target) <= SIGMAS * sigma)
+
+
+def resolved(stat, syst, target):
+    """Whether the errors can tell the law's number from a quarter away (the rule for 'undecided')."""
+    sigma = total(stat, syst)
+    return bool(np.isfinite(sigma) and SIGMAS * sigma <= RESOLUTION * abs(target))
+
+
+def asymptotic_verdict(finite, limit, target, decide):
+    """The verdict on a law about a limit. `finite`: [(value, error)] in the
+    order of approach; `limit`: (value, stat, syst) of the extrapolation;
+    `decide`: what would decide if the measurement cannot."""
+    value, stat, syst = limit
+    if not (np.isfinite(value) and np.isfinite(stat)):
+        return f"undecided: no extrapolation; {decide}"
+    if not resolved(stat, syst, target):
+        allowed = RESOLUTION * abs(target) / SIGMAS
+        need = (f"about {math.ceil((stat / math.sqrt(allowed ** 2 - np.nan_to_num(syst) ** 2)) ** 2)}× the samples"
+                if np.nan_to_num(syst) < allowed else f"a systematic error below {allowed:.2g} (now {syst:.2g})")
+        return f"undecided: {SIGMAS:g} σ = {SIGMAS * total(stat, syst):.2g}; {decide}: {need}"
+    if not agrees(value, stat, syst, target):
+        return "contradicted"
+    usable = [(v, e) for v, e in finite if np.isfinite(v) and np.isfinite(e)]
+    if usable and all(abs(v - target) <= SIGMAS * e for v, e in usable):
+        return "holds"
+    first, last = usable[0], usable[-1]
+    approaching = abs(last[0] - target) <= abs(first[0] - target) + SIGMAS * math.hypot(first[1], last[1])
+    return "holds asymptotically" if approaching else f"undecided: the finite values do not approach the law; {decide}"
+
+
+def nested_covariance(errors):
+    """Covariance of estimates from nested samples: the larger sample's (smaller) variance between two."""
+    var = [e * e for e in errors]
+    return [[min(a, b) for b in var] for a in var]
+
+
+def extrapolate(x, values, errors, nested=False):
+    """(e_inf, stat, syst, chi2/dof, c) of e(x) = e_inf + c/x, syst from + c2/x^2;
+    NaN with fewer than two usable points."""
+    keep = [k for k in range(len(x)) if np.isfinite(values[k]) and np.isfinite(errors[k]) and errors[k] > 0]
+    xs, vs, es = [float(x[k]) for k in keep], [float(values[k]) for k in keep], [float(errors[k]) for k in keep]
+    cov = nested_covariance(es) if nested else [[es[i] ** 2 if i == j else 0.0 for j in range(len(es))]
+                                                 for i in range(len(es))]
+    (e_inf, c), (err, _), chi2, dof = fit_corrections(xs, vs, cov, (1,))
+    (second, *_), _, _, _ = fit_corrections(xs, vs, cov, (1, 2))
+    syst = abs(second - e_inf) if np.isfinite(second) else np.nan
+    chi2_dof = chi2 / dof if dof > 0 else np.nan
+    return e_inf, inflated(err, chi2_dof), syst, chi2_dof, c
+
+
+def inflated(err, chi2_dof):
+    """A fit's error scaled by sqrt(chi^2/dof) where that exceeds 1 (the points scatter more than their errors)."""
+    return err * math.sqrt(chi2_dof) if np.isfinite(chi2_dof) and chi2_dof > 1 else err
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
 
 
 def ranges(values, flags):
@@ -118,252 +253,251 @@ def ranges(values, flags):
     return ", ".join(f"{r[0]:g}" if len(r) == 1 else f"{r[0]:g}–{r[-1]:g}" for r in runs)
 
 
-def where_by_L(flags, Rcs, Ls):
-    """'L = 10: R_c = 0.1-0.3; L = 20: ...' for the (R_c, L) points whose flag is set."""
-    return "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [flags[(r, L)] for r in Rcs])}"
-                     for L in Ls if any(flags[(r, L)] for r in Rcs))
+def finite(v):
+    return v if np.isfinite(v) else None
 
 
-def verdict(holds, where, measured=None):
-    """'holds' / 'holds only where ...' / 'does not hold' from per-case flags
-    (`measured`: which cases have a value at all)."""
-    holds = list(holds)
-    measured = [True] * len(holds) if measured is None else list(measured)
-    if not any(measured):
-        return "not measured"
-    if all(h for h, m in zip(holds, measured) if m):
-        return "holds"
-    return f"holds only where {where}" if any(holds) else "does not hold"
+@dataclass
+class Claim:
+    id: str
+    paper_statement: str | None  # in the report's words; None for the checks beyond the paper
+    paper_location: str
+    title: str
+    quantity: str
+    value: float
+    stat_err: float
+    syst_err: float
+    reference_value: float | None
+    verdict: str
+    campaigns: list
+    figure: str
+    caption: str
+    details: str
+    appendix: str = ""
+    shown: str = ""  # the value column of the summary where value ± stat ± syst needs words
+    extra: dict = field(default_factory=dict)
+
+    def word(self):
+        return verdict_word(self.verdict)
+
+    def record(self):
+        out = {k: v for k, v in asdict(self).items() if k in JSON_KEYS}
+        for k in ("value", "stat_err", "syst_err", "reference_value"):
+            out[k] = finite(float(out[k])) if out[k] is not None else None
+        out["verdict"] = self.word()
+        out["verdict_detail"] = self.verdict
+        return out
 
 
-def table(header, rows):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
+JSON_KEYS = ("id", "paper_statement", "paper_location", "quantity", "value", "stat_err", "syst_err",
+             "reference_value", "verdict", "campaigns")
 
 
 class Report:
-    def __init__(self, out, figures):
-        self.out, self.figures, self.rows, self.sections = out, figures, [], []
+    def __init__(self, out, figures, plt):
+        self.out, self.figures, self.plt, self.claims = out, figures, plt, []
 
-    def claim(self, number, statement, quantity, parameters, value, verdict_text, figure, details):
-        self.rows.append((number, statement, quantity, parameters, value, f"**{verdict_text}**", f"[{figure}](paper-claims/{figure}.png)"
-                          if figure else ""))
-        self.sections.append(f"### {number}. {statement}\n\n{details}\n")
+    def add(self, claim):
+        self.claims.append(claim)
 
     def save(self, fig, name):
         save_figures([(name, fig)], self.figures, None)
         return name
 
 
-# ---------------------------------------------------------------- the claims
+# ---------------------------------------------------------------- the silo: P1, P2, B1-B3
 
 def grid_of(rows, key):
     return sorted({float(value_of(p, key)) for p, _, _ in rows})
 
 
-def claim_relstd(report, rows, plt):
+def scaling_by(plan, y, by):
+    """`sam scaling` of the campaign's table (y against lattice.L, per value of
+    `by`): {group value: (local L, local e, errors, e_inf, stat, syst, chi2/dof)}."""
+    result = api.scaling(campaigns.gather(plan), "lattice.L", y, by)
+    d = result.data
+    groups = d[f"scaling/{by or 'group'}"]
+    out = {}
+    for k, g in enumerate(groups):
+        ok = np.isfinite(d["scaling/local_x"][k])
+        out[float(g)] = (d["scaling/local_x"][k][ok], d["scaling/local_exponent"][k][ok],
+                         d["scaling/local_exponent_err"][k][ok], float(d["scaling/exponent_asymptotic"][k]),
+                         inflated(float(d["scaling/exponent_asymptotic_err"][k]), float(d["scaling/chi2_dof"][k])),
+                         float(d["scaling/exponent_asymptotic_syst"][k]),
+                         float(d["scaling/chi2_dof"][k]))
+    return out
+
+
+def local_text(fit):
+    at, e, err = fit[:3]
+    return ", ".join(f"{a:.3g}: {pm(v, s)}" for a, v, s in zip(at, e, err))
+
+
+def claim_relstd(report, rows, plan):
+    plt = report.plt
     Rcs, Ls = grid_of(rows, "arching.R_c"), grid_of(rows, "lattice.L")
     at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): (s, d) for p, s, d in rows}
-    inside = {k: BAND[0] <= s["W_relstd"] <= BAND[1] for k, (s, _) in at.items()}
-    where = where_by_L(inside, Rcs, Ls)
-    lo = min(at, key=lambda k: at[k][0]["W_relstd"])
-    hi = max(at, key=lambda k: at[k][0]["W_relstd"])
-    value = (f"{pm(at[lo][0]['W_relstd'], at[lo][0]['W_relstd_err'])} (R_c = {lo[0]:g}, L = {lo[1]:g}) to "
-             f"{pm(at[hi][0]['W_relstd'], at[hi][0]['W_relstd_err'])} (R_c = {hi[0]:g}, L = {hi[1]:g})")
-    fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    ax.axhspan(*BAND, color="0.9", label="20 % ± 2 %")
-    for L in Ls:
-        ax.errorbar(Rcs, [at[(r, L)][0]["W_relstd"] for r in Rcs], yerr=[at[(r, L)][0]["W_relstd_err"] for r in Rcs],
-                    fmt="o-", ms=3, capsize=2, label=f"L = {L:g}")
-    ax.set_xlabel("$R_c$")
+    arching = [r for r in Rcs if r < 1]
+    big, half = Ls[-1], Ls[-2] if len(Ls) > 1 else Ls[-1]
+    rel = {k: (s["W_relstd"], s["W_relstd_err"]) for k, (s, _) in at.items()}
+    drift = {r: abs(rel[(r, big)][0] - rel[(r, half)][0]) for r in Rcs}  # the finite-size drift: syst
+    sigma = {r: total(rel[(r, big)][1], drift[r]) for r in Rcs}
+    inside = {r: BAND[0] - SIGMAS * sigma[r] <= rel[(r, big)][0] <= BAND[1] + SIGMAS * sigma[r] for r in arching}
+    scaled = scaling_by(plan, "W_relstd", "arching.R_c")
+    where = ranges(arching, [inside[r] for r in arching])
+    word = "holds" if all(inside.values()) else f"holds only where R_c = {where} (L = {big:g})" if any(inside.values()) \
+        else "contradicted"
+    ref = min(arching, key=lambda r: abs(r - 0.5))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    ax.axhspan(*BAND, color="0.88", label=f"experiments, {100 * BAND[0]:g}–{100 * BAND[1]:g} %")
+    ax.axhline(0.2, color="0.5", ls="--", lw=0.8, label="the paper's 20 %")
+    for r in Rcs:
+        ax.errorbar(Ls, [rel[(r, L)][0] for L in Ls], yerr=[rel[(r, L)][1] for L in Ls], fmt="o-" if r < 1 else "s-k",
+                    ms=3, capsize=2, label=f"R_c = {r:g}" + (" (no arching)" if r >= 1 else ""))
+    q = [rel[(Rcs[-1], L)][0] for L in Ls] if Rcs[-1] >= 1 else None
+    if q:
+        ax.plot(Ls, q[0] * (np.array(Ls) / Ls[0]) ** -1.0, ":", color="k", lw=0.8, label=r"$\propto 1/L$ (guide)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xticks(Ls, [f"{L:g}" for L in Ls])
+    ax.minorticks_off()
+    ax.set_xlabel("$L$ (b = 5)")
     ax.set_ylabel(r"std$(W)$ / $\langle W \rangle$")
-    ax.legend(fontsize=8)
-    figure = report.save(fig, "relstd")
-    cells = [[f"{r:g}"] + [pm(at[(r, L)][0]["W_relstd"], at[(r, L)][0]["W_relstd_err"]) for L in Ls] for r in Rcs]
-    n = at[lo][0]["n_silos"]
-    details = (f"Relative standard deviation of `W` over {n:g} silos per point (campaign `silo_rc_L`, b = 5, "
-               f"uniform law). Inside 20 % ± 2 %: {where or 'nowhere'}.\n\n"
-               + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells))
-    report.claim(1, "The relative standard deviation of W is about 20 %", "std(W)/<W>",
-                 f"R_c = {Rcs[0]:g}–{Rcs[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5", value,
-                 verdict(inside.values(), where), figure, details)
+    ax.legend(fontsize=6, ncol=2)
+    lo_hi = []
+    for r in sorted({arching[0], ref, Rcs[-1]}):
+        s, d = at[(r, big)]
+        edges, counts = d["hist/W/edges"], d["hist/W/counts"]
+        nz = np.nonzero(counts)[0]
+        lo_hi += [edges[nz[0]], edges[nz[-1] + 1]]
+        ax2.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {s['W_relstd']:.3f}")
+    ax2.set_xlim(min(lo_hi), max(lo_hi))
+    ax2.set_xlabel(r"$W / \langle W \rangle$")
+    ax2.set_ylabel("$P(W)$")
+    ax2.set_title(f"L = {big:g}", fontsize=9)
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "P1_relstd")
+    limit_rows = [[f"{r:g}", pm(rel[(r, big)][0], rel[(r, big)][1]), f"{drift[r]:.2g}",
+                   local_text(scaled[r]), pm2(*scaled[r][3:6]), "in the band" if inside.get(r) else
+                   ("outside" if r < 1 else "no arching")] for r in Rcs]
+    qm = scaled.get(Rcs[-1]) if Rcs[-1] >= 1 else None
+    details = (
+        f"std(W)/<W> over {int(at[(ref, big)][0]['n_silos'])} silos per point (campaign `silo_rc_L`, b = 5: H = 10 L, "
+        f"uniform q law, L = {Ls[0]:g}–{big:g}). The decisive value is R_c = {ref:g} at L = {big:g}; the systematic "
+        f"error of each value at L = {big:g} is its change since L = {half:g}, the finite-size drift that remains. "
+        f"`sam scaling` of W_relstd against L gives the local exponents of std/mean ~ L^e and their limit e_∞: "
+        f"with arching from {min(scaled[r][3] for r in arching):+.2g} to {max(scaled[r][3] for r in arching):+.2g} "
+        "(e_∞ = 0: a spread that stays finite as L grows; errors in the table), without arching "
+        + (f"e_∞ = {pm2(*qm[3:6])}" + (": the spread of W vanishes as L grows, so the model reaches the paper's "
+                                       "20 % only with arches" if qm[3] + SIGMAS * total(*qm[4:6]) < 0 else "")
+           if qm else "not measured") + ".\n\n"
+        + table(["R_c", f"value at L = {big:g}", "syst", "local e of std/mean vs L (at L)", "e_∞ ± stat ± syst",
+                 f"{100 * BAND[0]:g}–{100 * BAND[1]:g} %"], limit_rows))
+    cells = [[f"{r:g}"] + [pm(*rel[(r, L)]) for L in Ls] for r in Rcs]
+    report.add(Claim(
+        "P1", "Over an ensemble of silos filled alike, the relative spread std(W)/<W> of the apparent weight "
+        "reaches about 20 %, the size seen in experiments (which the introduction puts at 10–25 %).",
+        "§2 (The SAM), paragraph on the walls and the p.d.f. of W; experiments: §1 (Introduction), first paragraph",
+        "std(W)/<W> is about 20 %, as in experiments", f"std(W)/<W>, arching silo, R_c = {ref:g}, L = {big:g}",
+        rel[(ref, big)][0], rel[(ref, big)][1], drift[ref], None, word, ["silo_rc_L"], figure,
+        f"Left: std(W)/<W> against L at each R_c (b = 5), the experiments' band and the paper's 20 %; R_c = 1 "
+        f"(black) has no arching; dotted: a 1/L guide. Right: P(W) at L = {big:g} for three R_c.", details,
+        "#### P1: std(W)/<W> at every point\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells)))
     return at, Rcs, Ls
 
 
-def claim_tail(report, at, Rcs, Ls, plt):
+def claim_tail(report, at, Rcs, Ls):
+    plt = report.plt
     tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
-    power = {k: t["status"] == "ok" and t["lr_normalised"] > AGREE for k, t in tails.items()}
-
-    def favoured(t):
-        law = ("power law" if t["lr_normalised"] > AGREE else "exponential" if t["lr_normalised"] < -AGREE
-               else "undecided")
-        return law + ("" if t["status"] == "ok" else f" ({t['status']})")
-
-    where = where_by_L(power, Rcs, Ls)
-    exps = [tails[k] for k in tails if power[k]]
-    ends = [t["v_max"] for t in tails.values() if np.isfinite(t["v_max"])]
-    value = (", ".join(f"γ = {pm(t['gamma'], t['gamma_err'])} on {t['v_min']:.2g}–{t['v_max']:.2g}" for t in exps[:4])
-             + (" …" if len(exps) > 4 else "") + "; favoured over an exponential, but not exact: deviance/dof "
-             f"{min(t['deviance_per_dof'] for t in exps):.2g}–{max(t['deviance_per_dof'] for t in exps):.2g}"
-             ) if exps else (
-        f"no power law over a decade: the tail ends at {min(ends):.2g}–{max(ends):.2g} <w>; R from "
-        f"{min(t['lr_normalised'] for t in tails.values()):+.0f} to {max(t['lr_normalised'] for t in tails.values()):+.0f}")
-    ratio = {k: t["lr_normalised"] for k, t in tails.items() if np.isfinite(t["lr_normalised"])}
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    if ratio:
-        for k, style in ((max(ratio, key=ratio.get), "o"), (min(ratio, key=ratio.get), "s")):
-            edges, counts = at[k][1]["hist/w_bottom/edges"], at[k][1]["hist/w_bottom/counts"]
-            p = counts / (counts.sum() * np.diff(edges))
-            centre = np.sqrt(edges[:-1] * edges[1:])
-            t = tails[k]
-            line = ax.plot(centre[p > 0], p[p > 0], style, ms=3, mfc="none",
-                           label=f"R_c = {k[0]:g}, L = {k[1]:g}: R = {t['lr_normalised']:+.1f}")[0]
-            if t["status"] == "ok":
-                v = np.geomspace(t["v_min"], t["v_max"], 40)
-                sel = (centre >= t["v_min"]) & (centre <= t["v_max"]) & (p > 0)
-                amp = np.exp(np.mean(np.log(p[sel]) + t["gamma"] * np.log(centre[sel])))
-                ax.plot(v, amp * v ** -t["gamma"], "-", color=line.get_color(), lw=1,
-                        label=rf"power law $v^{{-{t['gamma']:.2f}}}$")
-                amp = np.exp(np.mean(np.log(p[sel]) + centre[sel] / t["theta"]))
-                ax.plot(v, amp * np.exp(-v / t["theta"]), ":", color=line.get_color(), lw=1,
-                        label=rf"exponential, $\theta$ = {t['theta']:.2f}")
+    power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS for k, t in tails.items()}
+    big = Ls[-1]
+    favoured = [r for r in Rcs if power[(r, big)]]
+    where = ranges(Rcs, [power[(r, big)] for r in Rcs])
+    best = max(favoured, key=lambda r: sum(power[(r, L)] for L in Ls)) if favoured else None
+    if best is not None:
+        series = [(L, tails[(best, L)]) for L in Ls if power[(best, L)]]
+        e_inf, stat, syst, chi2, c = extrapolate([L for L, _ in series], [t["gamma"] for _, t in series],
+                                                 [t["gamma_err"] for _, t in series])
+        word = ("holds" if all(power.values()) else
+                f"holds only where R_c = {where} (power law favoured at L = {big:g}; exponential elsewhere)")
+    else:
+        series, e_inf, stat, syst, chi2, c = [], np.nan, np.nan, np.nan, np.nan, np.nan
+        word = "contradicted" if all(tails[(r, big)]["lr_normalised"] < -SIGMAS for r in Rcs) else (
+            "undecided: neither law favoured at the largest L (larger L would decide)")
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for L in Ls:
+        if best is None:
+            break
+        edges, counts = at[(best, L)][1]["hist/w_bottom/edges"], at[(best, L)][1]["hist/w_bottom/counts"]
+        p = counts / (counts.sum() * np.diff(edges))
+        centre = np.sqrt(edges[:-1] * edges[1:])
+        t = tails[(best, L)]
+        line = ax.plot(centre[p > 0], p[p > 0], "o", ms=2.5, mfc="none",
+                       label=f"L = {L:g}: R = {t['lr_normalised']:+.0f}")[0]
+        if t["status"] == "ok":
+            v = np.geomspace(t["v_min"], t["v_max"], 40)
+            sel = (centre >= t["v_min"]) & (centre <= t["v_max"]) & (p > 0)
+            amp = np.exp(np.mean(np.log(p[sel]) + t["gamma"] * np.log(centre[sel])))
+            ax.plot(v, amp * v ** -t["gamma"], "-", color=line.get_color(), lw=1)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
     ax.set_ylabel("$P(v)$")
+    ax.set_title(f"R_c = {best:g}; lines: the power law $v^{{-\\gamma}}$ on its KS window" if best is not None else "",
+                 fontsize=9)
     ax.legend(fontsize=7)
-    figure = report.save(fig, "P_w")
+    if series:
+        x = np.array([1 / L for L, _ in series])
+        ax2.errorbar(x, [t["gamma"] for _, t in series], yerr=[t["gamma_err"] for _, t in series], fmt="o", ms=4,
+                     capsize=2, label=f"γ(L), R_c = {best:g}")
+        if np.isfinite(e_inf):
+            g = np.linspace(0, x.max() * 1.05, 20)
+            ax2.plot(g, e_inf + c * g, "--", color="0.4", label=f"γ∞ + c/L: γ∞ = {pm2(e_inf, stat, syst)}")
+            ax2.errorbar([0], [e_inf], yerr=[total(stat, syst)], fmt="s", color="k", capsize=3)
+    ax2.set_xlabel("1 / L")
+    ax2.set_ylabel("tail exponent γ")
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "P2_tail")
     cells = []
     for (r, L), t in sorted(tails.items()):
+        law = ("power law" if t["lr_normalised"] > SIGMAS else "exponential" if t["lr_normalised"] < -SIGMAS
+               else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)")
         cells.append([f"{r:g}", f"{L:g}", f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—",
-                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['theta']:.3g}",
-                      f"{t['lr_normalised']:+.1f}", favoured(t)])
-    details = ("Tail of `v = w(i, H) / <w>` above the mean (<w>: the mean of the same silo's bottom row, as "
-               "docs/results-format.md defines the histogram), from each point's histogram (10 log bins per decade): "
-               "the window [v_min, v_max] (at least one decade, to the last non-empty bin) whose power-law fit is "
-               "closest to the data in KS distance, and on it Vuong's normalised log-likelihood ratio R of that power "
-               f"law against an exponential e^(-v/θ) (R > {AGREE:g}: power law; R < -{AGREE:g}: exponential). Where "
-               "the data end less than a decade above the mean, both laws are compared on the whole tail above it "
-               "('short'). Deviance/dof near 1 means the power law fits the binned counts exactly. The histogram "
-               "divides by each silo's own bottom-row mean, so the shape of the mean bottom profile (the walls carry "
-               "part of the load) is part of this distribution; a normalisation by the ensemble mean of each column "
-               "is not measured (it would need the bottom rows of every silo).\n\n"
-               f"Power law over a decade: {where or 'nowhere'}.\n\n"
-               + table(["R_c", "L", "window", "γ", "deviance/dof", "θ", "R", "favoured"], cells))
-    report.claim(2, "P(w(i,H)) has a power-law tail", "tail of w(i,H)/<w>: power law vs exponential",
-                 f"R_c = {Rcs[0]:g}–{Rcs[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}", value,
-                 verdict(power.values(), where), figure, details)
+                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['lr_normalised']:+.1f}", law])
+    details = (
+        "Tail of v = w(i, H)/<w> (<w>: the mean of the same silo's bottom row) from each point's histogram (10 log "
+        "bins per decade): the window [v_min, v_max] of at least a decade whose power-law fit is closest in KS "
+        "distance, and on it Vuong's normalised likelihood ratio R of that power law against an exponential. "
+        "The power law is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
+                                                    for L in Ls) + ". The verdict is read at the largest L. "
+        "The decisive value is the tail exponent "
+        f"γ at R_c = {best if best is not None else float('nan'):g} extrapolated in L (γ(L) = γ∞ + c/L over the L where "
+        f"the power law is favoured; χ²/dof {chi2:.2g}): " + ", ".join(f"L = {L:g}: {pm(t['gamma'], t['gamma_err'])}"
+                                                                      for L, t in series)
+        + (f". Where the power law is favoured its deviance per degree of freedom on the binned counts is "
+           f"{min(t['deviance_per_dof'] for _, t in series):.3g}–{max(t['deviance_per_dof'] for _, t in series):.3g} "
+           "(1 for counts drawn from that power law): γ is the slope of the tail over its window. " if series else ". ")
+        + "The systematic error is that of the extrapolation's form; the statistical one is scaled by √(χ²/dof).")
+    report.add(Claim(
+        "P2", "The distribution of the local weight on the bottom, P(w(i,H)), has a power-law tail, so very large "
+        "local loads occur.", "§2 (The SAM), paragraph on the walls and the p.d.f. of W (its last sentence)",
+        "P(w(i,H)) has a power-law tail", f"tail exponent γ of P(w(i,H)/<w>) at R_c = {best}, L → ∞",
+        e_inf, stat, syst, None, word, ["silo_rc_L"], figure,
+        f"Left: P(v) of v = w(i,H)/<w> at R_c = {best} for every L, with the power law fitted on its window; R > "
+        f"{SIGMAS:g} favours the power law over an exponential. Right: γ against 1/L and its extrapolation.",
+        details, "#### P2: the tail at every point\n\n" + table(
+            ["R_c", "L", "window", "γ", "deviance/dof", "R", "favoured"], cells)))
 
 
 def overshoot(d, s):
     """Peak of the profile over its plateau, less 1, with rows paired (n, n+1)
-    so that the odd rows' one grain less does not count; and its depth n."""
-    W = d["silo/profile_mean"]
+    so that the odd rows' one grain less does not count; its depth n and its
+    statistical error (that of the paired mean at the peak)."""
+    W, var = d["silo/profile_mean"], d["silo/profile_var"]
     pairs = 0.5 * (W[:-1] + W[1:])
-    return float(pairs.max() / s["W_sat"] - 1), int(np.argmax(pairs))
-
-
-def local_slopes(x, y, y_err):
-    """Exponents e of y ~ x^e between consecutive points, with errors: [(x0, x1, e, err)]."""
-    return [(x[a], x[a + 1], float(np.log(y[a + 1] / y[a]) / np.log(x[a + 1] / x[a])),
-             float(np.hypot(y_err[a] / y[a], y_err[a + 1] / y[a + 1]) / np.log(x[a + 1] / x[a])))
-            for a in range(len(x) - 1)]
-
-
-def claim_janssen(report, at, Rcs, Ls, qrows, plt):
-    arching = [r for r in Rcs if r < 1]
-    fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(13, 3.8))
-    mid = min(arching, key=lambda r: abs(r - 0.5))
-    for L in Ls:
-        s, d = at[(mid, L)]
-        W = d["silo/profile_mean"]
-        ax1.plot((np.arange(W.size - 1) + 0.5) / L, 0.5 * (W[:-1] + W[1:]) / s["W_sat"], label=f"L = {L:g}")
-    ax1.set_xlabel("depth $n / L$")
-    ax1.set_ylabel(r"$W(n) / W_{sat}$ (rows $n$, $n+1$ paired)")
-    ax1.set_title(f"arching, R_c = {mid:g}", fontsize=9)
-    q = [(float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows]
-    for L, s, d in q:
-        W = d["silo/profile_mean"]
-        ax2.plot(np.arange(W.size) / L**2, W / s["W_sat"], label=f"L = {L:g}")
-    ax2.set_xlabel("depth $n / L^2$")
-    ax2.set_title("pure q-model (no arching)", fontsize=9)
-    for ax in (ax1, ax2):
-        ax.legend(fontsize=8)
-    fits = []
-    for r in arching:
-        lam = np.array([at[(r, L)][0]["lambda"] for L in Ls])
-        err = np.array([at[(r, L)][0]["lambda_err"] for L in Ls])
-        fits.append((r, *fit_log_log(Ls, lam, err), local_slopes(Ls, lam, err)))
-        if r in (arching[0], mid, arching[-1]):
-            ax3.errorbar(Ls, lam, yerr=err, fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")
-    qL = np.array([L for L, _, _ in q])
-    qlam = np.array([s["lambda"] for _, s, _ in q])
-    qerr = np.array([s["lambda_err"] for _, s, _ in q])
-    q_exp, q_err = fit_log_log(qL, qlam, qerr)
-    q_local = local_slopes(qL, qlam, qerr)
-    ax3.errorbar(qL, qlam, yerr=qerr, fmt="s-", ms=3, capsize=2, color="k", label="q-model")
-    ax3.set_xscale("log")
-    ax3.set_yscale("log")
-    ax3.set_xticks(Ls, [f"{L:g}" for L in Ls], minor=False)
-    ax3.minorticks_off()
-    ax3.set_xlabel("$L$")
-    ax3.set_ylabel(r"$\lambda$ (rows)")
-    ax3.legend(fontsize=8)
-    figure = report.save(fig, "janssen")
-    # saturated: the silo is at least 3 lambda deep, so its bottom carries W_sat to within e^-3
-    saturated = {k: np.isfinite(s["lambda"]) and depth(d) >= 3 * s["lambda"] for k, (s, d) in at.items()}
-    arching_keys = [k for k in at if k[0] < 1]
-    residual = {k: overshoot(d, s) if np.isfinite(s["lambda"]) else (np.nan, 0) for k, (s, d) in at.items()}
-    sat_where = where_by_L(saturated, arching, Ls)
-    peaks = {k: residual[k] for k in arching_keys if saturated[k]}
-    top = max(peaks, key=lambda k: peaks[k][0], default=None)
-    worst, least = (peaks[top][0], min(v for v, _ in peaks.values())) if peaks else (np.nan, np.nan)
-    cells = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
-                           f"({depth(at[(r, L)][1]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
-                           f"{100 * residual[(r, L)][0]:+.2g} % at n = {residual[(r, L)][1] / L:.2g} L)" for L in Ls]
-             for r in Rcs]
-    details = ("Janssen fit `W(n) = W_sat (1 - exp(-(n+1)/λ))` of each point's mean profile (errors by jackknife, "
-               "statistical only); in brackets the silo's depth H in units of λ, and the peak of the profile (rows "
-               "paired, n and n+1, so that odd rows' one grain less does not count) relative to W_sat, with its depth. "
-               f"Saturated (H ≥ 3 λ), among the arching points (R_c < 1): {sat_where or 'nowhere'}. R_c = 1 is the "
-               "pure q-model, whose λ grows like L² and exceeds these silos' depth H = 10 L beyond L = 10 (3c). "
-               "Unlike the Janssen form, the arching profile is not monotonic: its peak lies from "
-               f"{100 * least:+.2g} % to {100 * worst:+.2g} % off its plateau (largest at R_c = {top[0]:g}, L = "
-               f"{top[1]:g}), at a depth of about 1.5 L, then it settles (figure, left).\n\n"
-               + table(["R_c"] + [f"λ at L = {L:g}" for L in Ls], cells))
-    report.claim("3a", "Arching silos show the Janssen saturation of W(H)", "W(n) against the Janssen form",
-                 f"R_c = {arching[0]:g}–{arching[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5",
-                 f"saturated at {sum(saturated[k] for k in arching_keys)} of {len(arching_keys)} arching points "
-                 f"(H ≥ 3 λ); the profile peaks up to {100 * worst:+.2g} % above W_sat near n ≈ 1.5 L, which the "
-                 "Janssen form lacks", verdict([saturated[k] for k in arching_keys], sat_where), figure, details)
-    steps = [(r, a, b, agrees(x, xe, 1.0)) for r, _, _, loc in fits for a, b, x, xe in loc]
-    where = "; ".join(f"R_c = {r:g}: L = " + ", ".join(f"{a:g}→{b:g}" for q, a, b, ok in steps if q == r and ok)
-                      for r, *_ in fits if any(ok for q, *_, ok in steps if q == r))
-    q_ok = [agrees(x, xe, 2.0) for *_, x, xe in q_local]
-    rows = [[f"{r:g}", pm(e, err), ", ".join(f"{a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in loc)]
-            for r, e, err, loc in fits]
-    rows.append(["no arching", pm(q_exp, q_err), ", ".join(f"{a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in q_local)])
-    last = {r: loc[-1] for r, _, _, loc in fits}
-    value = (f"local e at L = {Ls[-2]:g}→{Ls[-1]:g}: " + ", ".join(f"R_c = {r:g}: {pm(last[r][2], last[r][3])}"
-                                                               for r in (arching[0], mid, arching[-1])))
-    details = ("Exponent of λ ~ L^e by weighted least squares over all L, and between consecutive L (local: the "
-               f"verdict is on these). Local exponents consistent with 1: {where or 'none'}. The errors are "
-               "statistical; λ also carries the systematic of the Janssen form, which misses the profile's peak "
-               "(3a), and is not included. The last row is the pure q-model of 3c.\n\n"
-               + table(["R_c", "e (all L)", "local e"], rows))
-    report.claim("3b", "With arching λ grows like L (Janssen)", "e in λ ~ L^e, between consecutive L",
-                 f"R_c = {arching[0]:g}–{arching[-1]:g}, L = {Ls[0]:g}–{Ls[-1]:g}, b = 5", value,
-                 verdict([ok for *_, ok in steps], where), figure, details)
-    report.claim("3c", "Without arching λ grows like L² (diffusive)", "e in λ ~ L^e, between consecutive L",
-                 f"pure q-model, L = {qL[0]:g}–{qL[-1]:g}, H = 15 L²",
-                 ", ".join(f"L = {a:g}→{b:g}: {pm(x, xe)}" for a, b, x, xe in q_local),
-                 verdict(q_ok, "L = " + ", ".join(f"{a:g}→{b:g}" for (a, b, *_), ok in zip(q_local, q_ok) if ok)),
-                 figure, f"Campaign `janssen_qmodel`: the pure q-model with absorbing walls, H = 15 L² deep "
-                 f"(H/λ from {min(depth(d) / s['lambda'] for _, s, d in q):.3g} to "
-                 f"{max(depth(d) / s['lambda'] for _, s, d in q):.3g}), {int(q[0][1]['n_silos'])} silos per L. "
-                 f"e = {pm(q_exp, q_err)} over all L; local exponents (last row of 3b's table) consistent with 2 at "
-                 f"L = {', '.join(f'{a:g}→{b:g}' for (a, b, *_), ok in zip(q_local, q_ok) if ok) or 'none'}.")
+    k = int(np.argmax(pairs))
+    err = math.sqrt(max(var[k] + var[k + 1], 0.0) / 2 / s["n_silos"]) / s["W_sat"]  # upper bound: rows correlated
+    return float(pairs[k] / s["W_sat"] - 1), k, err
 
 
 def depth(data):
@@ -371,204 +505,412 @@ def depth(data):
     return data["silo/profile_mean"].size - 1
 
 
-def decade_spans(edges, flags):
-    """'[1e-15, 1e-04), ...': the runs of consecutive decades whose flag is set."""
-    spans, start = [], None
-    for k, flag in enumerate(list(flags) + [False]):
-        if flag and start is None:
-            start = k
-        elif not flag and start is not None:
-            spans.append(f"[{edges[start]:.0e}, {edges[k]:.0e})")
-            start = None
-    return ", ".join(spans)
+def crossing_length(d, s):
+    """The depth where the paired profile first reaches (1 - 1/e) W_sat, plus
+    one row (the Janssen form's lambda if the profile were that form)."""
+    W = d["silo/profile_mean"]
+    pairs = 0.5 * (W[:-1] + W[1:])
+    level = (1 - math.exp(-1)) * s["W_sat"]
+    k = int(np.argmax(pairs >= level))
+    if pairs[k] < level or k == 0:
+        return np.nan
+    return float(k - 1 + (level - pairs[k - 1]) / (pairs[k] - pairs[k - 1]) + 0.5 + 1)
 
 
-def claim_delta(report, rows, plt):
+def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
+    plt = report.plt
+    arching = [r for r in Rcs if r < 1]
+    big = Ls[-1]
+    ref = min(arching, key=lambda r: abs(r - 0.5))
+    saturated = {k: np.isfinite(s["lambda"]) and depth(d) >= 3 * s["lambda"] for k, (s, d) in at.items()}
+    peaks = {k: overshoot(d, s) for k, (s, d) in at.items() if k[0] < 1 and np.isfinite(s["lambda"])}
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for L in Ls:
+        s, d = at[(ref, L)]
+        W = d["silo/profile_mean"]
+        n = np.arange(W.size - 1) + 0.5
+        ax.plot(n / L, 0.5 * (W[:-1] + W[1:]) / s["W_sat"], lw=1, label=f"L = {L:g}")
+    s = at[(ref, big)][0]
+    n = np.linspace(0, depth(at[(ref, big)][1]), 400)
+    ax.plot(n / big, 1 - np.exp(-(n + 1) / s["lambda"]), "k--", lw=0.8, label=f"Janssen form, λ fitted (L = {big:g})")
+    ax.set_xlabel("depth $n / L$")
+    ax.set_ylabel(r"$W(n) / W_{sat}$")
+    ax.set_xlim(0, 6)
+    ax.legend(fontsize=7)
+    figure = report.save(fig, "B1_janssen")
+    top = max(peaks, key=lambda k: peaks[k][0])
+    cells = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
+                           f"({depth(at[(r, L)][1]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
+                           f"{100 * peaks[(r, L)][0]:+.2g} %)" if (r, L) in peaks else
+                           pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err']) for L in Ls] for r in Rcs]
+    n_sat = sum(saturated[(r, L)] for r in arching for L in Ls)
+    word = "holds" if n_sat == len(arching) * len(Ls) else "holds only where " + "; ".join(
+        f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching])}" for L in Ls)
+    value, err = peaks[(ref, big)][0], peaks[(ref, big)][2]
+    report.add(Claim(
+        "B1", None, "none: §1 recalls Janssen's effect as the known background",
+        "W(n) of the arching silo saturates like Janssen's", f"overshoot of the mean profile over W_sat, R_c = {ref:g}, "
+        f"L = {big:g}", value, err, np.nan, None, word, ["silo_rc_L"], figure,
+        f"The mean profile W(n)/W_sat of the arching silo (R_c = {ref:g}) against depth n/L for each L, rows n and n+1 "
+        "paired; dashed: the Janssen form with the fitted λ, which rises monotonically to its plateau.",
+        f"Janssen fit W(n) = W_sat (1 - exp(-(n+1)/λ)) of each point's mean profile. The silo saturates (H ≥ 3 λ) "
+        f"at {n_sat} of {len(arching) * len(Ls)} arching points. The decisive value is the overshoot of the profile "
+        f"above W_sat, which the Janssen form lacks: {100 * value:+.3g} % at R_c = {ref:g}, L = {big:g}, from "
+        f"{100 * min(v for v, *_ in peaks.values()):+.2g} % to {100 * peaks[top][0]:+.2g} % over the arching points "
+        f"(largest at R_c = {top[0]:g}, L = {top[1]:g}), at depths of "
+        f"{min(k / L for (_, L), (_, k, _) in peaks.items()):.2g}–{max(k / L for (_, L), (_, k, _) in peaks.items()):.2g} L. "
+        "Its statistical error is that of the paired mean at the peak (rows "
+        "taken as perfectly correlated: an upper bound); no systematic error is defined (the overshoot is read off "
+        "the profile, no model). The Janssen form's miss is the systematic error of λ that B2 takes into account.",
+        "#### B1, B2: λ at every point (depth in λ; overshoot)\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells),
+        shown=f"{100 * value:+.3g} % (saturated: {n_sat} of {len(arching) * len(Ls)} points)"))
+    # B2: lambda ~ L with arching, by sam scaling; syst adds the (1 - 1/e) crossing's exponent
+    fitted = scaling_by(splan, "lambda", "arching.R_c")
+    cross = {}
+    for r in arching:
+        lam = [crossing_length(at[(r, L)][1], at[(r, L)][0]) for L in Ls]
+        rel = [at[(r, L)][0]["lambda_err"] / at[(r, L)][0]["lambda"] for L in Ls]
+        from sam_cli.finite_size import scale
+
+        cross[r] = scale(Ls, lam, [v * e for v, e in zip(lam, rel)])["exponent_asymptotic"]
+    limits = {r: (fitted[r][3], fitted[r][4], math.hypot(np.nan_to_num(fitted[r][5]), np.nan_to_num(cross[r] - fitted[r][3])))
+              for r in arching}
+    verdicts = {r: asymptotic_verdict(list(zip(fitted[r][1], fitted[r][2])), limits[r], 1.0, f"L beyond {big:g}")
+                for r in arching}
+    good = [r for r in arching if verdicts[r].startswith("holds")]
+    word = (verdicts[ref] if len(good) == len(arching) else
+            f"holds only where R_c = {ranges(arching, [r in good for r in arching])} (asymptotically)" if good
+            else "contradicted")
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    cells, holds, measured, wheres, corr = [], [], [], [], []
-    for point, s, d in rows:
-        L = float(value_of(point, "lattice.L"))
+    for r in arching[::2] + ([ref] if ref not in arching[::2] else []):
+        ax.errorbar(Ls, [at[(r, L)][0]["lambda"] for L in Ls], yerr=[at[(r, L)][0]["lambda_err"] for L in Ls],
+                    fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")
+    Lg = np.array([Ls[0], Ls[-1]])
+    lam0 = at[(ref, Ls[0])][0]["lambda"]
+    ax.plot(Lg, lam0 * Lg / Ls[0], "k--", lw=0.8, label=r"$\propto L$")
+    ax.plot(Lg, lam0 * (Lg / Ls[0]) ** 2, "k:", lw=0.8, label=r"$\propto L^2$")
+    for scale_ax in (ax.set_xscale, ax.set_yscale):
+        scale_ax("log")
+    ax.set_xlabel("$L$")
+    ax.set_ylabel(r"$\lambda$ (rows)")
+    ax.legend(fontsize=7)
+    for r in arching[::2] + ([ref] if ref not in arching[::2] else []):
+        f = fitted[r]
+        line = ax2.errorbar(1 / f[0], f[1], yerr=f[2], fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")[0]
+        ax2.errorbar([0], [f[3]], yerr=[total(*limits[r][1:])], fmt="s", color=line.get_color(), capsize=3)
+    ax2.axhline(1.0, color="k", ls="--", lw=0.8, label="Janssen: e = 1")
+    ax2.set_xlabel("1 / L (local exponent between consecutive L)")
+    ax2.set_ylabel(r"local $e$ of $\lambda \sim L^e$")
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "B2_lambda_arching")
+    rows = [[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}", f"{cross[r]:.3f}", verdicts[r]]
+            for r in arching]
+    report.add(Claim(
+        "B2", None, "none: §1 recalls Janssen's effect as background only", "With arching, λ grows like L",
+        f"e_∞ of λ ~ L^e, R_c = {ref:g}", *limits[ref], 1.0, word, ["silo_rc_L"], figure,
+        "Left: the Janssen length λ against L at several R_c, with L and L² guides. Right: the local exponents "
+        "between consecutive L against 1/L, and (squares at 1/L = 0) the extrapolation e_∞ ± total error.",
+        "`sam scaling` of lambda against lattice.L per R_c (campaign `silo_rc_L`): local exponents, e_∞ of "
+        "e_∞ + c/L, statistical error and chi²/dof of that fit. The systematic error adds in quadrature the "
+        "correction form (c₂/L²) and the definition of λ: the profile is not the Janssen form (B1), so λ is also "
+        "measured as the depth where the paired profile reaches (1 - 1/e) W_sat, and the difference of its e_∞ "
+        "counts.\n\n" + table(["R_c", "local e (at L)", "e_∞ ± stat ± syst", "χ²/dof", "e_∞ of the 1 - 1/e depth",
+                               "verdict"], rows)))
+    # B3: the pure q-model, lambda ~ L^2, and the exact lambda_L
+    q = sorted(((float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows), key=lambda t: t[0])
+    qfit = scaling_by(qplan, "lambda", None)[0.0]
+    word = asymptotic_verdict(list(zip(qfit[1], qfit[2])), qfit[3:6], 2.0, f"L beyond {q[-1][0]:g}")
+    exact = [q_model_screening_length(L) for L, _, _ in q]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    qL = np.array([L for L, _, _ in q])
+    ax.errorbar(qL, [s["lambda"] for _, s, _ in q], yerr=[s["lambda_err"] for _, s, _ in q], fmt="o", ms=4, capsize=2,
+                label="measured")
+    Lg = np.geomspace(qL[0], qL[-1], 50)
+    ax.plot(Lg, [q_model_screening_length(L) for L in Lg], "k-", lw=0.8, label=r"exact $-1/\ln\cos(\pi/(2L+2))$")
+    ax.plot(Lg, exact[0] * (Lg / qL[0]) ** 2, "k:", lw=0.8, label=r"$\propto L^2$")
+    ax.plot(Lg, exact[0] * Lg / qL[0], "k--", lw=0.8, label=r"$\propto L$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("$L$")
+    ax.set_ylabel(r"$\lambda$ (rows)")
+    ax.legend(fontsize=7)
+    ax2.errorbar(1 / qfit[0], qfit[1], yerr=qfit[2], fmt="o-", ms=4, capsize=2, label="measured local e")
+    from sam_cli.finite_size import local_exponents
+
+    xe, ee, _ = local_exponents(list(qL), exact, [1e-9 * v for v in exact])
+    ax2.plot(1 / np.array(xe), ee, "k^", mfc="none", label="exact λ_L's local e")
+    ax2.errorbar([0], [qfit[3]], yerr=[total(*qfit[4:6])], fmt="s", color="C0", capsize=3, label="e_∞")
+    ax2.axhline(2.0, color="k", ls=":", lw=0.8, label="e = 2")
+    ax2.set_xlabel("1 / L")
+    ax2.set_ylabel(r"local $e$ of $\lambda \sim L^e$")
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "B3_lambda_qmodel")
+    ratio = [s["lambda"] / x for (_, s, _), x in zip(q, exact)]
+    rows = [[f"{L:g}", f"{depth(d):g}", int(s["n_silos"]), pm(s["lambda"], s["lambda_err"]), f"{x:.4g}",
+             f"{(s['lambda'] - x) / s['lambda_err']:+.1f}"] for (L, s, d), x in zip(q, exact)]
+    report.add(Claim(
+        "B3", None, "none: the q-model of Liu, Coppersmith et al. that §2 extends, without the slip rule",
+        "Without arching, λ grows like L²", "e_∞ of λ ~ L^e, pure q-model", *qfit[3:6], 2.0, word,
+        ["janssen_qmodel"], figure,
+        "Left: λ of the pure q-model with absorbing walls against L, the exact slowest decay length and L, L² guides. "
+        "Right: the local exponents against 1/L (measured, and those of the exact λ_L) and e_∞.",
+        f"Campaign `janssen_qmodel`, H = 15 L² (about 18 λ deep). `sam scaling`: local exponents {local_text(qfit)}, "
+        f"e_∞ = {pm2(*qfit[3:6])} (χ²/dof {qfit[6]:.2g}). The exact λ_L = -1/ln cos(π/(2L+2)) (docs/model.md "
+        f"section 7.1) is an oracle for each point: measured / exact = {min(ratio):.4f}–{max(ratio):.4f} (pulls in "
+        "the table; a single exponential fitted to the whole profile also absorbs its faster modes). A ratio "
+        "that does not change with L leaves the exponent as it is.\n\n"
+        + table(["L", "H", "silos", "λ measured", "λ_L exact", "pull"], rows)))
+
+
+# ---------------------------------------------------------------- static avalanches: P3, P4
+
+WINDOWS_DELTA = ((1e-6, 1e-1), (1e-9, 1e-4))  # P4: the declared fit window, and the one for the systematic error
+
+
+def jumps(d):
+    """Delta of every resolved rearrangement and the jackknife group of its silo."""
+    keep = d["sweep/resolved"].astype(bool)
+    return d["sweep/delta"][keep], unit_groups(d["sweep/silo"][keep])
+
+
+def window_exponent(delta, group, lo, hi):
+    full = truncated_power_law_mle(delta, lo, hi)[0]
+    return full, float(jackknife_groups(lambda keep: truncated_power_law_mle(delta[keep], lo, hi)[0], group, full))
+
+
+def claim_delta(report, rows):
+    plt = report.plt
+    Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
+    fits = {w: [window_exponent(*jumps(d), *w) for _, _, d in rows] for w in WINDOWS_DELTA}
+    limits = {w: extrapolate(Ls, [v for v, _ in fits[w]], [e for _, e in fits[w]]) for w in WINDOWS_DELTA}
+    main, other = WINDOWS_DELTA
+    e_inf, stat, form, chi2, _ = limits[main]
+    syst = math.hypot(np.nan_to_num(form), np.nan_to_num(limits[other][0] - e_inf))
+    word = asymptotic_verdict(fits[main], (e_inf, stat, syst), 1.0, f"L beyond {Ls[-1]:g}")
+    steps = [fits[w][-1][0] - fits[w][-2][0] if len(Ls) > 1 else np.nan for w in WINDOWS_DELTA]
+    one_law = [abs(a[0] - b[0]) <= SIGMAS * math.hypot(a[1], b[1]) for a, b in zip(fits[main], fits[other])]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for (point, s, d), L in zip(rows, Ls):
         edges, counts = d["hist/delta/edges"], d["hist/delta/counts"]
         p = counts / (max(counts.sum(), 1) * np.diff(edges))
         centre = np.sqrt(edges[:-1] * edges[1:])
-        line = ax.plot(centre[p > 0], p[p > 0], "o", ms=3, label=f"L = {L:g}")[0]
-        dec, x, xe = d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"]
-        ok = np.isfinite(x) & np.isfinite(xe)
-        mids = np.sqrt(dec[:-1] * dec[1:])
-        ax2.errorbar(mids[ok], x[ok], yerr=xe[ok], fmt="o-", ms=3, capsize=2, color=line.get_color(), label=f"L = {L:g}")
-        one = [agrees(a, b, 1.0) for a, b in zip(x, xe)]
-        holds += [o for o, m in zip(one, ok) if m]
-        measured += [True] * int(ok.sum())
-        where = decade_spans(dec, one)
-        wheres.append(f"L = {L:g}: Δ in {where}" if where else None)
-        cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), pm(s["delta_exponent"], s["delta_exponent_err"]),
-                      "; ".join(f"{dec[k]:.0e}: {pm(x[k], xe[k])}" for k in range(x.size) if ok[k]), where or "none"])
-        corr.append((L, s["delta_dRc_correlation"], s["delta_dRc_correlation_err"], d))
-        window = f"[{s['delta_fit_min']:g}, {s['delta_fit_max']:g}]"
-    grid = np.geomspace(1e-8, 1, 50)
-    ax.plot(grid, 1e-2 / grid, "--", color="0.4", label=r"$1/\Delta$")
+        ax.plot(centre[p > 0], p[p > 0], "o", ms=2.5, label=f"L = {L:g}")
+    grid = np.geomspace(1e-14, 1, 50)
+    ax.plot(grid, 1e-2 / grid, "k--", lw=0.8, label=r"$1/\Delta$")
+    for lo, hi in WINDOWS_DELTA:
+        ax.axvspan(lo, hi, color="0.9" if (lo, hi) == main else "0.95", zorder=0)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$\Delta = |\delta W| / W$")
     ax.set_ylabel(r"$P(\Delta)$")
-    ax.legend(fontsize=8)
-    ax2.axhline(1.0, color="0.4", ls="--")
-    ax2.set_xscale("log")
-    ax2.set_xlabel(r"$\Delta$ (decade centre)")
-    ax2.set_ylabel("local exponent per decade")
-    ax2.legend(fontsize=8)
-    figure = report.save(fig, "P_delta")
-    Ls = [c[0] for c in cells]
-    details = ("Every breakpoint of W(R_c) on [0.3, 0.6], found exactly (campaign `sweep_L`, b = 5). The local exponent "
-               "of P(Δ) is the maximum-likelihood exponent of a power law truncated to each decade (decades with at "
-               "least 30 jumps; errors by jackknife over groups of silos); the overall exponent is the fit on "
-               f"{window}. A decade agrees with 1/Δ when its exponent is within {AGREE:g} errors of 1.\n\n"
-               + table(["L", "silos", "rearrangements", f"exponent on {window}", "local exponent (decade from)",
-                        "decades consistent with 1"], cells))
-    report.claim(4, "P(Δ) ~ 1/Δ", "local exponent of P(Δ) per decade",
-                 f"L = {Ls[0]}–{Ls[-1]}, R_c = 0.3–0.6, b = 5",
-                 "; ".join(f"L = {c[0]}: {c[3]} overall" for c in cells),
-                 verdict(holds, "; ".join(w for w in wheres if w), measured), figure, details)
-    # claim 5
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    _, _, _, d = corr[-1]
-    silo, Rc, delta, resolved = d["sweep/silo"], d["sweep/R_c"], d["sweep/delta"], d["sweep/resolved"].astype(bool)
-    first = np.r_[True, silo[1:] != silo[:-1]]
-    dRc = np.where(first, np.nan, Rc - np.r_[np.nan, Rc[:-1]])
-    keep = resolved & np.isfinite(dRc) & (dRc > 0)
-    ax.loglog(dRc[keep], delta[keep], ".", ms=2, alpha=0.5)
-    ax.set_xlabel(r"$\delta R_c$ since the silo's previous breakpoint")
-    ax.set_ylabel(r"$\Delta$")
-    ax.set_title(f"L = {corr[-1][0]:g}: rank correlation {pm(corr[-1][1], corr[-1][2])}", fontsize=9)
-    figure = report.save(fig, "delta_vs_dRc")
-    ok = [agrees(r, e, 0.0) for _, r, e, _ in corr]
-    where = ", ".join(f"L = {L:g}" for (L, *_), o in zip(corr, ok) if o)
-    details = ("Spearman rank correlation between each rearrangement's Δ and the step of R_c since the silo's "
-               "previous breakpoint (errors by jackknife over groups of silos); uncorrelated when within "
-               f"{AGREE:g} errors of 0.\n\n" + table(["L", "rank correlation"], [[f"{L:g}", pm(r, e)] for L, r, e, _ in corr]))
-    report.claim(5, "Δ is not correlated with the change of R_c", "rank correlation of Δ and δR_c",
-                 f"L = {Ls[0]}–{Ls[-1]}", ", ".join(f"L = {L:g}: {pm(r, e)}" for L, r, e, _ in corr),
-                 verdict(ok, where), figure, details)
+    ax.legend(fontsize=7)
+    x = 1 / np.array(Ls)
+    for w, marker in zip(WINDOWS_DELTA, "os"):
+        ax2.errorbar(x, [v for v, _ in fits[w]], yerr=[e for _, e in fits[w]], fmt=marker, ms=4, capsize=2,
+                     label=f"exponent on [{w[0]:g}, {w[1]:g})")
+        ax2.errorbar([0], [limits[w][0]], yerr=[total(*limits[w][1:3])], fmt=marker, color="k", mfc="none", capsize=3)
+    ax2.axhline(1.0, color="k", ls="--", lw=0.8, label=r"$P(\Delta) \sim 1/\Delta$")
+    ax2.set_xlabel("1 / L")
+    ax2.set_ylabel(r"exponent of $P(\Delta)$")
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "P4_P_delta")
+    cells, local = [], []
+    for (point, s, d), L, a, b in zip(rows, Ls, fits[main], fits[other]):
+        cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), pm(*a), pm(*b)])
+        dec, xx, xe = d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"]
+        ok = np.isfinite(xx) & np.isfinite(xe)
+        local.append([f"{L:g}", "; ".join(f"{dec[k]:.0e}: {pm(xx[k], xe[k])}" for k in range(xx.size) if ok[k])])
+    report.add(Claim(
+        "P4", "The relative jumps Δ of W at the rearrangements are distributed as P(Δ) ~ 1/Δ: large rearrangements "
+        "are as likely as small ones (per decade).", "§2 (The SAM), paragraph on perturbing R_c",
+        "P(Δ) ~ 1/Δ", f"exponent of P(Δ) on [{main[0]:g}, {main[1]:g}), L → ∞", e_inf, stat, syst, 1.0, word,
+        ["sweep_L"], figure,
+        "Left: P(Δ) of every rearrangement of W(R_c) on R_c = 0.3–0.6 (b = 5) for each L, the 1/Δ law (dashed) and "
+        "the two fit windows (shaded). Right: the maximum-likelihood exponent on each window against 1/L, and their "
+        "extrapolations (open symbols at 1/L = 0).",
+        "Every breakpoint of W(R_c) on [0.3, 0.6] found exactly (campaign `sweep_L`, b = 5). The exponent is the "
+        "maximum-likelihood exponent of a power law truncated to the window (errors by jackknife over 16 groups of "
+        f"silos), extrapolated as e(L) = e_∞ + c/L (χ²/dof {chi2:.2g}). The systematic error adds in quadrature the "
+        f"correction form ({form:.2g}) and the window: on [{other[0]:g}, {other[1]:g}) the extrapolation gives "
+        f"{pm2(*limits[other][:3])}. Between the last two L the exponents still move by "
+        f"{steps[0]:+.3f} and {steps[1]:+.3f}; the two windows' exponents agree within {SIGMAS:g} σ (one power law "
+        f"over both) at L = {', '.join(f'{L:g}' for L, same in zip(Ls, one_law) if same) or 'none'}. The local "
+        "exponent per decade is in the appendix.\n\n"
+        + table(["L", "silos", "rearrangements", f"on [{main[0]:g}, {main[1]:g})", f"on [{other[0]:g}, {other[1]:g})"],
+                cells),
+        "#### P4: the local exponent of P(Δ) per decade (decade from)\n\n" + table(["L", "local exponents"], local)))
 
 
-def scan_points(rows, key):
-    """(grid value, scan value, point data) for every scan value of every campaign point."""
-    out = []
+def small_changes(d, share):
+    """Mask of the rearranging perturbations whose dR_c lies in a decade where
+    at most `share` of the perturbations rearrange (and that has some)."""
+    edges, prob = d["perturb/decade_edges"], d["perturb/probability"]
+    small = (prob <= share) & (d["perturb/n_rearranged"] > 0)
+    k = np.clip(np.searchsorted(edges, d["perturb/dRc"], side="right") - 1, 0, prob.size - 1)
+    return d["perturb/rearranged"].astype(bool) & small[k], edges[:-1][small], edges[1:][small]
+
+
+def correlation(d, mask):
+    dRc, delta, group = d["perturb/dRc"][mask], d["perturb/delta"][mask], unit_groups(d["perturb/silo"][mask])
+    if dRc.size < 10:
+        return np.nan, np.nan, np.nan, np.nan, dRc.size
+    rho = rank_correlation(dRc, delta)
+    rho_err = float(jackknife_groups(lambda k: rank_correlation(dRc[k], delta[k]), group, rho))
+    moved = delta > 0  # Delta = 0: the network rearranged and came back (no log)
+    x, y = np.log10(dRc[moved]), np.log10(delta[moved])
+
+    def slope(k):
+        return float(np.polyfit(x[k], y[k], 1)[0])
+
+    full = slope(np.ones(x.size, bool))
+    return rho, rho_err, full, float(jackknife_groups(slope, group[moved], full)), dRc.size
+
+
+def claim_perturb(report, rows):
+    plt = report.plt
+    Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
+    per_L, cells, decades = [], [], []
+    for (point, s, d), L in zip(rows, Ls):
+        mask, lo, hi = small_changes(d, SINGLE)
+        rho, rho_err, slope, slope_err, n = correlation(d, mask)
+        rho2, rho2_err = correlation(d, small_changes(d, SINGLE / 3)[0])[:2]
+        syst = abs(rho2 - rho) if np.isfinite(rho2) else np.nan
+        sigma = total(rho_err, syst)
+        state = ("holds" if abs(rho) + SIGMAS * sigma < NEGLIGIBLE else
+                 "contradicted" if abs(rho) - SIGMAS * sigma >= NEGLIGIBLE else "undecided") if np.isfinite(rho) else "undecided"
+        per_L.append((L, rho, rho_err, syst, slope, slope_err, n, state, d))
+        span = f"[{lo.min():.0e}, {hi.max():.0e})" if lo.size else "none"
+        ks = d["perturb/ks_pvalue"]
+        cells.append([f"{L:g}", int(s["perturb_n"]), span, n, pm2(rho, rho_err, syst), pm(rho2, rho2_err),
+                      pm(slope, slope_err),
+                      ", ".join(f"{v:.2g}" for v in ks if np.isfinite(v)) or "—", state])
+        pr, pe, edges = d["perturb/probability"], d["perturb/probability_err"], d["perturb/decade_edges"]
+        decades.append([f"{L:g}"] + [pm(a, b) for a, b in zip(pr, pe)])
+    states = [t[7] for t in per_L]
+    if all(s == "holds" for s in states):
+        word = "holds"
+    elif all(s == "contradicted" for s in states):
+        word = "contradicted"
+    elif "holds" in states and "contradicted" in states:
+        word = "holds only where L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds")
+    else:
+        word = "undecided: no correlation at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds") + \
+            "; |ρ| cannot be told from 0.1 at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "undecided") + \
+            " (more silos there would decide)"
+    last = per_L[-1]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for (point, s, d), L in zip(rows, Ls):
+        edges = d["perturb/decade_edges"]
+        mids = np.sqrt(edges[:-1] * edges[1:])
+        ok = d["perturb/n_rearranged"] > 0
+        prob, err = d["perturb/probability"][ok], d["perturb/probability_err"][ok]
+        ax.errorbar(mids[ok], prob, yerr=[np.minimum(err, 0.9 * prob), err], fmt="o-", ms=3, capsize=2,
+                    label=f"L = {L:g}")
+    if ok.any():  # through the largest L's first populated decade
+        k = int(np.argmax(ok))
+        g = np.geomspace(edges[0], edges[-1], 10)
+        ax.plot(g, d["perturb/probability"][k] * g / mids[k], "k--", lw=0.8, label=r"$\propto \delta R_c$")
+    ax.axhline(SINGLE, color="0.5", ls=":", lw=0.8, label=f"'very small': at most {SINGLE:g}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\delta R_c$ (decade centre)")
+    ax.set_ylabel("probability of a rearrangement")
+    ax.legend(fontsize=7)
+    d = last[8]
+    mask, _, _ = small_changes(d, SINGLE)
+    rest = d["perturb/rearranged"].astype(bool) & ~mask
+    ax2.loglog(d["perturb/dRc"][rest], d["perturb/delta"][rest], ".", ms=1.5, color="0.75", label="larger δR_c")
+    ax2.loglog(d["perturb/dRc"][mask], d["perturb/delta"][mask], ".", ms=2, color="C0", label="very small δR_c")
+    edges = d["perturb/decade_edges"]
+    q = d["perturb/delta_quartiles"]
+    mids = np.sqrt(edges[:-1] * edges[1:])
+    okq = np.isfinite(q[:, 1])
+    ax2.errorbar(mids[okq], q[okq, 1], yerr=[q[okq, 1] - q[okq, 0], q[okq, 2] - q[okq, 1]], fmt="s", color="k",
+                 capsize=3, label="median and quartiles per decade")
+    if mask.any():
+        ax2.axhline(float(np.median(d["perturb/delta"][mask])), color="k", ls="--", lw=0.8,
+                    label="no correlation (flat at the median)")
+    ax2.set_xlabel(r"$\delta R_c$")
+    ax2.set_ylabel(r"$\Delta$ given a rearrangement")
+    ax2.set_title(f"L = {last[0]:g}: ρ = {pm2(*last[1:4])}", fontsize=9)
+    ax2.legend(fontsize=6)
+    figure = report.save(fig, "P3_delta_vs_dRc")
+    report.add(Claim(
+        "P3", "A very small change of R_c sometimes rearranges the stress paths and sometimes does not; when it "
+        "does, the relative jump Δ of W can be small or large whatever the size of the change: Δ is not correlated "
+        "with it.", "§2 (The SAM), paragraph on perturbing R_c",
+        "Δ is not correlated with the change of R_c", f"rank correlation ρ of Δ and δR_c (very small δR_c), L = {last[0]:g}",
+        last[1], last[2], last[3], None, word, ["sweep_L"], figure,
+        "Left: the probability that a perturbation R_c → R_c + δR_c rearranges the network, per decade of δR_c, "
+        "for each L (dashed: a line ∝ δR_c). Right: Δ against δR_c at the largest L for every rearranging "
+        "perturbation (blue: the 'very small' decades the verdict uses), with the median and quartiles per decade; "
+        "no correlation means a flat median.",
+        "The perturbation experiment (campaign `sweep_L`: " + ", ".join(
+            f"{int(s['perturb_n'] / s['n_silos'])}" for _, s, _ in rows) + " perturbations per silo at L = "
+        + ", ".join(f"{L:g}" for L in Ls) + "; δR_c log-uniform on [1e-8, 1e-2], R_c uniform on [0.3, 0.6]): Δ is read exactly "
+        f"off each silo's W(R_c). 'Very small' changes are the decades of δR_c where at most {100 * SINGLE:g} % "
+        "of the perturbations rearrange (fewer than one breakpoint crossed on average). On them: Spearman's ρ of δR_c "
+        "and Δ over the rearranging perturbations (error by jackknife over 16 groups of silos; systematic error: the "
+        f"change of ρ when the cut is {100 * SINGLE / 3:.3g} % instead), and the effect size, the slope of log Δ on "
+        "log δR_c (decades of Δ per decade of δR_c; the few perturbations with Δ = 0, where the network rearranged "
+        "and came back to the same W, count in ρ but have no logarithm). Per L the rule reads: no correlation when |ρ| + 4 σ < "
+        f"{NEGLIGIBLE:g}, a correlation when |ρ| - 4 σ ≥ {NEGLIGIBLE:g}, undecided between. The KS p-values "
+        "between consecutive decades (Δ's distribution, given a rearrangement) are the test beside the effect size.\n\n"
+        + table(["L", "perturbations", "very small δR_c", "rearrangements there", "ρ ± stat ± syst",
+                 f"ρ with the {100 * SINGLE / 3:.3g} % cut", "slope of log Δ on log δR_c", "KS p between decades",
+                 "verdict"], cells),
+        "#### P3: probability of a rearrangement per decade of δR_c\n\n" + table(
+            ["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(rows[0][2]["perturb/decade_edges"][:-1],
+                                                            rows[0][2]["perturb/decade_edges"][1:])], decades)))
+
+
+# ---------------------------------------------------------------- the piston: P5, P6, B4, B5
+
+def scan_cells(rows, key):
+    """{(grid value, scan value): per-value record} of a campaign of phase scans;
+    each record has the scan's per-value datasets (scalars or alpha rows) and `alphas`."""
+    out = {}
     for point, s, d in rows:
         values = d[f"scan/{s['scan_over']}"]
-        per_value = [name for name in d if name.startswith("scan/") and name != "scan/alpha" and len(d[name]) == len(values)]
+        shared = {f"scan/{n}" for n in ("alpha", "window", "tau_min_grid", "tau_hist/edges", s["scan_over"])}
+        per_value = [n for n in d if n.startswith("scan/") and n not in shared and d[n].shape[:1] == values.shape]
         for i, v in enumerate(values):
-            out.append((float(value_of(point, key)), float(v), {name[5:]: d[name][i] for name in per_value}, d["scan/alpha"]))
+            rec = {n[5:]: d[n][i] for n in per_value} | {n[5:]: d[n] for n in shared if n in d}
+            rec["alphas"] = rec["alpha_points"] if "alpha_points" in rec else d["scan/alpha"]
+            rec["p"] = float(d["scan/p"][i])
+            out[(float(value_of(point, key)), float(v))] = rec
     return out
 
 
-def decreasing(values, errors):
-    """Non-increasing within errors: no step up by more than AGREE errors
-    (+inf: alpha_c above the grid, -inf: below it; both without error)."""
-    for (a, ea), (b, eb) in zip(zip(values, errors), zip(values[1:], errors[1:])):
-        with np.errstate(invalid="ignore"):
-            rise = b - a  # NaN between two equal infinities
-        if rise > AGREE * np.hypot(np.nan_to_num(ea), np.nan_to_num(eb)):
-            return False
-    return True
-
-
-def alpha_c_or_inf(point):
-    """alpha_c; +inf where pi stays below p/(1+p) on the whole grid (slipping
-    at every alpha), -inf where it stays above (sticking at every alpha)."""
-    a = float(point["alpha_c"])
+def alpha_c_of(rec):
+    """(alpha_c from pi, stat, syst) with +inf where pi stays below p/(1+p) on the
+    whole grid (slipping at every alpha), -inf where it stays above (sticking);
+    syst: the difference to the zero of the drift (the other estimator)."""
+    a, err, dyn = float(rec["alpha_c"]), float(rec["alpha_c_err"]), float(rec["alpha_c_dynamics"])
     if not np.isfinite(a):
-        why = str(point["reason"]).split(";")[0]
-        return np.inf if "stays below" in why else -np.inf if "stays above" in why else a
-    return a
+        why = str(rec["reason"]).split(";")[0]
+        a = np.inf if "stays below" in why else -np.inf if "stays above" in why else a
+        return a, np.nan, np.nan
+    return a, err, abs(dyn - a) if np.isfinite(dyn) else np.nan
 
 
 def phase_cell(v, alpha_min):
     if v[0] == np.inf:
-        return "slipping at every α"
+        return "slipping at every α ≤ 1"
     if v[0] == -np.inf:
         return f"sticking at every α ≥ {alpha_min:g}"
-    return f"{pm(v[0], v[1])} / {pm(v[2], v[3])}"
+    return pm2(*v)
 
 
-def cell_of(rows, keys=("L", "R_c")):
-    """'L = 20, R_c = 0.5': the piston cell of a campaign's first point."""
-    spec = specs.spec_dict(rows[0][0].spec)
-    named = {"L": spec["lattice"]["L"], "b": spec["lattice"].get("b"), "R_c": spec["arching"].get("R_c")}
-    return ", ".join(f"{k} = {named[k]:g}" for k in keys)
-
-
-def claim_phases(report, brows, rrows, plt):
-    pts = scan_points(brows, "lattice.b")
-    bs = sorted({b for b, *_ in pts})
-    ps = sorted({p for _, p, *_ in pts})
-    A = {(b, p): (alpha_c_or_inf(d), float(d["alpha_c_err"]), float(d["alpha_c_dynamics"]), float(d["alpha_c_dynamics_err"]))
-         for b, p, d, _ in pts}
-    rpts = scan_points(rrows, "piston.p")
-    R = {(p, r): (alpha_c_or_inf(d), float(d["alpha_c_err"]), float(d["alpha_c_dynamics"]), float(d["alpha_c_dynamics_err"]))
-         for p, r, d, _ in rpts}
-    rps, rcs = sorted({p for p, *_ in rpts}), sorted({r for _, r, *_ in rpts})
-    alpha_min, alpha_max = float(pts[0][3][0]), float(pts[0][3][-1])
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
-    for ax, xs, curves, xlabel in ((axes[0], bs, [(f"p = {p:g}", [A[(b, p)] for b in bs]) for p in ps], "$b = H / 2L$"),
-                                   (axes[1], ps, [(f"b = {b:g}", [A[(b, p)] for p in ps]) for b in bs], "$p$"),
-                                   (axes[2], rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], "$R_c$")):
-        for label, vals in curves:
-            a = np.array([v[0] for v in vals])
-            line = ax.errorbar(xs, np.where(np.isfinite(a), a, np.nan), yerr=[v[1] for v in vals], fmt="o-", ms=3,
-                               capsize=2, label=label)[0]
-            ax.errorbar(xs, [v[2] for v in vals], yerr=[v[3] for v in vals], fmt="s", ms=4, mfc="none", capsize=2,
-                        color=line.get_color())
-            for sign, y, marker in ((1, 1.02, "v"), (-1, alpha_min - 0.02, "^")):
-                beyond = [x for x, v in zip(xs, a) if v == sign * np.inf]
-                if beyond:
-                    ax.plot(beyond, [y] * len(beyond), marker, color=line.get_color())
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel(r"$\alpha_c$")
-        ax.legend(fontsize=7)
-    fig.suptitle(r"$\alpha_c$ from $\pi(\alpha_c) = p/(1+p)$ (o) and from the drift of $F$ (□); ▼: slipping at "
-                 f"every α ≤ 1, ▲: sticking at every α ≥ {alpha_min:g}. Slipping below the line, sticking above.",
-                 fontsize=9)
-    figure = report.save(fig, "phase_diagram")
-
-    def cell(v):
-        return phase_cell(v, alpha_min)
-
-    b_ok = [decreasing([A[(b, p)][0] for b in bs], [A[(b, p)][1] for b in bs]) for p in ps]
-    p_ok = [decreasing([A[(b, p)][0] for p in ps][::-1], [A[(b, p)][1] for p in ps][::-1]) for b in bs]
-    two_ways = [agrees(v[0] - v[2], np.hypot(v[1], v[3]), 0.0) for v in list(A.values()) + list(R.values()) if np.isfinite(v[0]) and np.isfinite(v[2])]
-    slipping_small_b = [np.isinf(A[(bs[0], p)][0]) or A[(bs[0], p)][0] > A[(bs[-1], p)][0] for p in ps]
-    details = ("α_c from the jam probability of fresh configurations, π(α_c) = p/(1+p), and from the zero of the "
-               f"drift of F in the dynamics (first / second number in each cell); {cell_of(brows)}, α searched on "
-               f"[{alpha_min:g}, {alpha_max:g}] (campaigns `scan_b_p`, `scan_rc`). The two estimates agree within {AGREE:g} errors at "
-               f"{sum(two_ways)} of {len(two_ways)} points. Below α_c the cell is in the slipping phase, above it in the "
-               "sticking phase; 'slipping at every α' means π stays below p/(1+p) up to α = 1, 'sticking at every "
-               "α' that it stays above it down to the grid's lowest α.\n\n"
-               + table(["b"] + [f"p = {p:g}" for p in ps], [[f"{b:g}"] + [cell(A[(b, p)]) for p in ps] for b in bs])
-               + f"\n\nα_c against R_c ({cell_of(rrows, ('L', 'b'))}):\n\n"
-               + table(["R_c"] + [f"p = {p:g}" for p in rps], [[f"{r:g}"] + [cell(R[(p, r)]) for p in rps] for r in rcs]))
-    trend_b = verdict([a and b for a, b in zip(b_ok, slipping_small_b)], "p = " + ", ".join(f"{p:g}" for p, o in zip(ps, b_ok) if o))
-    report.claim("6a", "Slipping phase for small b, sticking for large b", "α_c against b (per p)",
-                 f"b = {bs[0]:g}–{bs[-1]:g}, p = {', '.join(f'{p:g}' for p in ps)}, {cell_of(brows)}",
-                 "; ".join(f"p = {p:g}: " + ", ".join(cell(A[(b, p)]).split(" / ")[0] for b in bs) for p in ps),
-                 trend_b, figure, details)
-    report.claim("6b", "Slipping for small α, sticking for large; the critical line α_c(p) rises with p",
-                 "α_c against p (per b)", f"p = {', '.join(f'{p:g}' for p in ps)}",
-                 "; ".join(f"b = {b:g}: " + ", ".join(cell(A[(b, p)]).split(" / ")[0] for p in ps) for b in bs),
-                 verdict(p_ok, "b = " + ", ".join(f"{b:g}" for b, o in zip(bs, p_ok) if o)), figure,
-                 "See 6a: the same scans, read along p at each b (α_c non-decreasing in p within errors).")
-    finite = [(p, r) for (p, r), v in R.items() if np.isfinite(v[0])]
-    slope = {p: fit_line([r for (q, r) in finite if q == p], [R[(p, r)][0] for (q, r) in finite if q == p],
-                         [R[(p, r)][1] for (q, r) in finite if q == p]) for p in rps}
-    report.claim("6c", "Slipping for small α, sticking for large, at every R_c", f"α_c(R_c) at fixed p, {cell_of(rrows, ('L', 'b'))}",
-                 f"R_c = {rcs[0]:g}–{rcs[-1]:g}",
-                 "; ".join(f"p = {p:g}: dα_c/dR_c = {pm(*slope[p])}" for p in rps),
-                 verdict([np.isfinite(R[k][0]) for k in R], "; ".join(
-                     f"p = {p:g}: R_c = {ranges(rcs, [np.isfinite(R[(p, r)][0]) for r in rcs])}" for p in rps)), figure,
-                 "See 6a for the table. The slope is a weighted straight-line fit of α_c against R_c at each p "
-                 "(where α_c exists): the critical line rises with R_c, and at large R_c (fewer slips, fewer arches "
-                 "to jam the cell) it slips at every α. The verdict says where a critical point exists inside α ≤ 1.")
-    return pts
+def monotone(values, sign):
+    """Whether the values (alpha_c, stat, syst) never move against `sign`
+    (-1: non-increasing) by more than SIGMAS total errors; infinities order as numbers."""
+    for (a, ea, sa), (b, eb, sb) in zip(values, values[1:]):
+        with np.errstate(invalid="ignore"):
+            step = (b - a) * sign
+        if step < -SIGMAS * math.hypot(total(np.nan_to_num(ea), sa), total(np.nan_to_num(eb), sb)):
+            return False
+    return True
 
 
 def fit_line(x, y, err):
@@ -576,163 +918,467 @@ def fit_line(x, y, err):
     x, y, err = map(np.asarray, (x, y, err))
     if x.size < 3:
         return np.nan, np.nan
-    A = np.stack([np.ones(x.size), x], axis=1) / err[:, None]
-    cov = np.linalg.pinv(A.T @ A)
-    return float((cov @ A.T @ (y / err))[1]), float(np.sqrt(cov[1, 1]))
+    w = 1 / err ** 2
+    sw, sx, sy, sxx, sxy = w.sum(), (w * x).sum(), (w * y).sum(), (w * x * x).sum(), (w * x * y).sum()
+    det = sw * sxx - sx * sx
+    return float((sw * sxy - sx * sy) / det), float(math.sqrt(sw / det))
 
 
-def claim_critical(report, pts, brows, plt):
-    from sam_cli import plots
-
-    entries = [(b, p, d) for b, p, d, _ in pts if np.isfinite(float(d["alpha_c"]))]
-    shown = min(brows, key=lambda r: abs(float(value_of(r[0], "lattice.b")) - 0.75))[0]  # the figures' scans
-    for number, statement, quantity, key, target in (
-            (7, "P(τ) ~ τ^-3/2 just below α_c", "exponent of P(τ) at the grid α just below α_c", "tau_exponent", 1.5),
-            (8, "<τ> ~ 1/(α_c - α)", "x in <τ> ~ (α_c - α)^-x, points within 0.1 of α_c", "tau_mean_exponent", 1.0),
-            (9, "<s> ~ α - α_c above α_c", "y in <s> ~ (α - α_c)^y, points within 0.1 of α_c", "slope_exponent", 1.0)):
-        vals = [(b, p, float(d[key]), float(d[f"{key}_err"])) for b, p, d in entries]
-        ok = [agrees(v, e, target) for *_, v, e in vals]
-        measured = [np.isfinite(v) and np.isfinite(e) for *_, v, e in vals]
-        where = ", ".join(f"(b = {b:g}, p = {p:g})" for (b, p, *_), o in zip(vals, ok) if o)
-        mean, mean_err, chi2 = weighted_mean([v for *_, v, _ in vals], [e for *_, e in vals])
-        combined = (f"weighted mean {pm(mean, mean_err)} ({abs(mean - target) / mean_err:.1f} errors from "
-                    f"{target:g}; χ²/dof {chi2:.2g})")
-        dof = sum(measured) - 1
-        if dof >= 1 and chi2 <= 1 + AGREE * np.sqrt(2 / dof):  # the cases agree with one value: judge that value
-            said = "holds" if agrees(mean, mean_err, target) else (
-                f"does not hold: the cases agree with one another, and their {combined}")
-        else:
-            said = verdict(ok, where, measured)
-        extra = ""
-        if key == "tau_exponent":
-            extra = ("τ is fitted by discrete maximum likelihood on [tau_fit_min, a tenth of the median run length] "
-                     "(a power law with an explicit cutoff, normalised on that window).\n\n")
-        rows = [[f"{b:g}", f"{p:g}", f"{float(d['alpha_c']):.4f}", pm(v, e)] for (b, p, v, e), (_, _, d) in zip(vals, entries)]
-        details = (extra + f"Campaign `scan_b_p` ({cell_of(brows)}; α grid step {_step(pts):.3g}). The paper's value is "
-                   f"{target:g}; agreement means within {AGREE:g} errors"
-                   f"{'' if key == 'tau_exponent' else ' (with that of α_c propagated)'}. A critical "
-                   "exponent is the same at every (b, p) if the paper is right, so the cases are also combined: "
-                   f"{combined} (cases treated as independent; a case without an error is left out). Where the "
-                   f"cases agree with one another (χ²/dof within {AGREE:g} of its spread, 1 ± √(2/dof)) the verdict "
-                   f"is on their weighted mean, otherwise case by case. The figure shows the scans at b = "
-                   f"{value_of(shown, 'lattice.b'):g}.\n\n" + table(["b", "p", "α_c", key], rows))
-        report.claim(number, statement, quantity, f"{cell_of(brows)}, b and p of 6a where α_c exists",
-                     ("; ".join(f"(b = {b:g}, p = {p:g}): {pm(v, e)}" for b, p, v, e in vals) + f"; {combined}")
-                     if vals else "no α_c found", said, "critical" if number > 7 else "P_tau_critical", details)
-    for name, fig in plots.figures(shown.path):
-        if name in ("critical", "P_tau_critical"):
-            report.save(fig, name)
-        else:
-            plt.close(fig)
-
-
-def weighted_mean(values, errors):
-    """Inverse-variance mean, its error and the chi^2 per degree of freedom of the values about it."""
-    v, e = np.asarray(values, dtype=float), np.asarray(errors, dtype=float)
-    ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
-    if not ok.any():
+def slope_of(xs, cells):
+    """dalpha_c/dx over the finite cells, stat from the fit, syst: the same slope of the drift's zeros."""
+    pts = [(x, c) for x, c in zip(xs, cells) if np.isfinite(alpha_c_of(c)[0])]
+    if len(pts) < 3:
         return np.nan, np.nan, np.nan
-    w = 1 / e[ok] ** 2
-    mean = float(w @ v[ok] / w.sum())
-    chi2 = float(w @ (v[ok] - mean) ** 2 / (ok.sum() - 1)) if ok.sum() > 1 else np.nan
-    return mean, float(1 / np.sqrt(w.sum())), chi2
+    a = [alpha_c_of(c) for _, c in pts]
+    slope, err = fit_line([x for x, _ in pts], [v[0] for v in a], [v[1] for v in a])
+    dyn = [(x, float(c["alpha_c_dynamics"]), float(c["alpha_c_dynamics_err"])) for x, c in pts]
+    other = fit_line(*zip(*dyn))[0] if all(np.isfinite(v) for _, v, _ in dyn) else np.nan
+    return slope, err, abs(other - slope) if np.isfinite(other) else np.nan
 
 
-def _step(pts):
-    alphas = pts[0][3]
-    return float(alphas[1] - alphas[0])
+def draw_alpha_c(ax, xs, curves, alpha_min, xlabel):
+    """alpha_c (o: from pi, open squares: the drift's zero) against xs, one curve per label;
+    triangles where the cell slips (down) or sticks (up) at every alpha of the grid."""
+    for label, cells in curves:
+        a = np.array([alpha_c_of(c)[0] for c in cells])
+        line = ax.errorbar(xs, np.where(np.isfinite(a), a, np.nan), yerr=[np.nan_to_num(alpha_c_of(c)[1]) for c in cells],
+                           fmt="o-", ms=3, capsize=2, label=label)[0]
+        ax.errorbar(xs, [float(c["alpha_c_dynamics"]) for c in cells],
+                    yerr=[np.nan_to_num(float(c["alpha_c_dynamics_err"])) for c in cells], fmt="s", ms=4, mfc="none",
+                    capsize=2, color=line.get_color())
+        for sign, y, marker in ((1, 1.02, "v"), (-1, alpha_min - 0.02, "^")):
+            beyond = [x for x, v in zip(xs, a) if v == sign * np.inf]
+            if beyond:
+                ax.plot(beyond, [y] * len(beyond), marker, color=line.get_color())
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"$\alpha_c$")
+    ax.legend(fontsize=7)
 
 
-def figures_of_fields(report, at, Rcs, plt):
-    """The stress-path network at three R_c (L = 20, or the narrowest), and P(W) there."""
-    from sam_cli.experiments.silo import draw_network
-
-    L = 20.0 if any(k[1] == 20.0 for k in at) else min(k[1] for k in at)
-    chosen = sorted({min(Rcs), min(Rcs, key=lambda r: abs(r - 0.5)), max(Rcs)})
-    fig, axes = plt.subplots(1, len(chosen), figsize=(3.2 * len(chosen), 9))
-    for ax, r in zip(np.atleast_1d(axes), chosen):
-        d = at[(r, L)][1]
-        draw_network(ax, d["fields/w"][0], d["fields/q"][0])
-        ax.set_title(f"R_c = {r:g}" + (" (no slip: q-model)" if r >= 1 else ""), fontsize=9)
-    np.atleast_1d(axes)[0].set_ylabel("depth $n$")
-    report.save(fig, "network")
-    fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    for r in chosen:
-        s, d = at[(r, L)]
-        edges, counts = d["hist/W/edges"], d["hist/W/counts"]
-        ax.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {s['W_relstd']:.3f}")
-    ax.set_xlabel(r"$W / \langle W \rangle$")
-    ax.set_ylabel("$P(W)$")
-    ax.set_title(f"L = {L:g}, b = {depth(d) / (2 * L):g}", fontsize=9)
-    ax.legend(fontsize=8)
-    report.save(fig, "P_W")
+PHASE_NOTE = ("α_c: o from the jam probability of fresh configurations, π(α_c) = p/(1+p); □ from the zero of the drift "
+              "of F in the dynamics; ▼ the cell slips at every α ≤ 1, ▲ it sticks at every α of the grid. "
+              "Slipping below the line, sticking above.")
 
 
-def figure_traces(report, rows, plt):
-    fig, axes = plt.subplots(1, len(rows), figsize=(5.5 * len(rows), 3.8))
-    for ax, (point, s, d) in zip(np.atleast_1d(axes), rows):
+def claim_phases(report, brows, rrows, trows):
+    plt = report.plt
+    A = scan_cells(brows, "lattice.b")
+    R = scan_cells(rrows, "piston.p")
+    bs, ps = sorted({b for b, _ in A}), sorted({p for _, p in A})
+    rps, rcs = sorted({p for p, _ in R}), sorted({r for _, r in R})
+    alpha_min = float(next(iter(A.values()))["alphas"][0])
+    spec = specs.spec_dict(brows[0][0].spec)
+    L, Rc0 = spec["lattice"]["L"], spec["arching"]["R_c"]
+    b0 = min(bs, key=lambda b: abs(b - 0.75))
+    p0 = max(ps)
+    # P5: alpha_c falls with b at every p; the smallest b slips
+    by_b = {p: [alpha_c_of(A[(b, p)]) for b in bs] for p in ps}
+    ok_b = {p: monotone(by_b[p], -1) and by_b[p][0][0] > by_b[p][-1][0] for p in ps}
+    slope_b = slope_of(bs, [A[(b, p0)] for b in bs])
+    word = "holds" if all(ok_b.values()) else ("holds only where p = " + ", ".join(f"{p:g}" for p in ps if ok_b[p])
+                                               if any(ok_b.values()) else "contradicted")
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    draw_alpha_c(ax, bs, [(f"p = {p:g}", [A[(b, p)] for b in bs]) for p in ps], alpha_min, "$b = H / 2L$")
+    ax.set_title(f"L = {L:g}, R_c = {Rc0:g}", fontsize=9)
+    for point, s, d in trows:
         t, F = d["traces/t"], d["traces/F"]
-        for r in range(F.shape[0]):
-            ax.plot(t[r], F[r], lw=0.6)
-        ax.set_title(f"α = {value_of(point, 'piston.alpha'):g}: {s['phase']} (π = {pm(s['pi'], s['pi_err'])})", fontsize=9)
-        ax.set_xlabel("$t$ ($dt$)")
-        ax.set_ylabel("$F$ ($dF$)")
-    report.save(fig, "F_t")
+        ax2.plot(t[0], F[0], lw=0.7, label=f"α = {value_of(point, 'piston.alpha'):g}: {s['phase']}")
+    ax2.set_xlabel("$t$ ($dt$)")
+    ax2.set_ylabel("$F$ ($dF$)")
+    ax2.set_yscale("symlog", linthresh=10)
+    ax2.legend(fontsize=7)
+    tspec = specs.spec_dict(trows[0][0].spec)
+    ax2.set_title(f"F(t), b = {tspec['lattice']['b']:g}, p = {tspec['piston']['p']:g}", fontsize=9)
+    figure = report.save(fig, "P5_phases_b")
+    cells = [[f"{b:g}"] + [phase_cell(alpha_c_of(A[(b, p)]), alpha_min) for p in ps] for b in bs]
+    report.add(Claim(
+        "P5", "For small aspect ratio b or small jamming ability α of the walls the piston keeps slipping "
+        "(F keeps returning to zero); for large b and α it sticks (F grows).",
+        "§3 (Stick-slip motion), paragraph on the two phases", "Slipping for small b or α, sticking for large",
+        f"dα_c/db at p = {p0:g}", *slope_b, None, word, ["scan_b_p", "traces"], figure,
+        f"Left: the critical jamming ability α_c against b at each p ({PHASE_NOTE}) Right: one run's F(t) at "
+        "α below and above α_c (symmetric-log axis): F returns to 0 again and again in the slipping phase and "
+        "grows in the sticking one.",
+        f"Campaign `scan_b_p` (L = {L:g}, R_c = {Rc0:g}, α on [{alpha_min:g}, 1]). Cells below α_c slip and cells "
+        "above stick by the definition of α_c, so the statement is that α_c falls as b grows and that small b "
+        f"slips at every α: checked at each p (no rise beyond {SIGMAS:g} total errors; systematic error of α_c: "
+        "the difference between its two estimators). The decisive value is the slope of α_c against b at "
+        f"p = {p0:g} (weighted line; systematic: the same slope of the drift's zeros).\n\n"
+        + table(["b"] + [f"p = {p:g}" for p in ps], cells)))
+    # P6: the critical curves alpha_c(p) and alpha_c(R_c) at fixed b
+    exists_p = [np.isfinite(alpha_c_of(A[(b0, p)])[0]) for p in ps]
+    exists_r = {p: [np.isfinite(alpha_c_of(R[(p, r)])[0]) for r in rcs] for p in rps}
+    two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
+           for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))]
+    everywhere = all(exists_p) and all(all(v) for v in exists_r.values())
+    slipping = {p: [alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs] for p in rps}
+    beyond = ("at the other R_c the cell slips at every α ≤ 1" if all(s or e for p in rps for s, e in
+                                                                   zip(slipping[p], exists_r[p]))
+              else "elsewhere no crossing of p/(1+p) inside the grid")
+    word = "holds" if everywhere else "holds only where " + "; ".join(
+        [f"p = {p:g}: R_c = {ranges(rcs, exists_r[p])}" for p in rps if any(exists_r[p])]) + f" (b = {b0:g}; {beyond})"
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    draw_alpha_c(ax, ps, [(f"b = {b0:g}", [A[(b0, p)] for p in ps])], alpha_min, "$p$")
+    draw_alpha_c(ax2, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
+    ax.set_title(f"b = {b0:g}, R_c = {Rc0:g}", fontsize=9)
+    ax2.set_title(f"b = {b0:g}", fontsize=9)
+    figure = report.save(fig, "P6_critical_curves")
+    c0 = A[(b0, p0)]
+    rcells = [[f"{r:g}"] + [phase_cell(alpha_c_of(R[(p, r)]), alpha_min) for p in rps] for r in rcs]
+    report.add(Claim(
+        "P6", "At fixed b, critical curves α_c(p) and α_c(R_c) separate the slipping phase from the sticking one.",
+        "§3 (Stick-slip motion), paragraph on the two phases", "Critical curves α_c(p), α_c(R_c) at fixed b",
+        f"α_c at b = {b0:g}, p = {p0:g}, R_c = {Rc0:g}", *alpha_c_of(c0), None, word, ["scan_b_p", "scan_rc"], figure,
+        f"The critical curves at b = {b0:g}: α_c against p (left) and against R_c at three p (right). {PHASE_NOTE}",
+        f"Campaigns `scan_b_p` and `scan_rc` (L = {L:g}). A critical curve exists where π crosses p/(1+p) inside "
+        f"α ≤ 1; that it separates the phases is checked by the second estimator, the zero of the drift of F in the "
+        f"dynamics: the two agree within {SIGMAS:g} total errors at {sum(two)} of {len(two)} cells. The decisive "
+        "value is α_c of the shipped cell from π (systematic error: the distance to the drift's zero).\n\n"
+        f"α_c against R_c (b = {b0:g}):\n\n" + table(["R_c"] + [f"p = {p:g}" for p in rps], rcells)))
+    # B4: alpha_c rises with p
+    ok_p = {b: monotone([alpha_c_of(A[(b, p)]) for p in ps], +1) for b in bs}
+    slope_p = slope_of(ps, [A[(b0, p)] for p in ps])
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    draw_alpha_c(ax, ps, [(f"b = {b:g}", [A[(b, p)] for p in ps]) for b in bs], alpha_min, "$p$")
+    figure = report.save(fig, "B4_alpha_c_p")
+    report.add(Claim(
+        "B4", None, "none: §3 names the curves α_c(p), not their direction", "α_c rises with p",
+        f"dα_c/dp at b = {b0:g}", *slope_p, None,
+        "holds" if all(ok_p.values()) else "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b]),
+        ["scan_b_p"], figure, f"α_c against p at every b. {PHASE_NOTE}",
+        f"α_c non-decreasing in p within {SIGMAS:g} total errors at each b (cells that slip or stick everywhere "
+        "order as ±∞); the decisive value is the slope at b = 0.75 (systematic: the same slope of the drift's zeros)."))
+    # B5: alpha_c rises with R_c, and a critical point at every R_c?
+    ok_r = {p: monotone([alpha_c_of(R[(p, r)]) for r in rcs], +1) for p in rps}
+    slopes = {p: slope_of(rcs, [R[(p, r)] for r in rcs]) for p in rps}
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    draw_alpha_c(ax, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
+    for p in rps:
+        pts = [(r, alpha_c_of(R[(p, r)])[0]) for r in rcs if np.isfinite(alpha_c_of(R[(p, r)])[0])]
+        if len(pts) >= 3 and np.isfinite(slopes[p][0]):
+            x = np.array([r for r, _ in pts])
+            y = np.array([a for _, a in pts])
+            w = np.array([1 / alpha_c_of(R[(p, r)])[1] ** 2 for r in x])
+            c = np.sum(w * (y - slopes[p][0] * x)) / w.sum()
+            ax.plot(x, c + slopes[p][0] * x, ":", color="0.4", lw=0.8)
+    figure = report.save(fig, "B5_alpha_c_Rc")
+    report.add(Claim(
+        "B5", None, "none: §3 names the curves α_c(R_c), not their direction or extent",
+        "α_c rises with R_c", f"dα_c/dR_c at p = {max(rps):g}, b = {b0:g}", *slopes[max(rps)], None,
+        "holds" if all(ok_r.values()) else "holds only where p = " + ", ".join(f"{p:g}" for p in rps if ok_r[p]),
+        ["scan_rc"], figure, f"α_c against R_c at b = {b0:g} for each p, with the weighted straight lines "
+        f"(dotted) whose slopes are quoted. {PHASE_NOTE}",
+        "Slopes (where at least three R_c have a critical point): " + "; ".join(
+            f"p = {p:g}: {pm2(*slopes[p])}" for p in rps) + ". Where the cell slips at every α ≤ 1 (P6: "
+        + ("; ".join(f"p = {p:g}, R_c = {ranges(rcs, [alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs])}"
+                     for p in rps if any(alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs)) or "nowhere")
+        + ") the critical line has left the range α ≤ 1."))
+
+
+# ---------------------------------------------------------------- the critical laws: P7, P8, P9
+
+def corrected_exponent(d, y, err, side):
+    """The exponent of the leading singular term with its first correction fitted
+    too (docs/model.md section 6.2, the two-state chain's forms): below alpha_c
+    <tau> = a + C d^-x, above <s> = C d^y (1 + k d). Weighted least squares,
+    linear in the amplitudes at each exponent, the exponent by a scan of chi^2;
+    its error from chi^2_min + 1 (scaled by chi^2/dof when above 1). NaN with
+    fewer than 4 points."""
+    if d.size < 4:
+        return np.nan, np.nan
+    grid = np.arange(0.2, 3.0005, 0.001)
+    chi = np.empty(grid.size)
+    w = 1 / err
+    for k, e in enumerate(grid):
+        basis = np.stack([np.ones(d.size), d ** -e] if side < 0 else [d ** e, d ** (e + 1)], axis=1) * w[:, None]
+        coef = np.linalg.lstsq(basis, y * w, rcond=None)[0]
+        chi[k] = float(np.sum((basis @ coef - y * w) ** 2))
+    best = int(np.argmin(chi))
+    if best in (0, grid.size - 1):
+        return np.nan, np.nan
+    scale = max(1.0, chi[best] / (d.size - 3))
+    inside = grid[chi <= chi[best] + scale]
+    return float(grid[best]), float(0.5 * (inside.max() - inside.min()))
+
+
+def near(rec, a_c, side, window, name):
+    alphas = np.asarray(rec["alphas"], dtype=float)
+    y, err = np.asarray(rec[name], dtype=float), np.asarray(rec[f"{name}_err"], dtype=float)
+    dist = side * (alphas - a_c)
+    keep = np.isfinite(alphas) & (dist > 0) & (dist <= window) & np.isfinite(y) & np.isfinite(err) & (err > 0) & (y > 0)
+    return dist[keep], y[keep], err[keep]
+
+
+def corrected_at_drift_zero(rec, name, side, window=0.1):
+    """(x, err) of the corrected fit at the drift's alpha_c, err adding the shift
+    when alpha_c moves by its error."""
+    a_c, a_err = float(rec["alpha_c_dynamics"]), float(rec["alpha_c_dynamics_err"])
+    x, err = corrected_exponent(*near(rec, a_c, side, window, name), side)
+    moved = [corrected_exponent(*near(rec, a_c + s * a_err, side, window, name), side)[0] for s in (1, -1)]
+    return x, (math.hypot(err, 0.5 * abs(moved[0] - moved[1])) if np.all(np.isfinite(moved)) else err)
+
+
+def law_of(rec, name, side):
+    """The exponent in the limit alpha -> alpha_c: the window exponents
+    extrapolated to zero width, e(w) = e_0 + c w (nested samples); syst adds
+    the correction form and the distance to the corrected fit in quadrature.
+    Returns (value, stat, syst), the window exponents and the corrected fit."""
+    windows = window_exponents(rec, name, side)
+    e0, stat, form, *_ = extrapolate([1 / w for w, _, _ in windows], [e for _, e, _ in windows],
+                                    [err for _, _, err in windows], nested=True)
+    corrected = corrected_at_drift_zero(rec, name, side)
+    syst = math.hypot(np.nan_to_num(form), np.nan_to_num(corrected[0] - e0))
+    return (e0, stat, syst), windows, corrected
+
+
+def window_exponents(rec, name, side):
+    """The plain log-log exponents on the windows 0.1 .. 0.01 at the drift's alpha_c."""
+    from sam_cli.experiments.stickslip import WINDOWS, critical_exponent
+
+    a_c, a_err = float(rec["alpha_c_dynamics"]), float(rec["alpha_c_dynamics_err"])
+    alphas = np.asarray(rec["alphas"], dtype=float)
+    ok = np.isfinite(alphas)
+    y, err = np.asarray(rec[name], dtype=float)[ok], np.asarray(rec[f"{name}_err"], dtype=float)[ok]
+    out, seen = [], None
+    for w in WINDOWS:  # a window with the same points as the one before it is the same measurement: once
+        points = int(np.sum((side * (alphas[ok] - a_c) > 0) & (side * (alphas[ok] - a_c) <= w) & (y > 0)))
+        if points != seen:
+            out.append((w, *critical_exponent(alphas[ok], y, err, a_c, a_err, side, w)))
+        seen = points
+    return out
+
+
+def combine(cells, label, shown):
+    """One verdict from the cells' verdicts: the common one, or where it holds, or what is undecided
+    (with the reason of the cell `shown` where none decides)."""
+    words = {k: verdict_word(v) for k, v in cells.items()}
+    if all(w == "undecided" for w in words.values()):
+        return f"undecided at every cell; at {label(shown)}{cells[shown].removeprefix('undecided')}"
+    held = {k for k, w in words.items() if w.startswith("holds")}
+    if len(held) == len(cells):
+        return "holds asymptotically" if "holds asymptotically" in words.values() else "holds"
+    if all(w == "contradicted" for w in words.values()):
+        return "contradicted"
+    if "undecided" not in words.values():
+        return "holds only where " + ", ".join(label(k) for k in cells if k in held)
+    groups = {}
+    for k, w in words.items():
+        groups.setdefault(w, []).append(label(k))
+    return "undecided: " + "; ".join(f"{w} at {', '.join(ks)}" for w, ks in groups.items())
+
+
+def cell_label(key):
+    return f"(b = {key[0]:g}, p = {key[1]:g})"
+
+
+def claim_critical(report, crows):
+    plt = report.plt
+    from sam_cli.experiments.stickslip import two_state_free_slope, two_state_tau
+
+    C = scan_cells(crows, "lattice.b")
+    C = {k: v for k, v in C.items() if np.isfinite(float(v["alpha_c_dynamics"])) and np.isfinite(float(v["alpha_c"]))}
+    spec = specs.spec_dict(crows[0][0].spec)
+    L, Rc0, steps = spec["lattice"]["L"], spec["arching"]["R_c"], spec["piston"]["steps"]
+    dt, dF = spec["piston"]["dt"], spec["piston"]["dF"]
+    shipped = min(C, key=lambda k: (abs(k[0] - 0.75), -k[1]))
+    # P7: P(tau) ~ tau^-3/2, its exponent from tau_min upwards, extrapolated in 1/tau_min
+    p7, rows7 = {}, []
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for key, rec in sorted(C.items()):
+        tmin = np.asarray(rec["tau_min_grid"], dtype=float)
+        x, xe = np.asarray(rec["tau_exponent_by_min"], dtype=float), np.asarray(rec["tau_exponent_by_min_err"], dtype=float)
+        use = tmin >= 5  # below 5 dt the lattice's first steps dominate
+        limit = extrapolate(tmin[use], x[use], xe[use], nested=True)
+        p7[key] = (limit, asymptotic_verdict(list(zip(x[use], xe[use])), limit[:3], 1.5, "longer runs, larger τ_min"))
+        rows7.append([cell_label(key), f"{float(rec['tau_alpha']):.3f}", f"{float(rec['alpha_c_dynamics']) - float(rec['tau_alpha']):+.4f}",
+                      ", ".join(f"{t:g}: {pm(a, b)}" for t, a, b in zip(tmin, x, xe)), pm(float(rec["tau_star"]), float(rec["tau_star_err"])),
+                      pm2(*limit[:3]), p7[key][1]])
+        counts, edges = np.asarray(rec["tau_hist/counts"], dtype=float), np.asarray(rec["tau_hist/edges"], dtype=float)
+        dens = counts / (max(counts.sum(), 1) * np.diff(edges))
+        mid = np.sqrt(edges[:-1] * edges[1:])
+        line = ax.plot(mid[dens > 0], dens[dens > 0], "o", ms=2.5, mfc="none", label=f"{cell_label(key)}, α = {float(rec['tau_alpha']):.2f}")[0]
+        ax2.errorbar(1 / tmin[use], x[use], yerr=xe[use], fmt="o-", ms=3, capsize=2, color=line.get_color(),
+                     label=cell_label(key))
+        ax2.errorbar([0], [limit[0]], yerr=[total(*limit[1:3])], fmt="s", color=line.get_color(), capsize=3)
+    g = np.geomspace(1, 1e5, 20)
+    ax.plot(g, 0.5 * g ** -1.5, "k--", lw=0.8, label=r"$\tau^{-3/2}$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"return time $\tau$ ($dt$)")
+    ax.set_ylabel(r"$P(\tau)$")
+    ax.legend(fontsize=6)
+    ax2.axhline(1.5, color="k", ls="--", lw=0.8, label="3/2")
+    ax2.set_xlabel(r"$1 / \tau_{min}$ (fit on $[\tau_{min}, \tau_{fit,max}]$ with a cutoff; $\tau_{min} \geq 5$)")
+    ax2.set_ylabel(r"exponent of $P(\tau)$")
+    ax2.legend(fontsize=6)
+    figure = report.save(fig, "P7_P_tau")
+    (v, s, y, *_), _ = p7[shipped]
+    report.add(Claim(
+        "P7", "Just below the critical point the return times τ of F to zero are distributed as a power law of "
+        "exponent 3/2, that of a random walk's first returns.", "§3 (Stick-slip motion), last paragraph",
+        "P(τ) ~ τ^-3/2 just below α_c", f"exponent of P(τ) at τ_min → ∞, {cell_label(shipped)}", v, s, y, 1.5,
+        combine({k: p7[k][1] for k in p7}, cell_label, shipped), ["critical"], figure,
+        "Left: P(τ) at the grid α just below α_c of each cell, with τ^-3/2 (dashed). Right: the exponent of the "
+        "cutoff fit P(τ) ~ τ^-x e^(-τ/τ*) on [τ_min, τ_fit,max] against 1/τ_min, and its extrapolation to "
+        "long τ (squares).",
+        f"Campaign `critical` (L = {L:g}, R_c = {Rc0:g}, 16 runs of {steps} steps per α). The law is about long "
+        "return times: a random walk's first-return distribution is τ^-3/2 (1 + O(1/τ)), and below α_c the "
+        "walk's drift cuts it off at τ*. The fit has the cutoff; its exponent is measured from τ_min = 5 to 50 "
+        "and extrapolated as x(τ_min) = x_∞ + c/τ_min (nested samples). The systematic error is the correction "
+        "form's. The verdict needs every cell.\n\n"
+        + table(["cell", "α", "α_c - α", "x by τ_min", "τ*", "x_∞ ± stat ± syst", "verdict"], rows7)))
+    # P8, P9: <tau> ~ (alpha_c - alpha)^-1, <s> ~ (alpha - alpha_c)
+    for ident, name, side, paper, title, symbol, ylabel, plain in (
+            ("P8", "tau_mean_censored", -1, "As α approaches α_c from below, the mean return time diverges like "
+             "1/(α_c - α).", "<τ> ~ 1/(α_c - α)", "x", r"$\langle\tau\rangle$ ($dt$)", "<τ>"),
+            ("P9", "slope_free", +1, "Above α_c the mean slope s = F/t of the sticking phase vanishes like "
+             "α - α_c.", "<s> ~ α - α_c above α_c", "y", r"$\langle s\rangle$", "<s>")):
+        laws, rows, fig = {}, [], plt.figure(figsize=(11, 4))
+        ax, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+        for key, rec in sorted(C.items()):
+            limit, windows, corrected = law_of(rec, name, side)
+            laws[key] = asymptotic_verdict([(e, err) for _, e, err in windows], limit, 1.0,
+                                           "more refined points nearer α_c, longer runs")
+            rows.append([cell_label(key), pm(float(rec["alpha_c_dynamics"]), float(rec["alpha_c_dynamics_err"])),
+                         f"{float(rec['alpha_c']) - float(rec['alpha_c_dynamics']):+.4f}",
+                         ", ".join(f"{w:g}: {pm(e, err)}" for w, e, err in windows), pm(*corrected), pm2(*limit),
+                         laws[key]])
+            a_c = float(rec["alpha_c_dynamics"])
+            dist, y, err = near(rec, a_c, side, 0.2, name)
+            line = ax.errorbar(dist, y, yerr=err, fmt="o", ms=3, capsize=1.5, label=cell_label(key))[0]
+            alphas = np.asarray(rec["alphas"], dtype=float)
+            order = np.argsort(alphas)
+            pi = np.asarray(rec["pi"], dtype=float)[order]
+            dd = side * (alphas[order] - a_c)
+            model = (two_state_tau(pi, key[1], dt) if side < 0 else two_state_free_slope(pi, key[1], dt, dF))
+            show = (dd > 0) & (dd <= 0.2) & np.isfinite(model) & (model > 0)
+            ax.plot(dd[show], model[show], "-", lw=0.8, color=line.get_color())
+            ws = [w for w, e, _ in windows if np.isfinite(e)]
+            ax2.errorbar(ws, [e for _, e, _ in windows if np.isfinite(e)],
+                         yerr=[err for _, e, err in windows if np.isfinite(e)], fmt="o-", ms=3, capsize=2,
+                         color=line.get_color(), label=cell_label(key))
+            ax2.errorbar([0.004], [limit[0]], yerr=[total(*limit[1:])], fmt="s", color=line.get_color(), capsize=3)
+            ax2.errorbar([0.0035], [corrected[0]], yerr=[corrected[1]], fmt="D", mfc="none", color=line.get_color(),
+                         capsize=2)
+        g = np.geomspace(1e-3, 0.2, 10)
+        rec = C[shipped]
+        ref_y = near(rec, float(rec["alpha_c_dynamics"]), side, 0.2, name)
+        if ref_y[0].size:
+            k = int(np.argmax(ref_y[0]))
+            ax.plot(g, ref_y[1][k] * (g / ref_y[0][k]) ** side, "k--", lw=0.8,
+                    label=r"$1/(\alpha_c-\alpha)$" if side < 0 else r"$\alpha-\alpha_c$")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(r"$|\alpha - \alpha_c|$ ($\alpha_c$: the drift's zero)")
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=6)
+        ax2.axhline(1.0, color="k", ls="--", lw=0.8, label="the paper: 1")
+        ax2.set_xscale("log")
+        ax2.set_xlabel(r"window: points within this of $\alpha_c$ (squares: $w \to 0$; diamonds: corrected fit)")
+        ax2.set_ylabel(f"exponent {symbol}")
+        ax2.legend(fontsize=6)
+        figure = report.save(fig, f"{ident}_{'tau_mean' if side < 0 else 'slope'}")
+        report.add(Claim(
+            ident, paper, "§3 (Stick-slip motion), last paragraph", title,
+            f"{symbol} extrapolated to a zero window, {cell_label(shipped)}", *law_of(C[shipped], name, side)[0], 1.0,
+            combine(laws, cell_label, shipped), ["critical"], figure,
+            f"Left: {plain} against the distance to α_c for each cell (points: the runs, refined ones included; "
+            "lines: the two-state chain's prediction from the measured π(α), docs/model.md section 6.1; dashed: the "
+            "paper's law). Right: the plain log-log exponent on the points within each window of α_c; at the "
+            "left edge the extrapolation to a zero window (squares, total error) and the corrected fit (diamonds).",
+            "Campaign `critical`. α_c is the zero of the drift of F, where <τ> diverges and <s> starts: the "
+            "dynamics' own critical point (the static estimate from π differs by the amount in the table; it "
+            "locates where fresh configurations jam, not where the walk of F turns). A plain log-log fit on a "
+            "window of width w measures the local exponent at a distance ~ w, which for the two-state chain is "
+            "below 1 by an amount linear in w (docs/model.md section 6.2): the exponents on the windows 0.1, 0.05, "
+            "0.02 and 0.01 (each with α_c's error propagated) are extrapolated to w → 0 as e(w) = e_0 + c w "
+            "(nested samples). The systematic error adds in quadrature the correction form (c₂ w²) and the "
+            "distance to a second way to the limit: a fit of the chain's form with its first correction, "
+            + ("<τ> = a + C (α_c - α)^-x" if side < 0 else "<s> = C (α - α_c)^y (1 + k (α - α_c))")
+            + ", on the window 0.1. The verdict needs every cell.\n\n"
+            + table(["cell", "α_c (drift)", "α_c(π) - α_c(drift)", f"plain {symbol} by window",
+                     f"{symbol} corrected fit", f"{symbol} at w → 0 ± stat ± syst", "verdict"], rows)))
 
 
 # ---------------------------------------------------------------- the report
 
-def write_report(report, path, quick, seconds, computed, threads, plans):
+def summary_table(records, docs=""):
+    """The summary: one row per statement from the JSON records, paper first."""
+    def rows(paper):
+        out = []
+        for r in records:
+            if (r["paper_statement"] is not None) != paper:
+                continue
+            value = r["shown"] or pm2(*(np.nan if r[k] is None else r[k] for k in ("value", "stat_err", "syst_err")))
+            where = r["paper_location"].split(" (")[0] if paper else "—"
+            out.append([r["id"], r["title"], where, r["quantity"], value,
+                        "—" if r["reference_value"] is None else f"{r['reference_value']:g}", f"**{r['verdict_detail']}**",
+                        f"[{r['figure']}]({docs}paper-claims/{r['figure']}.png)"])
+        return out
+
+    header = ["#", "statement", "where", "decisive quantity", "value ± stat ± syst", "law", "verdict", "figure"]
+    return ("The paper's statements:\n\n" + table(header, rows(True)) + "\n\nBeyond the paper (the project's own "
+            "checks, judged the same way):\n\n" + table(header, rows(False)))
+
+
+def write_report(report, out, quick, seconds, computed, threads, plans):
+    records = []
+    for c in report.claims:
+        rec = c.record()
+        rec.update(title=c.title, figure=c.figure, shown=c.shown)
+        records.append(rec)
+    paper = [c for c in report.claims if c.paper_statement is not None]
+    beyond = [c for c in report.claims if c.paper_statement is None]
+    counts = {}
+    for c in report.claims:
+        counts.setdefault(c.word(), []).append(c.id)
     head = f"""# Which of the paper's statements the model reproduces
 
 Written by `python benchmarks/paper_claims.py{' --quick' if quick else ''}` (sam {__version__},
-{datetime.date.today().isoformat()}). The campaigns took {computed / 60:.1f} min of computation on {threads}
-threads (the sum of their points' wall times, as their files record them); this run of the script
-took {seconds:.0f} s (it reads the points already done instead of running them again).
+{datetime.date.today().isoformat()}) with `docs/paper-claims.json`, the same numbers as data. The
+campaigns took {computed / 60:.1f} min of computation on {threads} threads (the sum of their points' wall
+times, as their files record them); this run of the script took {seconds / 60:.1f} min (points already
+done are read, not run again).
 {'**A --quick report: reduced campaigns, not the measurement of record.**' if quick else ''}
 Every number comes from the campaigns of `configs/paper/` ({', '.join(f'`{p.source.name}`' for p in plans)});
 their results files, each with its resolved spec and provenance, are under
-`{'OUT/results' if quick else 'results/paper'}/`. The statements are those of Claudin & Bouchaud's
-scalar arching model (docs/model.md describes the model as `sam` simulates it).
+`{'OUT/results' if quick else 'results/paper'}/`. The paper is {PAPER} (its sections are cited as §1
+Introduction, §2 The SAM, §3 Stick-slip motion); docs/model.md describes the model as `sam` simulates it.
 
-How the verdicts are made, fixed before looking at the numbers:
-- A measured value agrees with the paper's when it lies within {AGREE:g} standard errors of it.
-  "holds" means it agrees in every case measured, "holds only where ..." names the cases where it
-  does, "does not hold" means it agrees in none. The fit ranges are those stated in each section;
-  none was moved after seeing a result.
-- "About 20 %" is read as 20 % ± 2 % (the value itself, whose errors are ~0.1 %).
-- A critical exponent (claims 7 to 9) is the same at every (b, p) if the paper is right: where the
-  cases agree with one another, the verdict is on their weighted mean; otherwise case by case.
-- Tails (claim 2) are tested the Clauset, Shalizi and Newman way on each point's binned counts: the
-  lower end of the power-law window by the KS distance, and Vuong's likelihood-ratio test of that
-  power law against an exponential on the same window. `sam` extends its own fitters
-  (`sam_cli.estimators.compare_tails`, and the discrete truncated fit of τ) rather than depend on
-  the `powerlaw` package: that package needs the raw samples, while `sam` accumulates w(i, H) in
-  histograms inside the kernel's pass (keeping every bottom weight would cost memory and time for
-  nothing else); its discrete fits have no upper cutoff, which the finite runs of the piston need;
-  and it would add scipy and mpmath to the dependencies fixed by the users. The same estimators
-  are unit-tested on samples of known laws (tests/test_estimators.py).
+{RULES}
 
 ## Summary
 
 """
-    summary = table(["#", "statement", "quantity", "parameters", "value", "verdict", "figure"], report.rows)
-    kinds = {"holds": [], "holds only": [], "does not hold": []}
-    for row in report.rows:
-        said = row[5].strip("*")
-        kinds["holds only" if said.startswith("holds only") else "holds" if said == "holds" else "does not hold"].append(row[0])
-    summary += ("\n\nIn short: " + "; ".join(f"{name}: {', '.join(map(str, numbers))}" for name, numbers in kinds.items()
-                                            if numbers) + ".")
-    text = head + summary + "\n\n## The claims in detail\n\n" + "\n".join(report.sections) + "\n## Figures\n\n" + "\n".join(
-        f"![{p.stem}](paper-claims/{p.name})" for p in sorted(report.figures.glob("*.png"))) + "\n"
-    store.atomic_text(path, text)
-    return summary
+    summary = summary_table(records)
+    short = "; ".join(f"{w}: {', '.join(counts[w])}" for w in VERDICTS if w in counts)
+    unlike = [c for c in report.claims if c.word() not in ("holds", "holds asymptotically")]
+    parts = [head, summary, f"\n\nIn short: {short}.\n\n## Where the model and the paper do not (yet) agree\n\n"
+             + "\n".join(f"- **{c.id}** ({c.title}): {c.verdict}; {c.quantity} = "
+                         f"{c.shown or pm2(c.value, c.stat_err, c.syst_err)}"
+                         + ("" if c.reference_value is None else f" against the law's {c.reference_value:g}") + "."
+                         for c in unlike) + "\n"]
+    for title, claims in (("The paper's statements", paper), ("Beyond the paper", beyond)):
+        parts.append(f"\n## {title}\n")
+        for c in claims:
+            said = (f"**The paper** ({c.paper_location}): {c.paper_statement}\n\n" if c.paper_statement else
+                    f"**Not a statement of the paper** ({c.paper_location}).\n\n")
+            value = c.shown or pm2(c.value, c.stat_err, c.syst_err)
+            law = "" if c.reference_value is None else f" (the law: {c.reference_value:g})"
+            parts.append(f"\n### {c.id}. {c.title}\n\n{said}**Measured**: {c.details}\n\n"
+                         f"![{c.id}](paper-claims/{c.figure}.png)\n\n*Figure {c.id}.* {c.caption}\n\n"
+                         f"**Verdict: {c.verdict}.** {c.quantity}: {value}{law}.\n")
+    parts.append("\n## Appendix: the long tables\n\n" + "\n\n".join(c.appendix for c in report.claims if c.appendix)
+                 + "\n")
+    store.atomic_text(out / "paper-claims.md", "".join(parts))
+    store.atomic_text(out / "paper-claims.json", json.dumps(records, indent=1, ensure_ascii=False) + "\n")
+    return records
 
 
-def update_readme(summary):
+def update_readme(records):
     readme = ROOT / "README.md"
     text = readme.read_text()
-    block = f"{README_BEGIN}\n{summary.replace('](paper-claims/', '](docs/paper-claims/')}\n{README_END}"
+    block = f"{README_BEGIN}\n{summary_table(records, 'docs/')}\n{README_END}"
     pattern = re.compile(re.escape(README_BEGIN) + ".*?" + re.escape(README_END), re.S)
     if not pattern.search(text):
         raise SystemExit(f"README.md has no block between {README_BEGIN!r} and {README_END!r}")
@@ -751,27 +1397,30 @@ def main(argv=None):
 
     plt = require_matplotlib()
     began = time.perf_counter()
-    plans = [prepare(name, args.quick, out) for name in CAMPAIGNS]
+    plans = {name: prepare(name, args.quick, out) for name in CAMPAIGNS}
     rows, computed = {}, 0.0
-    for plan in plans:
+    for name, plan in plans.items():
         print(f"campaign {plan.source.name}: {len(plan.points)} points", flush=True)
-        rows[plan.source.stem], seconds = run_campaign(plan)
+        rows[name], seconds = run_campaign(plan)
         computed += seconds
-    report = Report(out, out / "paper-claims")
-    at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plt)
-    claim_tail(report, at, Rcs, Ls, plt)
-    claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plt)
-    claim_delta(report, rows["sweep_L"], plt)
-    pts = claim_phases(report, rows["scan_b_p"], rows["scan_rc"], plt)
-    claim_critical(report, pts, rows["scan_b_p"], plt)
-    figures_of_fields(report, at, Rcs, plt)
-    figure_traces(report, rows["traces"], plt)
-    summary = write_report(report, out / "paper-claims.md", args.quick, time.perf_counter() - began, computed,
-                           api.set_threads(None), plans)
+    report = Report(out, out / "paper-claims", plt)
+    for old in report.figures.glob("*.png"):  # figures of an earlier layout must not linger
+        old.unlink()
+    at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plans["silo_rc_L"])
+    claim_tail(report, at, Rcs, Ls)
+    claim_perturb(report, rows["sweep_L"])
+    claim_delta(report, rows["sweep_L"])
+    claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
+    claim_critical(report, rows["critical"])
+    claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])
+    order = [f"P{k}" for k in range(1, 10)] + [f"B{k}" for k in range(1, 6)]
+    report.claims.sort(key=lambda c: order.index(c.id))
+    records = write_report(report, out, args.quick, time.perf_counter() - began, computed, api.set_threads(None),
+                           list(plans.values()))
     if not args.quick:
-        update_readme(summary)
-    print(f"wrote {out / 'paper-claims.md'} and {len(list(report.figures.glob('*.png')))} figures "
-          f"in {time.perf_counter() - began:.0f} s")
+        update_readme(records)
+    print(f"wrote {out / 'paper-claims.md'}, {out / 'paper-claims.json'} and "
+          f"{len(list(report.figures.glob('*.png')))} figures in {time.perf_counter() - began:.0f} s")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """The claims report (benchmarks/paper_claims.py): its --quick variant runs
-the real campaigns in a real process and writes every row and figure; the
-README's summary is the shipped report's."""
+the real campaigns in a real process and writes every statement, figure and
+JSON record; the README's summary is made from the shipped report's JSON."""
 
+import json
 import re
 import subprocess
 import sys
@@ -10,48 +11,68 @@ from pathlib import Path
 import pytest
 
 from sam_cli import store
+from sam_cli.formatting import with_error
 
 ROOT = Path(__file__).resolve().parents[1]
-CLAIMS = ["1", "2", "3a", "3b", "3c", "4", "5", "6a", "6b", "6c", "7", "8", "9"]
-FIGURES = ["network", "P_W", "P_w", "relstd", "janssen", "P_delta", "delta_vs_dRc", "F_t", "phase_diagram",
-           "critical", "P_tau_critical"]
-VERDICT = re.compile(r"^\*\*(holds|does not hold(: .+)?|holds only where .+)\*\*$")
+IDS = [f"P{k}" for k in range(1, 10)] + [f"B{k}" for k in range(1, 6)]
+FIGURES = ["P1_relstd", "P2_tail", "P3_delta_vs_dRc", "P4_P_delta", "P5_phases_b", "P6_critical_curves", "P7_P_tau",
+           "P8_tau_mean", "P9_slope", "B1_janssen", "B2_lambda_arching", "B3_lambda_qmodel", "B4_alpha_c_p",
+           "B5_alpha_c_Rc"]
+WORDS = ("holds", "holds asymptotically", "holds only where", "contradicted", "undecided")
+KEYS = {"id", "paper_statement", "paper_location", "quantity", "value", "stat_err", "syst_err", "reference_value",
+        "verdict", "campaigns"}
 
 
 def summary_rows(text):
     block = text.split("## Summary", 1)[1].split("\n## ", 1)[0]
-    return [line.split(" | ") for line in block.splitlines() if re.match(r"\| \d", line)]
+    return [line.split(" | ") for line in block.splitlines() if re.match(r"\| [PB]\d", line)]
+
+
+def check_records(records):
+    assert [r["id"] for r in records] == IDS
+    for r in records:
+        assert KEYS <= set(r), r["id"]
+        assert r["verdict"] in WORDS, r
+        assert r["verdict_detail"].startswith(r["verdict"]), r
+        assert (r["paper_statement"] is None) == r["id"].startswith("B"), r["id"]
+        assert r["paper_location"] and r["campaigns"], r["id"]
+    refs = {r["id"]: r["reference_value"] for r in records}
+    assert refs["P4"] == 1 and refs["P7"] == 1.5 and refs["P8"] == 1 and refs["P9"] == 1 and refs["B3"] == 2
 
 
 @pytest.mark.slow
-def test_quick_report_has_a_verdict_and_a_figure_for_every_claim(tmp_path):
+def test_quick_report_has_a_verdict_a_figure_and_a_record_for_every_statement(tmp_path):
     readme = (ROOT / "README.md").read_text()
     done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paper_claims.py"), "--quick", "--out", str(tmp_path)],
                           capture_output=True, text=True, cwd=tmp_path, timeout=900)
     assert done.returncode == 0, done.stderr[-3000:]
     text = (tmp_path / "paper-claims.md").read_text()
     rows = summary_rows(text)
-    assert [r[0].strip("| ") for r in rows] == CLAIMS
+    assert [r[0].strip("| ") for r in rows] == IDS
     for row in rows:
-        assert VERDICT.search(row[5]), row
+        assert row[6].strip("*").startswith(WORDS), row
     for name in FIGURES:
         assert (tmp_path / "paper-claims" / f"{name}.png").stat().st_size > 1000, name
-    # the numbers are the campaigns' own: claim 1's cells are the points' W_relstd
+        assert f"(paper-claims/{name}.png)" in text
+    check_records(json.loads((tmp_path / "paper-claims.json").read_text()))
+    # the numbers are the campaigns' own: P1's appendix cells are the points' W_relstd
     _, summary, _ = store.read_results(tmp_path / "results" / "silo_rc_L" / "point-000.h5")
-    assert f"{summary['W_relstd']:.4f} ± {summary['W_relstd_err']:.4f}" in text
+    assert " ± ".join(with_error(summary["W_relstd"], summary["W_relstd_err"])) in text
     assert "A --quick report" in text
     assert (ROOT / "README.md").read_text() == readme  # --quick leaves the README alone
 
 
-def test_readme_summary_is_the_shipped_report():
+def test_readme_summary_is_made_from_the_shipped_records():
     sys.path.insert(0, str(ROOT))
-    from benchmarks.paper_claims import README_BEGIN, README_END
+    from benchmarks.paper_claims import README_BEGIN, README_END, summary_table
 
+    records = json.loads((ROOT / "docs" / "paper-claims.json").read_text())
+    check_records(records)
     readme = (ROOT / "README.md").read_text()
     block = readme.split(README_BEGIN, 1)[1].split(README_END, 1)[0].strip()
+    assert block == summary_table(records, "docs/").strip()
     report = (ROOT / "docs" / "paper-claims.md").read_text()
-    table = report.split("## Summary", 1)[1].split("\n## ", 1)[0].strip()
-    assert block == table.replace("](paper-claims/", "](docs/paper-claims/")
+    assert summary_table(records) in report
     assert "A --quick report" not in report
     for link in re.findall(r"\]\((docs/paper-claims/[^)]+)\)", block):
         assert (ROOT / link).is_file(), link
