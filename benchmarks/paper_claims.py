@@ -1,7 +1,7 @@
 """Which of the paper's statements the model reproduces: docs/paper-claims.md
 and docs/paper-claims.json.
 
-    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (about 35 min on 2 cores)
+    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (28 min on 2 cores from a fresh clone)
     python benchmarks/paper_claims.py --quick --out /tmp/claims   # fewer points and samples: a few minutes
 
 Each statement of Claudin & Bouchaud's paper is measured by the campaigns of
@@ -22,7 +22,7 @@ import math
 import re
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -70,9 +70,10 @@ README_BEGIN = "<!-- paper-claims summary: written by benchmarks/paper_claims.py
 README_END = "<!-- end of the paper-claims summary -->"
 PAPER = "Claudin & Bouchaud, the scalar arching model"
 
-RULES = f"""How the verdicts are made. These rules were written before the campaigns of this report ran and
-were not changed after seeing their numbers (they replace those of the earlier report, whose
-finite-distance verdicts a reader of the paper could not accept):
+RULES = f"""How the verdicts are made. These rules were written before the campaigns of this report ran
+(they replace those of the earlier report, whose finite-distance verdicts a reader of the paper
+could not accept); the three analysis details settled after a first look at the new campaigns are
+listed at the end, with why. No fit range, window or tolerance was moved.
 
 - Every value is quoted as value ± stat ± syst. The statistical error comes from the samples
   (jackknife over groups of silos or runs, or a fit's covariance); the systematic error is what an
@@ -105,7 +106,14 @@ finite-distance verdicts a reader of the paper could not accept):
   R > {SIGMAS:g} favours the power law, R < -{SIGMAS:g} the exponential. `sam` has its own fitters
   (`sam_cli.estimators`, unit-tested on samples of known laws) rather than the `powerlaw` package,
   which needs the raw samples (`sam` keeps w(i, H) as histograms) and would add scipy to the
-  dependencies the users fixed."""
+  dependencies the users fixed.
+- Settled after the first look: (1) for P8 and P9 the code first took a fit with one correction
+  term as the limit; it now follows the rule above (window exponents extrapolated to zero width)
+  and keeps that fit as the systematic check (the verdicts were "undecided" either way); (2) the
+  √(χ²/dof) scaling of a poor extrapolation's statistical error (the standard practice, added when
+  λ's extrapolations showed χ²/dof up to 10³); (3) α_c of the critical laws is the drift's zero
+  only: the static estimate from π is a different quantity (where fresh configurations jam), so its
+  distance is shown beside the exponents but not counted as their systematic error."""
 
 
 # ---------------------------------------------------------------- campaigns
@@ -275,7 +283,6 @@ class Claim:
     details: str
     appendix: str = ""
     shown: str = ""  # the value column of the summary where value ± stat ± syst needs words
-    extra: dict = field(default_factory=dict)
 
     def word(self):
         return verdict_word(self.verdict)
@@ -294,8 +301,8 @@ JSON_KEYS = ("id", "paper_statement", "paper_location", "quantity", "value", "st
 
 
 class Report:
-    def __init__(self, out, figures, plt):
-        self.out, self.figures, self.plt, self.claims = out, figures, plt, []
+    def __init__(self, figures, plt):
+        self.figures, self.plt, self.claims = figures, plt, []
 
     def add(self, claim):
         self.claims.append(claim)
@@ -795,7 +802,7 @@ def claim_perturb(report, rows):
         word = "holds only where L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds")
     else:
         word = "undecided: no correlation at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds") + \
-            "; |ρ| cannot be told from 0.1 at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "undecided") + \
+            "; ρ's size cannot be told from 0.1 at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "undecided") + \
             " (more silos there would decide)"
     last = per_L[-1]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
@@ -1167,6 +1174,19 @@ def combine(cells, label, shown):
     return "undecided: " + "; ".join(f"{w} at {', '.join(ks)}" for w, ks in groups.items())
 
 
+def censoring(rec, side, steps):
+    """The point nearest alpha_c on the law's side: its distance, <tau> and how many
+    mean return times a run holds (a run ends inside an excursion at most once)."""
+    dist, tau, _ = near(rec, float(rec["alpha_c_dynamics"]), -1, 0.1, "tau_mean_censored")
+    if side > 0:
+        dist = near(rec, float(rec["alpha_c_dynamics"]), +1, 0.1, "slope_free")[0]
+        return f"α - α_c = {dist.min():.4f}" if dist.size else "—"
+    if not dist.size:
+        return "—"
+    k = int(np.argmin(dist))
+    return f"α_c - α = {dist[k]:.4f}: <τ> = {tau[k]:.3g}, a run {steps / tau[k]:.3g} <τ> long"
+
+
 def cell_label(key):
     return f"(b = {key[0]:g}, p = {key[1]:g})"
 
@@ -1190,7 +1210,7 @@ def claim_critical(report, crows):
         use = tmin >= 5  # below 5 dt the lattice's first steps dominate
         limit = extrapolate(tmin[use], x[use], xe[use], nested=True)
         p7[key] = (limit, asymptotic_verdict(list(zip(x[use], xe[use])), limit[:3], 1.5, "longer runs, larger τ_min"))
-        rows7.append([cell_label(key), f"{float(rec['tau_alpha']):.3f}", f"{float(rec['alpha_c_dynamics']) - float(rec['tau_alpha']):+.4f}",
+        rows7.append([cell_label(key), f"{float(rec['tau_alpha']):.3f}", f"{float(rec['tau_fit_max']):g}", f"{float(rec['alpha_c_dynamics']) - float(rec['tau_alpha']):+.4f}",
                       ", ".join(f"{t:g}: {pm(a, b)}" for t, a, b in zip(tmin, x, xe)), pm(float(rec["tau_star"]), float(rec["tau_star_err"])),
                       pm2(*limit[:3]), p7[key][1]])
         counts, edges = np.asarray(rec["tau_hist/counts"], dtype=float), np.asarray(rec["tau_hist/edges"], dtype=float)
@@ -1226,7 +1246,7 @@ def claim_critical(report, crows):
         "walk's drift cuts it off at τ*. The fit has the cutoff; its exponent is measured from τ_min = 5 to 50 "
         "and extrapolated as x(τ_min) = x_∞ + c/τ_min (nested samples). The systematic error is the correction "
         "form's. The verdict needs every cell.\n\n"
-        + table(["cell", "α", "α_c - α", "x by τ_min", "τ*", "x_∞ ± stat ± syst", "verdict"], rows7)))
+        + table(["cell", "α", "τ_fit,max", "α_c - α", "x by τ_min", "τ*", "x_∞ ± stat ± syst", "verdict"], rows7)))
     # P8, P9: <tau> ~ (alpha_c - alpha)^-1, <s> ~ (alpha - alpha_c)
     for ident, name, side, paper, title, symbol, ylabel, plain in (
             ("P8", "tau_mean_censored", -1, "As α approaches α_c from below, the mean return time diverges like "
@@ -1239,8 +1259,9 @@ def claim_critical(report, crows):
             limit, windows, corrected = law_of(rec, name, side)
             laws[key] = asymptotic_verdict([(e, err) for _, e, err in windows], limit, 1.0,
                                            "more refined points nearer α_c, longer runs")
+            nearest = censoring(rec, side, steps)
             rows.append([cell_label(key), pm(float(rec["alpha_c_dynamics"]), float(rec["alpha_c_dynamics_err"])),
-                         f"{float(rec['alpha_c']) - float(rec['alpha_c_dynamics']):+.4f}",
+                         f"{float(rec['alpha_c']) - float(rec['alpha_c_dynamics']):+.4f}", nearest,
                          ", ".join(f"{w:g}: {pm(e, err)}" for w, e, err in windows), pm(*corrected), pm2(*limit),
                          laws[key]])
             a_c = float(rec["alpha_c_dynamics"])
@@ -1296,7 +1317,8 @@ def claim_critical(report, crows):
             "distance to a second way to the limit: a fit of the chain's form with its first correction, "
             + ("<τ> = a + C (α_c - α)^-x" if side < 0 else "<s> = C (α - α_c)^y (1 + k (α - α_c))")
             + ", on the window 0.1. The verdict needs every cell.\n\n"
-            + table(["cell", "α_c (drift)", "α_c(π) - α_c(drift)", f"plain {symbol} by window",
+            + table(["cell", "α_c (drift)", "α_c(π) - α_c(drift)", "nearest point",
+                     f"plain {symbol} by window",
                      f"{symbol} corrected fit", f"{symbol} at w → 0 ± stat ± syst", "verdict"], rows)))
 
 
@@ -1403,7 +1425,7 @@ def main(argv=None):
         print(f"campaign {plan.source.name}: {len(plan.points)} points", flush=True)
         rows[name], seconds = run_campaign(plan)
         computed += seconds
-    report = Report(out, out / "paper-claims", plt)
+    report = Report(out / "paper-claims", plt)
     for old in report.figures.glob("*.png"):  # figures of an earlier layout must not linger
         old.unlink()
     at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plans["silo_rc_L"])

@@ -74,5 +74,8 @@ def test_readme_summary_is_made_from_the_shipped_records():
     report = (ROOT / "docs" / "paper-claims.md").read_text()
     assert summary_table(records) in report
     assert "A --quick report" not in report
+    for block in report.split("\n\n"):  # every table row has its header's cells (no stray '|' in a cell)
+        rows = [line for line in block.splitlines() if line.startswith("|")]
+        assert all(row.count("|") == rows[0].count("|") for row in rows), rows[0]
     for link in re.findall(r"\]\((docs/paper-claims/[^)]+)\)", block):
         assert (ROOT / link).is_file(), link
