@@ -1,7 +1,7 @@
 """Which of the paper's statements the model reproduces: docs/paper-claims.md
 and docs/paper-claims.json.
 
-    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (28 min on 2 cores from a fresh clone)
+    python benchmarks/paper_claims.py                  # the campaigns of configs/paper/ (33 min on 2 cores from a fresh clone)
     python benchmarks/paper_claims.py --quick --out /tmp/claims   # fewer points and samples: a few minutes
 
 Each statement of Claudin & Bouchaud's paper is measured by the campaigns of
