@@ -1054,7 +1054,8 @@ def claim_phases(report, brows, rrows, trows):
         "holds" if all(ok_p.values()) else "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b]),
         ["scan_b_p"], figure, f"α_c against p at every b. {PHASE_NOTE}",
         f"α_c non-decreasing in p within {SIGMAS:g} total errors at each b (cells that slip or stick everywhere "
-        "order as ±∞); the decisive value is the slope at b = 0.75 (systematic: the same slope of the drift's zeros)."))
+        f"order as ±∞); the decisive value is the slope at b = {b0:g} (systematic: the same slope of the drift's "
+        "zeros)."))
     # B5: alpha_c rises with R_c, and a critical point at every R_c?
     ok_r = {p: monotone([alpha_c_of(R[(p, r)]) for r in rcs], +1) for p in rps}
     slopes = {p: slope_of(rcs, [R[(p, r)] for r in rcs]) for p in rps}
