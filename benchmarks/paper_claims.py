@@ -36,7 +36,8 @@ from sam_cli import campaign as campaigns  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
 from sam_cli.estimators import (compare_tails, jackknife_groups, rank_correlation,  # noqa: E402
                                 truncated_power_law_mle, unit_groups)
-from sam_cli.finite_size import fit_corrections  # noqa: E402
+from sam_cli.experiments.stickslip import WINDOWS, critical_exponent, two_state_free_slope, two_state_tau  # noqa: E402
+from sam_cli.finite_size import fit_corrections, local_exponents, scale  # noqa: E402
 from sam_cli.formatting import with_error  # noqa: E402
 from sam_cli.lattice import q_model_screening_length  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
@@ -577,8 +578,6 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
     for r in arching:
         lam = [crossing_length(at[(r, L)][1], at[(r, L)][0]) for L in Ls]
         rel = [at[(r, L)][0]["lambda_err"] / at[(r, L)][0]["lambda"] for L in Ls]
-        from sam_cli.finite_size import scale
-
         cross[r] = scale(Ls, lam, [v * e for v, e in zip(lam, rel)])["exponent_asymptotic"]
     limits = {r: (fitted[r][3], fitted[r][4], math.hypot(np.nan_to_num(fitted[r][5]), np.nan_to_num(cross[r] - fitted[r][3])))
               for r in arching}
@@ -642,8 +641,6 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
     ax.set_ylabel(r"$\lambda$ (rows)")
     ax.legend(fontsize=7)
     ax2.errorbar(1 / qfit[0], qfit[1], yerr=qfit[2], fmt="o-", ms=4, capsize=2, label="measured local e")
-    from sam_cli.finite_size import local_exponents
-
     xe, ee, _ = local_exponents(list(qL), exact, [1e-9 * v for v in exact])
     ax2.plot(1 / np.array(xe), ee, "k^", mfc="none", label="exact λ_L's local e")
     ax2.errorbar([0], [qfit[3]], yerr=[total(*qfit[4:6])], fmt="s", color="C0", capsize=3, label="e_∞")
@@ -1141,8 +1138,6 @@ def law_of(rec, name, side):
 
 def window_exponents(rec, name, side):
     """The plain log-log exponents on the windows 0.1 .. 0.01 at the drift's alpha_c."""
-    from sam_cli.experiments.stickslip import WINDOWS, critical_exponent
-
     a_c, a_err = float(rec["alpha_c_dynamics"]), float(rec["alpha_c_dynamics_err"])
     alphas = np.asarray(rec["alphas"], dtype=float)
     ok = np.isfinite(alphas)
@@ -1194,8 +1189,6 @@ def cell_label(key):
 
 def claim_critical(report, crows):
     plt = report.plt
-    from sam_cli.experiments.stickslip import two_state_free_slope, two_state_tau
-
     C = scan_cells(crows, "lattice.b")
     C = {k: v for k, v in C.items() if np.isfinite(float(v["alpha_c_dynamics"])) and np.isfinite(float(v["alpha_c"]))}
     spec = specs.spec_dict(crows[0][0].spec)
