@@ -71,7 +71,7 @@ def measure(n, repeats):
     kernel("periodic walls", silo_spec(n, lattice__boundary="periodic"), n)
     kernel("q law band", silo_spec(n, grains__q_law="band"), n)
     kernel("q law fixed (no draws)", silo_spec(n, grains__q_law="fixed"), n)
-    kernel("q law beta(2, 2)", silo_spec(n // 8, grains__q_law="beta"), n // 8)
+    kernel("q law beta(2, 2)", silo_spec(n, grains__q_law="beta"), n)
     sites = n * total_grains(L, H, False)
     off = dict(observables__profile=False, observables__hist_W=False, observables__hist_w_bottom=False)
     w_only, everything = silo_spec(n, **off), silo_spec(n)
@@ -214,6 +214,9 @@ def main():
     for tag, rates in (("before", before), ("after", after)):
         w, full = rates["whole run, W only"], rates["whole run, default observables"]
         print(f"\nDefault observables cost {w / full - 1:+.1%} against W alone ({tag}).", end="")
+    for tag, rates in (("before", before), ("after", after)):
+        ratio = rates["q law beta(2, 2)"] / rates["silo kernel, 2 threads"]
+        print(f"\nThe beta law at {ratio:.3f}x the uniform law's site-update rate ({tag}).", end="")
     print("\n\nRoofline (1 thread, this tree):\n")
     print("| what one site costs | site-updates/s | ns per site |")
     print("|---|---|---|")

@@ -7,7 +7,7 @@ imported on first use, so that `sam --help` stays instant.
 
 from sam_cli.errors import UserError
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 __all__ = ["UserError", "__version__", "load_spec", "merge", "open", "plot", "reproduce", "run", "save", "scaling"]
 _API = ("load_spec", "run", "save", "open", "plot", "merge", "reproduce", "scaling")
 

@@ -4,9 +4,9 @@ The C library's exp, log and log1p pick their machine code when the library
 loads: glibc has a variant for processors with FMA, one with FMA4 and one
 with SSE2 only, and they differ in the last bit of about 1 result in 2 000
 (measured: 1261 of 3e6 for exp, 125 for log, 714 for log1p). NumPy's array
-versions differ again between AVX2 and AVX-512 code. A draw of the beta law
-(its gamma variates take logarithms) or a piston's log(F_s / F) would then
-depend on the processor a run happens to use.
+versions differ again between AVX2 and AVX-512 code. A piston's
+log(F_s / F) or a statistic would then depend on the processor a run
+happens to use.
 
 These functions are glibc's own algorithms (ARM's optimized-routines exp and
 log, and the fdlibm log1p, as glibc 2.28-2.36 ship them), written with the
@@ -385,6 +385,95 @@ def log1p(x):
     if k == 0:
         return f - (hfsq - t)
     return fma(kd, _L1P_LN2HI, -((hfsq - (t + fma(kd, _L1P_LN2LO, c))) - f))
+
+
+# Without branches (the beta law's sampler, sam_cli.rng): the same few
+# operations for every argument of a restricted domain, so that the compiler
+# vectorises them across the silo lanes. Plain IEEE additions, multiplications
+# and one division; no fma (no processor-dependent contraction), no table.
+# Not glibc's bits: within a few units in the last place (tests/test_libm.py).
+# fdlibm's e_log.c (Sun Microsystems, 1993; its permissive notice: "Permission
+# to use, copy, modify, and distribute this software is freely granted,
+# provided that this notice is preserved") gives the reduction and Lg1..Lg7,
+# the same coefficients as its log1p's Lp1..Lp7 above.
+_SQRT2 = 1.4142135623730951
+_MANTISSA = (1 << 52) - 1
+_ONE_BITS = 0x3FF0000000000000
+_TWO_52_BITS = 0x4330000000000000  # 2^52: its mantissa's low bits hold an integer exactly
+_TWO_52_BIAS = 4503599627371519.0  # 2^52 + 1023
+_EXP_SHIFT = 6755399441055744.0  # 1.5 2^52: x + shift - shift rounds x to an integer
+_INVLN2 = 1.4426950408889634
+# e^r - 1 on |r| <= ln2 / 2: Taylor coefficients 1/2!, ..., 1/14! (the next term is below 2^-60 of it)
+_EXPM1_TAYLOR = tuple(1.0 / f for f in (2.0, 6.0, 24.0, 120.0, 720.0, 5040.0, 40320.0, 362880.0, 3628800.0,
+                                        39916800.0, 479001600.0, 6227020800.0, 87178291200.0))
+
+
+@jitable
+def _estrin13(c, x, x2):
+    """c[0] + c[1] x + ... + c[12] x^12 by Estrin's scheme (x2 = x^2): a
+    dependency chain of depth 5 instead of Horner's 12, which bounded the
+    vectorised loop by latency."""
+    x4 = x2 * x2
+    b0 = (c[0] + c[1] * x) + x2 * (c[2] + c[3] * x)
+    b1 = (c[4] + c[5] * x) + x2 * (c[6] + c[7] * x)
+    b2 = (c[8] + c[9] * x) + x2 * (c[10] + c[11] * x)
+    return (b0 + x4 * b1) + (x4 * x4) * (b2 + x4 * c[12])
+
+
+@jitable
+def log_positive(x):
+    """log(x) for positive normal finite x, without branches (fdlibm's e_log
+    reduction: x = 2^k (1 + f) with 1 + f in [sqrt(2)/2, sqrt(2)), then the
+    series in s = f / (2 + f)); arguments outside that domain give garbage."""
+    ix = as_bits(x)
+    z = from_bits((ix & _MANTISSA) | _ONE_BITS)  # in [1, 2)
+    high = z > _SQRT2
+    z = 0.5 * z if high else z  # exact
+    # the exponent field as a double without an int-to-float conversion (none vectorises on AVX2)
+    kd = from_bits((ix >> 52) | _TWO_52_BITS) - _TWO_52_BIAS + (1.0 if high else 0.0)
+    f = z - 1.0
+    s = f / (2.0 + f)
+    hfsq = 0.5 * f * f
+    w = s * s
+    w2 = w * w
+    t1 = w2 * (_LP[1] + w2 * (_LP[3] + w2 * _LP[5]))
+    t2 = w * (_LP[0] + w2 * (_LP[2] + w2 * (_LP[4] + w2 * _LP[6])))
+    return kd * _L1P_LN2HI - ((hfsq - (s * (hfsq + t1 + t2) + kd * _L1P_LN2LO)) - f)
+
+
+@jitable
+def exp_negative(x):
+    """(e^x, 1 - e^x) for -708 <= x <= 0 without branches, each to a few
+    units in its own last place (1 - e^x too, for x near 0): x = k ln2 + r,
+    e^r - 1 by its Taylor series; x below -708 is taken as -708."""
+    x = max(x, -708.0)
+    t = x * _INVLN2 + _EXP_SHIFT
+    k = as_bits(t) - as_bits(_EXP_SHIFT)  # round(x / ln 2), -1021 .. 0
+    kd = t - _EXP_SHIFT
+    r = (x - kd * _L1P_LN2HI) - kd * _L1P_LN2LO  # kd ln2hi exact (ln2hi has 32 bits, k 11)
+    r2 = r * r
+    em1 = r + r2 * _estrin13(_EXPM1_TAYLOR, r, r2)  # e^r - 1
+    scale = from_bits((k + 1023) << 52)  # 2^k
+    return scale + scale * em1, (1.0 - scale) - scale * em1
+
+
+@jitable
+def sin_half_pi(t):
+    """sin(pi t / 2) for -1 <= t <= 1 without branches: its Taylor series in t
+    to t^25 (the next term is below 2^-60)."""
+    t2 = t * t
+    return t * _estrin13(_SIN_TAYLOR, t2, t2 * t2)
+
+
+def _sin_taylor():
+    # (pi/2)^(2j+1) (-1)^j / (2j+1)! from exact rationals of a 40-digit pi
+    from fractions import Fraction
+    from math import factorial
+    half_pi = Fraction("1.5707963267948966192313216916397514420985846996876")
+    return tuple(float(half_pi ** (2 * j + 1) * (-1) ** j / factorial(2 * j + 1)) for j in range(13))
+
+
+_SIN_TAYLOR = _sin_taylor()
 
 
 # Arrays (the statistics). The same algorithms on whole arrays, with an exact

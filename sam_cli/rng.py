@@ -31,10 +31,12 @@ GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 _S11 = np.uint64(11)
+_S12 = np.uint64(12)
 _S27 = np.uint64(27)
 _S30 = np.uint64(30)
 _S31 = np.uint64(31)
 SEED_SALT = np.uint64(0x5CA1AB1E0DDBA11)
+_ONE_BITS = 0x3FF0000000000000  # the bits of 1.0
 _UNIT = 2.0**-53
 
 
@@ -86,55 +88,67 @@ def site_draw(key, c):
 
 
 @jitable
-def _sub_uniform(draw, j):
-    return to_unit(mix64(draw + GOLDEN * np.uint64(j + 1)))
-
-
-@jitable
-def _std_normal(draw, j):
-    """Marsaglia polar method on the site sub-stream; returns (z, next j)."""
-    while True:
-        x1 = 2.0 * _sub_uniform(draw, j) - 1.0
-        x2 = 2.0 * _sub_uniform(draw, j + 1) - 1.0
-        j += 2
-        s = x1 * x1 + x2 * x2
-        if 0.0 < s < 1.0:
-            return x1 * math.sqrt(-2.0 * libm.log(s) / s), j
-
-
-@jitable
-def _gamma(draw, j, shape):
-    """Gamma(shape, 1) by Marsaglia & Tsang (2000); returns (g, next j)."""
-    boost = shape < 1.0
-    k = shape + 1.0 if boost else shape
-    d = k - 1.0 / 3.0
-    cc = 1.0 / math.sqrt(9.0 * d)
-    while True:
-        z, j = _std_normal(draw, j)
-        v = 1.0 + cc * z
-        if v <= 0.0:
-            continue
-        v = v * v * v
-        u = _sub_uniform(draw, j)
-        j += 1
-        if u < 1.0 - 0.0331 * (z * z) * (z * z) or libm.log(u) < 0.5 * z * z + d * (
-            1.0 - v + libm.log(v)
-        ):
-            g = d * v
-            break
-    if boost:
-        u = _sub_uniform(draw, j)
-        j += 1
-        g = g * libm.exp(libm.log(u) / shape) if u > 0.0 else 0.0
-    return g, j
+def _sub_one_two(draw, j):
+    """Draw j of a site's sub-stream as a double in [1, 2) with 52 random
+    bits, by placing them in the mantissa of 1 (an int-to-float conversion
+    does not vectorise on AVX2)."""
+    return libm.from_bits(np.int64(mix64(draw + GOLDEN * np.uint64(j + 1)) >> _S12) | _ONE_BITS)
 
 
 @jitable
 def beta_symmetric(draw, a):
-    """A Beta(a, a) variate from the sub-stream of one site draw (scalar)."""
-    g1, j = _gamma(draw, 0, a)
-    g2, j = _gamma(draw, j, a)
-    total = g1 + g2
-    if total == 0.0:
-        return 0.5
-    return g1 / total
+    """A Beta(a, a) variate from two uniforms of the site's sub-stream, for any
+    a > 0, with no loop and no branch (so the silo kernel's lanes vectorise).
+
+    Bailey's polar method (Math. Comp. 62, 779 (1994)) gives a Student t
+    variate with nu = 2a degrees of freedom from a uniform point of the unit
+    disc, radius^2 = u and angle theta: T = cos(theta) sqrt(nu (u^(-2/nu) - 1));
+    and X = 1/2 + T / (2 sqrt(nu + T^2)) is Beta(a, a) exactly when T is t_2a.
+    With P = u^(1/a), Y^2 = 1 - P and c = cos(theta) (arcsine distributed,
+    here sin(pi t / 2) with t uniform on [-1, 1)):
+
+        X = 1/2 + c Y / (2 sqrt(Q)),  Q = P + c^2 Y^2,  X (1 - X) = P / (4 Q),
+
+    so the side nearer 1/2 is 1/2 + |c| sqrt(Y^2 / Q) / 2 and the other one
+    is P / (4 Q) over it, each to a few rounding units of itself (small q
+    keep their relative precision). docs/model.md section 2."""
+    u, t = _beta_uniforms(draw)
+    p, y2 = libm.exp_negative(libm.log_positive(u) * (1.0 / a))
+    return _beta_from(p, y2, libm.sin_half_pi(t))
+
+
+@jitable
+def _beta_uniforms(draw):
+    """u in (0, 1] and t in [-1, 1) of a site's beta draw."""
+    return 2.0 - _sub_one_two(draw, 0), 2.0 * _sub_one_two(draw, 1) - 3.0
+
+
+@jitable
+def _beta_from(p, y2, c):
+    """The beta variate from P = u^(1/a), Y^2 = 1 - P and c."""
+    q = p + c * c * y2
+    near = 0.5 + 0.5 * abs(c) * math.sqrt(y2 / q)
+    far = 0.25 * p / (q * near)
+    return near if c >= 0.0 else far
+
+
+@jitable
+def beta_symmetric_many(draws, a, out, scratch):
+    """`beta_symmetric` of every site hash in `draws` into `out`, the same
+    bits, one step at a time over all of them (`scratch`: float64 (3, n)).
+    One draw is a chain of some 200 dependent operations, longer than a
+    processor's reordering window: drawn one by one, even vectorised, the
+    draws wait on latency (0.17x the uniform law's rate); in short loops,
+    one per step, independent sites fill the pipelines."""
+    inv_a = 1.0 / a
+    u, t, y2 = scratch[0], scratch[1], scratch[2]
+    for i in range(draws.shape[0]):
+        u[i], t[i] = _beta_uniforms(draws[i])
+    for i in range(draws.shape[0]):
+        u[i] = libm.log_positive(u[i]) * inv_a
+    for i in range(draws.shape[0]):
+        u[i], y2[i] = libm.exp_negative(u[i])
+    for i in range(draws.shape[0]):
+        t[i] = libm.sin_half_pi(t[i])
+    for i in range(draws.shape[0]):
+        out[i] = _beta_from(u[i], y2[i], t[i])

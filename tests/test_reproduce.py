@@ -60,7 +60,7 @@ def test_a_file_of_another_version_says_so_before_running(silo_file, monkeypatch
     real = api.run
     monkeypatch.setattr(api, "run", lambda *args, **kwargs: ran.append(heard[:]) or real(*args, **kwargs))
     found = api.reproduce(silo_file, notify=heard.append)
-    note = ("the file was written by sam 0.0.1, this is sam 0.1.0: another version of sam may compute "
+    note = ("the file was written by sam 0.0.1, this is sam 0.2.0: another version of sam may compute "
             "other numbers by design")
     assert ran == [[note]] and found.identical  # said before the rerun, which still matches
     done = sam_cli("reproduce", silo_file)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from sam_cli import rng
+from sam_cli.lattice import on_lattice
 
 
 def test_silo_keys_are_a_pure_function_of_the_silo_index():
@@ -39,3 +40,26 @@ def test_beta_law_has_the_moments_of_beta_a_a(a):
     # fourth central moment of beta(a, a): 3 / (16 (2a+1)(2a+3))
     mu4 = 3 / (16 * (2 * a + 1) * (2 * a + 3))
     assert abs(np.mean((q - 0.5) ** 2) - var) < 5 * np.sqrt((mu4 - var**2) / n)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("a", [0.3, 0.7, 1.0, 2.0, 7.0])
+def test_beta_law_of_the_silo_kernel_is_beta_a_a(a):
+    """10^6 draws of the silo kernel's beta law (its q+ fields with arching
+    off: the draws themselves) against the exact CDF of Beta(a, a) (SciPy's
+    regularised incomplete beta), by Kolmogorov-Smirnov: a p-value below
+    1e-4 (more than 3.9 sigma) fails. a < 1 puts most weight near 0 and 1,
+    where the sampler keeps the small q's relative precision."""
+    stats = pytest.importorskip("scipy.stats")
+    import sam_cli as sam
+
+    spec = sam.load_spec("configs/silo.toml", {
+        "grains.q_law": "beta", "grains.q_beta_a": a, "arching.enabled": False, "lattice.L": 50,
+        "lattice.H": 1999, "ensemble.n_silos": 64, "observables.fields": 10,
+        "observables.profile": False, "observables.hist_W": False, "observables.hist_w_bottom": False})
+    fields_q = sam.run(spec).data["fields/q"]
+    grains = np.array([on_lattice(50, n, False) for n in range(2000)])
+    q = fields_q[:, grains].ravel()
+    assert q.size == 10 * 1000 * (51 + 50)  # every grain of the ten silos: 1.01e6 draws
+    assert np.all((q >= 0.0) & (q <= 1.0))
+    assert stats.kstest(q, stats.beta(a, a).cdf).pvalue > 1e-4

@@ -22,8 +22,8 @@ from numba.extending import register_jitable
 
 from sam_cli.arith import neumaier_add
 from sam_cli.kernels.jit import kernel, specialised
-from sam_cli.laws import draw_q
-from sam_cli.rng import PURPOSE_Q, row_key, site_draw
+from sam_cli.laws import BETA, draw_q
+from sam_cli.rng import PURPOSE_Q, beta_symmetric_many, row_key, site_draw
 
 
 @register_jitable
@@ -125,6 +125,10 @@ def silo_chunk(law_id, arching):
             abs_total = np.zeros(LANES)
             abs_comp = np.zeros(LANES)
             sums = np.empty((block if profile else 0, H + 1))  # W(n) of the block's silos (written before read)
+            row_sites = (ncols // 2 + 1) * LANES if law_id == BETA else 0
+            row_draws = np.empty(row_sites, dtype=np.uint64)  # the beta law: a row's draws at once
+            row_q = np.empty(row_sites)
+            scratch = np.empty((3, row_sites))
             for s0 in range(b0, b1, LANES):
                 live = min(LANES, count - s0)
                 group_keys = np.full(LANES, keys[s0])
@@ -140,11 +144,20 @@ def silo_chunk(law_id, arching):
                     for lane in range(LANES):
                         rk[lane] = row_key(group_keys[lane], n, PURPOSE_Q)
                         total[lane] = 0.0
+                    if law_id == BETA:
+                        m = 0
+                        for c in range(cur, ncols, 2):
+                            for lane in range(LANES):
+                                row_draws[m + lane] = site_draw(rk[lane], c)
+                            m += LANES
+                        beta_symmetric_many(row_draws[:m], this_law[3], row_q, scratch)
                     for c in range(cur, ncols, 2):
+                        k = (c - cur) // 2 * LANES
                         for lane in range(LANES):
                             w_plus, w_minus = right[up, c, lane], left[up, c + 2, lane]
                             w = w_g + w_plus + w_minus  # with w_g = 0 exactly w+ + w-
-                            q = slip(draw_q(site_draw(rk[lane], c), this_law), w_plus, w_minus, w, R_c)
+                            q0 = row_q[k + lane] if law_id == BETA else draw_q(site_draw(rk[lane], c), this_law)
+                            q = slip(q0, w_plus, w_minus, w, R_c)
                             share = q * w
                             right[cur, c + 1, lane] = share
                             left[cur, c + 1, lane] = w - share
@@ -158,7 +171,9 @@ def silo_chunk(law_id, arching):
                             for c in range(cur, ncols, 2):
                                 w_plus, w_minus = right[up, c, lane], left[up, c + 2, lane]
                                 w = w_g + w_plus + w_minus
-                                q = slip(draw_q(site_draw(rk[lane], c), this_law), w_plus, w_minus, w, R_c)
+                                k = (c - cur) // 2 * LANES + lane
+                                q0 = row_q[k] if law_id == BETA else draw_q(site_draw(rk[lane], c), this_law)
+                                q = slip(q0, w_plus, w_minus, w, R_c)
                                 if gs < n_fields:
                                     fields_w[gs, n, c] = w
                                     fields_q[gs, n, c] = q
