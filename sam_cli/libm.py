@@ -633,18 +633,22 @@ def expm1(x):
     u = exp(x)
     if u == INF:
         return INF
-    if u == 0.0:
+    if u < 2.2250738585072014e-308:  # 0 or subnormal (x < -708.39): e^x - 1 rounds to -1
         return -1.0
     if u == 1.0:
         return x
-    return (u - 1.0) * x / log(u)
+    r = (u - 1.0) * x
+    if r == INF:  # u > 2.5e305 (x > 702.9): there e^x - 1 rounds to u - 1
+        return u - 1.0
+    return r / log(u)
 
 
 def _expm1_common(x):
     u = exp_array(x)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        out = np.where(u == 1.0, x, (u - 1.0) * x / log_array(u))
-    out = np.where(u == 0.0, -1.0, out)
+        r = (u - 1.0) * x
+        out = np.where(u == 1.0, x, np.where(r == INF, u - 1.0, r / log_array(u)))
+    out = np.where(u < 2.2250738585072014e-308, -1.0, out)
     return np.where(u == INF, INF, out), np.ones(x.shape, dtype=bool)
 
 
@@ -658,6 +662,8 @@ def log1p_array(x):
     with u = 1 + x, on the bits of `log` (within a few units in the last place)."""
     x = np.asarray(x, dtype=np.float64)
     u = 1.0 + x
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = np.where(u == 1.0, x, log_array(u) * x / (u - 1.0))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        logu = log_array(u)
+        r = logu * x
+        out = np.where(u == 1.0, x, np.where(r == INF, logu, r / (u - 1.0)))  # r overflows for x > 2.6e305
     return np.where(u == INF, INF, out)[()]

@@ -134,3 +134,107 @@ def test_the_bits_are_glibcs_fma_build(name):
     x = arguments(name, 300_000, seed=9)
     with np.errstate(all="ignore"):
         assert same_bits(_in_kernel(FUNCTIONS.index(name), x), _c_library(FUNCTIONS.index(name), x)).all()
+
+
+# -- against exact values, on any processor: decimal arithmetic with enough digits
+
+def _exact(name, x):
+    """The function at the double x to some 40 significant digits (decimal
+    arithmetic carrying 40 digits more than the cancellation of 1 - e^x or
+    1 + x costs)."""
+    from decimal import Context, Decimal
+
+    ctx = Context(prec=80 + max(0, -math.floor(math.log10(abs(x)))) if x else 80, Emin=-99999, Emax=99999)
+    d = Decimal(x)
+    if name in ("exp", "exp_array", "exp_negative"):
+        return ctx.exp(d)
+    if name in ("log", "log_array", "log_positive"):
+        return ctx.ln(d)
+    if name in ("log1p", "log1p_array"):
+        return ctx.ln(ctx.add(1, d))
+    if name in ("expm1", "expm1_array"):
+        return ctx.subtract(ctx.exp(d), 1)
+    if name == "1 - exp_negative":
+        return ctx.subtract(1, ctx.exp(d))
+    if name == "sin_half_pi":  # Taylor series of sin(pi t / 2), pi to 60 digits
+        y = ctx.multiply(Decimal("1.57079632679489661923132169163975144209858469968755291048747"), d)
+        term = total = y
+        k = 1
+        while abs(term) > abs(total) * Decimal(10) ** -70:
+            term = ctx.multiply(term, ctx.divide(-y * y, (2 * k) * (2 * k + 1)))
+            total = ctx.add(total, term)
+            k += 1
+        return total
+    raise KeyError(name)
+
+
+def _ulps(y, exact):
+    """|y - exact| in units of the last place of the double nearest `exact`."""
+    from decimal import Decimal
+
+    return float(abs(Decimal(y) - exact) / Decimal(math.ulp(float(exact))))
+
+
+def _domain(name, n):
+    rng = np.random.default_rng(11)
+    tiny = 2.0 ** rng.uniform(-1074, -20, n // 10)
+    if name in ("exp", "expm1"):
+        return np.concatenate([rng.uniform(-745, 709.78, n), rng.uniform(-1, 1, n), tiny, -tiny])
+    if name == "log":
+        return np.concatenate([2.0 ** rng.uniform(-1074, 1024, n), rng.uniform(0.9, 1.1, n), 1 + rng.uniform(-1e-12, 1e-12, n // 10)])
+    if name == "log1p":
+        return np.concatenate([rng.uniform(-1, 3, n), rng.uniform(-1e-6, 1e-6, n), 2.0 ** rng.uniform(-80, 1023.9, n), tiny])
+    if name == "log_positive":  # positive normal doubles
+        return np.concatenate([2.0 ** rng.uniform(-1022, 1024, n), rng.uniform(0.9, 1.1, n), 1 + rng.uniform(-1e-12, 1e-12, n // 10)])
+    if name == "exp_negative":  # -708 <= x <= 0
+        return np.concatenate([rng.uniform(-708, 0, n), rng.uniform(-1, 0, n), -tiny])
+    if name == "sin_half_pi":  # -1 <= t <= 1
+        return np.concatenate([rng.uniform(-1, 1, n), tiny, -tiny, [1.0, -1.0, 0.5]])
+    raise KeyError(name)
+
+
+# The largest error each function may have, in units of the last place. glibc's exp and
+# log are documented within 0.52, fdlibm's log1p and log within 1; the others are ours:
+# Kahan's expm1 and log1p on arrays, the branch-free functions of the beta law's sampler.
+ULPS = {"exp": 0.52, "log": 0.52, "log1p": 1.0, "expm1": 3.0, "log_positive": 1.0, "exp_negative": 2.0,
+        "1 - exp_negative": 3.0, "sin_half_pi": 6.0, "exp_array": 0.52, "log_array": 0.52, "expm1_array": 3.0,
+        "log1p_array": 3.0}
+
+
+@pytest.mark.parametrize("name", sorted(ULPS))
+def test_every_function_is_within_its_stated_error_of_the_exact_value(name):
+    """Every scalar and array function of libm against exact decimal values,
+    over its whole domain (to the edges of overflow and into subnormals), on
+    whatever processor runs the test: no skip. Special values are checked
+    for their exact results."""
+    base = name.removesuffix("_array").removeprefix("1 - ")
+    x = _domain(base, 600)
+    if name.endswith("_array"):
+        y = getattr(libm, name)(x)
+        if name != "log1p_array":  # Kahan's formula on log_array: its own bits
+            assert same_bits(y, [getattr(libm, base)(float(v)) for v in x]).all()
+    elif name == "exp_negative":
+        y = [libm.exp_negative(float(v))[0] for v in x]
+    elif name == "1 - exp_negative":
+        y = [libm.exp_negative(float(v))[1] for v in x]
+    else:
+        y = [getattr(libm, name)(float(v)) for v in x]
+    errors = [_ulps(v, _exact(name, float(a))) for a, v in zip(x, y) if float(a) != 0.0]
+    assert max(errors) <= ULPS[name], (name, max(errors), x[int(np.argmax(errors))])
+
+
+def test_special_values_have_their_exact_results():
+    inf, nan = math.inf, math.nan
+    cases = {"exp": [(-inf, 0.0), (inf, inf), (0.0, 1.0), (-0.0, 1.0), (710.0, inf), (-746.0, 0.0)],
+             "log": [(0.0, -inf), (1.0, 0.0), (inf, inf), (-1.0, nan), (nan, nan)],
+             "log1p": [(-1.0, -inf), (0.0, 0.0), (inf, inf), (-2.0, nan)],
+             "expm1": [(-inf, -1.0), (inf, inf), (0.0, 0.0), (710.0, inf), (-800.0, -1.0)],
+             "log_positive": [(1.0, 0.0)], "sin_half_pi": [(0.0, 0.0)]}
+    for name, pairs in cases.items():
+        for x, want in pairs:
+            with np.errstate(all="ignore"):
+                got = getattr(libm, name)(x)
+                assert same_bits(got, want), (name, x, got)
+                if hasattr(libm, f"{name}_array"):
+                    assert same_bits(getattr(libm, f"{name}_array")(np.array([x])), [want]), (name, x)
+    assert libm.exp_negative(0.0) == (1.0, 0.0) and libm.exp_negative(-1e4) == libm.exp_negative(-708.0)
