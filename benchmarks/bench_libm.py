@@ -5,21 +5,22 @@
 exp and log of 10^6 doubles by NumPy (SIMD code that differs between
 processors) and by sam_cli.libm: the compiled loop (used once the kernels
 are loaded, as in every run that uses them) and the NumPy path (runs small
-enough never to load numba); then the Janssen fit of a 501-row profile
-(its 200-point grid of shapes, first call, and a refit on the cached grid),
-and the statistics of a whole silo run. In one process, best of 5, numba's
+enough never to load numba); then the Janssen fit of a 501-row profile,
+screened by NumPy's math (the default on the NumPy path) and with libm at
+every point (the default when compiled), on either path, and a whole silo run. In one process, best of 5, numba's
 default thread count (the loops are single-threaded).
 """
 
 import numpy as np
 
 import sam_cli as sam
-import sam_cli.kernels.jit  # noqa: F401 (compiles libm's loops)
 from benchmarks.timing import best_time
 from sam_cli import estimators, libm
+from sam_cli.kernels import vecmath
 
 
 def main():
+    vecmath.load()
     x = np.random.default_rng(1).uniform(-20, 20, 1_000_000)
     y = np.exp(x)
     print("| 10^6 values | NumPy | sam, compiled | ratio | sam, NumPy path | ratio |")
@@ -35,13 +36,20 @@ def main():
         print(f"| {name} | {t_np * 1e3:.2f} ms | {t_sam * 1e3:.2f} ms | {t_sam / t_np:.1f} | "
               f"{t_numpy_path * 1e3:.0f} ms | {t_numpy_path / t_np:.0f} |")
     profile = 30 * -np.expm1(-(np.arange(501) + 1) / 40.0) + np.random.default_rng(2).normal(0, 0.01, 501)
-
-    def first_fit():
-        observables._janssen_shapes.cache_clear()
-        estimators.fit_janssen(profile)
-
-    print(f"\nJanssen fit, 501 rows: {best_time(first_fit, 5) * 1e3:.1f} ms with its grid, "
-          f"{best_time(lambda: estimators.fit_janssen(profile), 5) * 1e3:.1f} ms on the cached grid")
+    print("\n| Janssen fit, 501 rows | screened by NumPy's math | libm at every point |")
+    print("|---|---|---|")
+    for label in ("compiled libm", "libm's NumPy path"):
+        saved = dict(libm.COMPILED), dict(libm.COMPILED_SCALAR)
+        if label != "compiled libm":
+            libm.COMPILED.clear()
+            libm.COMPILED_SCALAR.clear()
+        try:
+            screened = best_time(lambda: estimators.fit_janssen(profile, screen=True), 5)
+            everywhere = best_time(lambda: estimators.fit_janssen(profile, screen=False), 3)
+        finally:
+            libm.COMPILED.update(saved[0])
+            libm.COMPILED_SCALAR.update(saved[1])
+        print(f"| {label} | {screened * 1e3:.1f} ms | {everywhere * 1e3:.1f} ms |")
     spec = sam.load_spec("configs/silo.toml", {"ensemble.n_silos": 4096}, seed=1)
     total = best_time(lambda: sam.run(spec), 3)
     print(f"configs/silo.toml with 4096 silos: {total:.3f} s for the whole run")

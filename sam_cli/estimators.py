@@ -8,7 +8,6 @@ sam_cli.libm and every sum of products through NumPy's own summation
 the same on every processor (docs/reproducibility.md).
 """
 
-import functools
 import math
 
 import numpy as np
@@ -51,50 +50,87 @@ def weight_statistics(W):
     )
 
 
-def _golden_minimum(f, lo, hi, tol=1e-10):
-    """Minimum of a unimodal f on [lo, hi] by golden-section search."""
+def _golden_minimum(f, lo, hi, tol=1e-10, rough=None):
+    """Minimum of a unimodal f on [lo, hi] by golden-section search.
+
+    `rough(xs)`, if given, returns (values, bounds) with |values - f(xs)| <=
+    bounds, cheaper than f (NumPy's processor-dependent math where f has
+    sam_cli.libm's): a comparison that the rough values decide beyond their
+    bounds is not evaluated with f, so the search takes the same steps, and
+    gives the same bits, as with f alone."""
     g = (np.sqrt(5) - 1) / 2
+
+    def point(x):
+        return [x, rough(np.array([x])) if rough is not None else None, None]
+
+    def exact(p):
+        if p[2] is None:
+            p[2] = f(p[0])
+        return p[2]
+
+    def less(p, q):  # f(p) < f(q)
+        if rough is not None:
+            (vp, bp), (vq, bq) = ((v[0], b[0]) for v, b in (p[1], q[1]))
+            if vp + bp < vq - bq:
+                return True
+            if vp - bp > vq + bq:
+                return False
+        return exact(p) < exact(q)
+
     a, b = lo, hi
-    c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = f(c), f(d)
+    c, d = point(b - g * (b - a)), point(a + g * (b - a))
     while b - a > tol * (1 + abs(a) + abs(b)):
-        if fc < fd:
-            b, d, fd = d, c, fc
-            c = b - g * (b - a)
-            fc = f(c)
+        if less(c, d):
+            b, d = d[0], c
+            c = point(b - g * (b - a))
         else:
-            a, c, fc = c, d, fd
-            d = a + g * (b - a)
-            fd = f(d)
+            a, c = c[0], d
+            d = point(a + g * (b - a))
     return (a + b) / 2
 
 
-def _grid_then_golden(f, lo, hi, points=200, f_grid=None):
+def _grid_then_golden(f, lo, hi, points=200, f_grid=None, rough=None):
     """Locate the global minimum on a grid (f_grid(grid) evaluates it at
-    once, if given), then refine between neighbours."""
+    once, if given), then refine between neighbours. With `rough` (see
+    `_golden_minimum`), only the grid points that the rough values cannot
+    rule out are evaluated with f_grid: the same argmin."""
     grid = np.linspace(lo, hi, points)
-    values = f_grid(grid) if f_grid is not None else np.array([f(x) for x in grid])
-    k = int(np.argmin(values))
-    x = _golden_minimum(f, grid[max(k - 1, 0)], grid[min(k + 1, points - 1)])
+    evaluate = f_grid if f_grid is not None else (lambda xs: np.array([f(x) for x in xs]))
+    keep = np.arange(points)
+    if rough is not None:
+        values, bounds = rough(grid)
+        if np.all(np.isfinite(values + bounds)):  # else NaN decides np.argmin: evaluate all
+            keep = np.flatnonzero(values - bounds <= np.min(values + bounds))
+    k = int(keep[np.argmin(evaluate(grid[keep]))])
+    x = _golden_minimum(f, grid[max(k - 1, 0)], grid[min(k + 1, points - 1)], rough=rough)
     return x, k in (0, points - 1)
 
 
-@functools.lru_cache(maxsize=4)
-def _janssen_shapes(log_lams, size):
-    """1 - exp(-(n+1)/lambda) for n = 0..size-1 at each log(lambda), and their
-    squared norms: the same for every jackknife fit of a profile."""
-    n1 = np.arange(1, size + 1, dtype=np.float64)
-    f = -expm1_array(-n1 / exp_array(np.array(log_lams))[:, None])
-    return f, (f * f).sum(axis=1)
+def _least_squares_bound(y, f, scale, sum_squares):
+    """A bound on how far sum((y - w f)^2), w = (f y) / (f f), computed in
+    floating point, can move when each f changes by a relative 1e-13 (rows
+    of f, one per point): some 40 times what NumPy's exp and expm1 (glibc's
+    or SVML's, within 4 units in the last place) and libm's (tests/test_libm.py)
+    may differ, with room for the roundings of the sums."""
+    eta = 1e-13
+    ff = (f * f).sum(axis=1)
+    dw = ((np.abs(f * y)).sum(axis=1) + 2 * np.abs(scale) * ff) / ff  # |w| moves by at most eta dw
+    t = ((np.abs(y) + (np.abs(scale) + dw)[:, None] * np.abs(f)) ** 2).sum(axis=1)
+    return 2 * eta * np.sqrt(sum_squares * t) + eta * eta * t + 64 * 2.0**-52 * sum_squares
 
 
-def fit_janssen(profile):
+def fit_janssen(profile, screen=None):
     """Least-squares fit of W(n) = W_sat (1 - exp(-(n+1)/lambda)), n = 0..H.
 
     Returns (W_sat, lambda, status). For fixed lambda the best W_sat is
     linear; lambda is searched over log(lambda) in [log 0.05, log 1e4 (H+1)].
     A profile that does not saturate inside the silo (periodic walls, or a
-    screening length far beyond H) gives NaN and says why.
+    screening length far beyond H) gives NaN and says why. On libm's NumPy
+    path (a run that never loaded numba) the search compares NumPy's exp and
+    expm1 first and takes libm's (the same bits everywhere) only where the
+    comparison is too close to call (see `_golden_minimum`): the libm
+    result at a sixth of the cost. `screen` True or False forces either way
+    (the same result); compiled libm is faster without.
     """
     y = np.asarray(profile, dtype=np.float64)
     n1 = np.arange(1, y.size + 1, dtype=np.float64)
@@ -105,13 +141,24 @@ def fit_janssen(profile):
         r = y - w_sat * f
         return w_sat, (r * r).sum()  # as np.sum(r**2), without its Python overhead
 
-    def on_grid(log_lams):  # best() of every grid point at once; only the grid's argmin is used
-        f, ff = _janssen_shapes(tuple(log_lams), y.size)
-        w_sat = (f * y).sum(axis=1) / ff
+    def on_grid(log_lams):  # best() of grid points at once; only the grid's argmin is used
+        f = -expm1_array(-n1 / exp_array(log_lams)[:, None])
+        w_sat = (f * y).sum(axis=1) / (f * f).sum(axis=1)
         r = y - w_sat[:, None] * f
         return np.sum(r * r, axis=1)
 
-    log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], libm.log(0.05), libm.log(1e4 * y.size), f_grid=on_grid)
+    def rough(log_lams):
+        with np.errstate(all="ignore"):
+            f = -np.expm1(-n1 / np.exp(log_lams)[:, None])
+            w_sat = (f * y).sum(axis=1) / (f * f).sum(axis=1)
+            r = y - w_sat[:, None] * f
+            sum_squares = np.sum(r * r, axis=1)
+            return sum_squares, _least_squares_bound(y, f, w_sat, sum_squares)
+
+    if screen is None:
+        screen = not libm.COMPILED
+    log_lam, at_edge = _grid_then_golden(lambda x: best(x)[1], libm.log(0.05), libm.log(1e4 * y.size),
+                                         f_grid=on_grid, rough=rough if screen else None)
     if at_edge:
         return np.nan, np.nan, "no saturation inside the silo"
     return best(log_lam)[0], float(exp_array(log_lam)), "ok"

@@ -44,4 +44,5 @@ def draw_q_row(draws, law):
     where the law's arithmetic works on them, site by site for the beta law."""
     if law[0] == BETA:
         return np.array([draw_q(d, law) for d in draws])
-    return np.broadcast_to(draw_q(draws, law), np.shape(draws)).astype(np.float64)
+    q = draw_q(draws, law)
+    return q if np.shape(q) == np.shape(draws) else np.full(np.shape(draws), q)  # the fixed law: a constant

@@ -533,7 +533,7 @@ def fma_from_sums(a, b, c):
     return th + v
 
 
-# Filled by sam_cli.kernels.jit once numba is loaded: name -> loop(x, out) over an array, and
+# Filled by sam_cli.kernels.vecmath.load(): name -> loop(x, out) over an array, and
 # name -> the scalar function compiled (a statistic's bisection calls it thousands of times).
 COMPILED = {}
 COMPILED_SCALAR = {}
@@ -541,7 +541,7 @@ COMPILED_SCALAR = {}
 
 def _elementwise(function, x, common):
     """function(x) on an array: a compiled loop over the scalar function once
-    the kernels are loaded (the same bits, 50 times faster), else NumPy:
+    sam_cli.kernels.vecmath is loaded (the same bits, 50 times faster), else NumPy:
     `common(x)` where the vector path applies, the scalar elsewhere."""
     if isinstance(x, (float, np.floating)):
         one = COMPILED_SCALAR.get(function.__name__, function)
@@ -607,11 +607,15 @@ def _log_table(x):
 
 
 def _log_common(x):
-    ok = (x >= 2.2250738585072014e-308) & (x < INF) & (x != 1.0)
-    x = np.where(ok, x, 2.0)
     near = (x >= 0.9375) & (x < 1.064697265625)
+    ok = (x >= 2.2250738585072014e-308) & (x < INF) & (x != 1.0)
+    if np.count_nonzero(near) < 32:  # a few near 1 (a whole vector pass costs 300 scalar calls): by the scalar
+        ok &= ~near
+    x = np.where(ok, x, 2.0)
+    near &= ok
     out = np.empty(x.shape)
-    out[near] = _log_series(x[near])
+    if near.any():
+        out[near] = _log_series(x[near])
     out[~near] = _log_table(x[~near])
     return out, ok
 

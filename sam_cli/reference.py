@@ -40,12 +40,14 @@ def propagate_silo(key, L, H, periodic, law, R_c, w_g):
     abs_total, abs_comp = 0.0, 0.0
     wall_shares = []
     with np.errstate(over="ignore"):
+        row_keys = rng.row_key(key, np.arange(H + 1), rng.PURPOSE_Q)
+        grain_cols = np.arange(0, ncols, 2), np.arange(1, ncols, 2)
         for n in range(H + 1):
-            cols = np.arange(n & 1, ncols, 2)
+            cols = grain_cols[n & 1]
             w_plus = up_right[cols]
             w_minus = up_left[cols + 2]
             w = w_g + w_plus + w_minus
-            q = draw_q_row(rng.site_draw(rng.row_key(key, n, rng.PURPOSE_Q), cols), law)
+            q = draw_q_row(rng.site_draw(row_keys[n], cols), law)
             if R_c is not None:
                 q = np.where((w_minus > w_plus) & (w_minus - w_plus >= R_c * w), 0.0, q)
                 q = np.where((w_plus > w_minus) & (w_plus - w_minus >= R_c * w), 1.0, q)

@@ -14,7 +14,7 @@ PACKAGE = Path(sam_cli.__file__).parent
 # Lowest first; the same list as docs/architecture.md.
 LAYERS = [
     ["sam_cli", "errors", "arith", "libm", "rng", "lattice", "laws", "formatting", "progress"],
-    ["kernels", "kernels.jit", "kernels.threads", "kernels.silo", "kernels.sweep", "kernels.piston"],
+    ["kernels", "kernels.jit", "kernels.threads", "kernels.vecmath", "kernels.silo", "kernels.sweep", "kernels.piston"],
     ["statistics", "estimators", "results", "spec", "reference", "shards", "work", "store", "figure_kit",
      "reproduction"],
     ["experiments", "experiments.kind", "experiments.silo", "experiments.sweep_rc", "experiments.stickslip"],

@@ -158,3 +158,36 @@ def test_power_law_with_a_cutoff_is_recovered_with_errors_that_match_the_scatter
     assert tau0 == np.inf and "no cutoff" in status and x0 == pytest.approx(plain[0], abs=1e-6)  # two optimisers
     assert err0 == pytest.approx(plain[1], rel=1e-6)
     assert np.isnan(fit_discrete_power_law_cutoff(k[:20], 5, 500)[0])
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_janssen_screening_by_numpy_math_gives_libms_bits(compiled):
+    """fit_janssen compares NumPy's (processor-dependent) exp and expm1
+    first and evaluates libm only where the comparison is too close to call:
+    its result must be the bits of libm at every point, for smooth, noisy,
+    tiny, flat and periodic-like profiles, on libm's NumPy path and compiled."""
+    from sam_cli import libm
+    from sam_cli.kernels import vecmath
+
+    saved = dict(libm.COMPILED), dict(libm.COMPILED_SCALAR)
+    if compiled:
+        vecmath.load()
+    else:
+        libm.COMPILED.clear()
+        libm.COMPILED_SCALAR.clear()
+    try:
+        rng = np.random.default_rng(4)
+        n1 = np.arange(1, 302)
+        profiles = [s * -np.expm1(-n1 / lam) * (1 + noise * rng.standard_normal(n1.size))
+                    for s, lam, noise in ((40, 12.0, 0.0), (40, 12.0, 1e-9), (1e-70, 3.0, 0.2), (5e60, 150.0, 0.05),
+                                          (1.0, 0.3, 0.0), (3.0, 40.0, 0.3))]
+        profiles += [np.full(301, 7.0), 2.0 * n1, rng.random(301)]
+        for profile in profiles:
+            screened, everywhere = fit_janssen(profile, screen=True), fit_janssen(profile, screen=False)
+            assert np.array(screened[:2]).tobytes() == np.array(everywhere[:2]).tobytes(), profile[:3]
+            assert screened[2] == everywhere[2]
+    finally:
+        libm.COMPILED.clear()
+        libm.COMPILED_SCALAR.clear()
+        libm.COMPILED.update(saved[0])
+        libm.COMPILED_SCALAR.update(saved[1])

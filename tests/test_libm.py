@@ -10,9 +10,11 @@ import numpy as np
 import pytest
 from numba import njit
 
-import sam_cli.kernels.jit  # noqa: F401 (gives numba fma, as_bits, from_bits)
 from sam_cli import libm
-from sam_cli.kernels.jit import _fma_without_instruction
+from sam_cli.kernels import vecmath
+from sam_cli.kernels.jit import _fma_without_instruction  # also gives numba fma, as_bits, from_bits
+
+vecmath.load()
 
 FUNCTIONS = ("exp", "log", "log1p", "expm1")  # the first three are glibc's
 
@@ -67,6 +69,8 @@ def test_python_kernels_and_arrays_give_the_same_bits(name):
         compiled = libm.COMPILED.pop(name)
         try:
             assert same_bits(array(x), kernel).all()  # the NumPy path of a run that never loads numba
+            for part in (slice(0, 40, 3), slice(3000, 3040), slice(-400, None)):  # few elements near 1, or many
+                assert same_bits(array(x[part]), kernel[part]).all()
         finally:
             libm.COMPILED[name] = compiled
 

@@ -2,10 +2,13 @@
 
 `KINDS` maps a spec's `kind` to its object (experiments/kind.py): the
 commands, memory, target runs, `sam cost`, the tables and the figures loop
-over it. A new kind is a module here with a `KIND`, its import below and
-its command's help in COMMANDS (known without importing any kind, so that
-`sam --help` loads neither NumPy nor pydantic).
+over it. A new kind is a module here with a `KIND`, its name in
+`_Registry.modules` and its command's help in COMMANDS (known without
+importing any kind, so that `sam --help` loads neither NumPy nor pydantic).
 """
+
+import importlib
+from collections.abc import Mapping
 
 COMMANDS = {
     "silo": "Run an ensemble of silos (docs/model.md section 4) and write an HDF5 results file.",
@@ -14,10 +17,20 @@ COMMANDS = {
 }
 
 
-def __getattr__(name):
-    if name == "KINDS":  # imported on first use
-        from sam_cli.experiments import silo, stickslip, sweep_rc
+class _Registry(Mapping):
+    """kind name -> its KIND, each kind's module imported when it is first
+    asked for (a silo run does not load the piston's 30 ms of module)."""
 
-        globals()["KINDS"] = {kind.name: kind for kind in (silo.KIND, sweep_rc.KIND, stickslip.KIND)}
-        return globals()["KINDS"]
-    raise AttributeError(f"module 'sam_cli.experiments' has no attribute {name!r}")
+    modules = {"silo": "silo", "sweep-rc": "sweep_rc", "stickslip": "stickslip"}
+
+    def __getitem__(self, name):
+        return importlib.import_module(f"sam_cli.experiments.{self.modules[name]}").KIND
+
+    def __iter__(self):
+        return iter(self.modules)
+
+    def __len__(self):
+        return len(self.modules)
+
+
+KINDS = _Registry()

@@ -214,6 +214,9 @@ def ks_two_sample(a, b):
 
 def finish(spec, work):
     """The Result of the silos of a SweepWork: tables, jumps and their statistics."""
+    from sam_cli.kernels import vecmath
+
+    vecmath.load()  # the sweep runs its kernels at any size: the statistics' math compiled too
     sweep = spec.sweep
     column, silo = {name: getattr(work, name) for name in COLUMNS}, work.silo
     present = np.unique(silo) if silo.size else np.zeros(0, dtype=np.int64)
@@ -410,6 +413,7 @@ def figures(plt, root, s, d):
 
 class SweepRc(Kind):
     name = "sweep-rc"
+    unit_name = "silo"
     spec_model = SweepRcSpec
     statistic = "delta_exponent"
     effects = ("walls", "random q")

@@ -196,25 +196,3 @@ def specialised(factory):
     dispatch directly; numba's `literally` would re-type the kernel on every
     call (0.17 s each)."""
     return functools.cache(factory)
-
-
-@kernel()
-def _exp_loop(x, out):
-    for i in range(x.size):
-        out[i] = libm.exp(x[i])
-
-
-@kernel()
-def _log_loop(x, out):
-    for i in range(x.size):
-        out[i] = libm.log(x[i])
-
-
-@kernel()
-def _expm1_loop(x, out):
-    for i in range(x.size):
-        out[i] = libm.expm1(x[i])
-
-
-libm.COMPILED.update(exp=_exp_loop, log=_log_loop, expm1=_expm1_loop)
-libm.COMPILED_SCALAR.update((name, kernel()(getattr(libm, name))) for name in ("exp", "log", "expm1"))
