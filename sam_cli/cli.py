@@ -390,17 +390,11 @@ def cost(
 def _campaign_cost(file, threads):
     from sam_cli import api
     from sam_cli import campaign as campaigns
-    from sam_cli.experiments.cost import estimate
+    from sam_cli.experiments.cost import campaign_estimate
 
     plan = campaigns.load_campaign(file)
     n_threads = api.set_threads(threads)
-    rows, total = [], 0.0
-    for point in plan.points:
-        state = campaigns.status(point)
-        seconds = 0.0 if state == "done" else estimate(point.spec).predicted_seconds
-        total += seconds
-        rows.append((f"point {point.index} ({point.label}): seconds", "done" if state == "done" else seconds, None))
-    rows.append(("predicted seconds for the points not done", total, None))
+    rows = [(name, value, None) for name, value in campaign_estimate(plan)[0]]
     _summary_table(f"sam cost: {file} ({len(plan.points)} points, {n_threads} threads; a pilot of each)", rows)
 
 

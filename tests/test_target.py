@@ -82,11 +82,11 @@ def test_bad_targets_get_one_line_and_exit_code_2(tmp_path, args, key):
     assert not (tmp_path / "x.h5").exists()
 
 
-def test_cost_predictions_match_a_real_run_within_a_factor(tmp_path):
-    """`sam cost` from a pilot: time within a factor 3 and error within a factor
-    1.5 of a real run of the predicted size (the machine is shared and noisy)."""
-    import time
-
+def test_cost_predicts_the_error_of_a_larger_run_and_splits_fixed_from_per_unit_time():
+    """`sam cost` from a pilot: the error of a run of the size it proposes
+    within a factor 1.5 of the goal; its time is fixed + per_unit x size,
+    the fixed part the same at every size (times themselves are measured in
+    benchmarks/bench_cost.py, not here)."""
     from sam_cli import spec as specs
     from sam_cli.experiments.cost import estimate
     from sam_cli.experiments.silo import run_silo
@@ -98,17 +98,66 @@ def test_cost_predictions_match_a_real_run_within_a_factor(tmp_path):
     n = est.size_for(goal)
     big = spec.model_copy(deep=True)
     big.ensemble.n_silos = n
-    t = time.perf_counter()
-    result = run_silo(big)
-    took = time.perf_counter() - t
-    assert 1 / 3 < took / est.seconds_for(n) < 3, (took, est.seconds_for(n))
-    assert 1 / 1.5 < result.summary["W_relstd_err"] / goal < 1.5
+    assert 1 / 1.5 < run_silo(big).summary["W_relstd_err"] / goal < 1.5
+    assert est.fixed_seconds > 0 and est.per_unit_seconds > 0
+    assert est.seconds_for(0) == est.fixed_seconds
+    assert est.seconds_for(2 * n) - est.seconds_for(n) == pytest.approx(est.per_unit_seconds * n, rel=1e-12)
+    assert est.predicted_seconds == est.seconds_for(20000)
+
+
+def test_the_cost_model_takes_per_unit_time_from_the_difference_of_two_pilots():
+    from sam_cli.experiments.cost import Pilot
+
+    # 0.3 s fixed in this process, 2 ms a unit; a fresh process pays 0.8 s more once
+    p = Pilot(full=10_000, size=400, seconds=0.3 + 0.8, small=100, small_seconds=0.3 + 0.2,
+              fresh_seconds=1.1 + 0.2, startup=0.5, first_use=7.0, result=None)
+    assert p.per_unit == pytest.approx(0.002)
+    assert p.fixed(p.per_unit * p.small) == pytest.approx(1.1)  # not scaled with the size
+    assert p.compile_seconds == pytest.approx(7.0 - 1.3)
+    whole = Pilot(full=50, size=50, seconds=0.2, small=50, small_seconds=0.2, fresh_seconds=0.9, startup=0.5,
+                  first_use=0.9, result=None)  # the spec itself was the pilot
+    assert whole.per_unit == pytest.approx(0.2 / 50) and whole.fixed(0.2) == pytest.approx(0.7)
+
+
+def test_the_pilot_takes_the_code_path_of_the_full_run(monkeypatch):
+    """A pilot of 16 silos of a big run uses the kernels and the compiled
+    statistics, as the run will; of a run of 16 silos, the NumPy path."""
+    from sam_cli import spec as specs
+    from sam_cli.experiments import silo
+
+    spec = specs.resolve(specs.load_spec("configs/silo.toml", ["lattice.L=10", "lattice.H=40"]))
+    seen = []
+    real = silo.kernel_pass
+    monkeypatch.setattr(silo, "kernel_pass", lambda *a, **k: seen.append(k["numpy"]) or real(*a, **k))
+    big, small = silo.KIND.pilot_run(spec, 16, 100_000), silo.KIND.pilot_run(spec, 16, 16)
+    assert seen == [False, True]
+    assert big.data["silo/W"].tobytes() == small.data["silo/W"].tobytes()
+
+
+def test_the_piston_cost_is_fixed_plus_its_variable_part():
+    from sam_cli import spec as specs
+    from sam_cli.experiments import cost, stickslip
+
+    spec = specs.resolve(specs.load_spec("configs/stickslip.toml", ["piston.n_fresh=400", "piston.n_runs=2",
+                                                                    "piston.steps=2000"]))
+    est = stickslip.estimate(spec, cost)
+    per_config, per_step = 1e-5, 2e-6
+    twice = spec.model_copy(deep=True)
+    twice.piston.n_fresh, twice.piston.steps = 800, 4000
+    grow = stickslip.variable_seconds(twice, per_config, per_step) - stickslip.variable_seconds(spec, per_config, per_step)
+    assert grow == pytest.approx(per_config * 400 + per_step * 2000 * 2)
+    rows = dict(est.rows)
+    assert est.predicted_seconds == pytest.approx(est.fixed_seconds + stickslip.variable_seconds(
+        spec, rows["seconds per fresh configuration (one alpha)"], rows["seconds per dynamics step (one run)"]))
+    probe = stickslip.probe_spec(specs.resolve(specs.load_spec("configs/stickslip_scan.toml")))
+    assert probe.scan.n_alpha == 3 and len(probe.scan.p) == 1 and probe.piston.n_fresh <= 1000
 
 
 def test_cost_command_prints_the_estimate():
     result = sam("cost", "configs/silo.toml", "--set", "ensemble.n_silos=2000", "--set", "lattice.H=60")
     assert result.exit_code == 0, result.output
-    for text in ("seconds per silo", "predicted memory", "W_relstd", "without observable profile", "without effect arching"):
+    for text in ("seconds per silo", "predicted memory", "W_relstd", "without observable profile", "without effect arching",
+                 "fixed seconds of a run", "compile seconds", "start-up of a process"):
         assert text in result.output, text
     result = sam("cost", "configs/silo.toml", "--set", "ensemble.target_error=-1")
     assert result.exit_code == 2 and "ensemble.target_error" in result.stderr

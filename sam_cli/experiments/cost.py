@@ -1,13 +1,31 @@
-"""`sam cost`: what a spec will cost, from a short pilot run (a kind's
-`estimate`; the piston has its own, experiments/stickslip.py).
+"""`sam cost`: what a spec will cost, from pilot runs (docs/accuracy.md).
 
-The pilot is the spec itself at a smaller size (the first silos, or fewer
-fresh configurations and runs), grown until it takes about half a second
-after a first tiny run that compiles the kernels. Times scale linearly with
-the size, errors as 1/sqrt(size), from the pilot's own variance.
+A run's wall time, as its results file records it (`wall_seconds`: the
+computation and its statistics, in the process that runs them), is modelled
+as
+
+    seconds(size) = fixed + per_unit x size
+
+with the two parts measured apart:
+- `per_unit` from two warm pilot runs of the spec itself (computation and
+  statistics, by the code path of the full size: the kernels, or the NumPy
+  reference that a tiny run takes), at sizes n and n / 4, n grown until its
+  run takes PILOT_SECONDS: their difference is per-unit work alone;
+- `fixed` from the small pilot run again in a fresh process, less its
+  per-unit part: what every run pays once, numba's import and the kernels
+  read from the cache (or compiled, where no cache folder is writable), the
+  compiled statistics, the fits of the finish, the threads' start.
+The first pilot run compiles the kernels if no cache held them; that time
+is printed apart, as what a run on a machine without this cache pays on
+top. So is the process's start-up before the computation (Python and its
+libraries: not in wall_seconds). A kind whose units do not scale together
+(the piston) gives its own variable part, `fixed` is found the same way.
 """
 
+import json
 import math
+import os
+import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
@@ -17,26 +35,102 @@ from sam_cli import memory
 PILOT_SECONDS = 0.5
 
 
-def timed(kind, spec, repeats=1):
-    """(result, best wall time of `repeats` runs)."""
-    best = math.inf
+def timed(run, repeats=1):
+    """(result, best wall time of `repeats` calls of run())."""
+    best, result = math.inf, None
     for _ in range(repeats):
         t = time.perf_counter()
-        result = kind.run(spec)
+        result = run()
         best = min(best, time.perf_counter() - t)
     return result, best
 
 
+def fresh(kind, spec, size, full):
+    """(seconds, start-up): the wall time of kind.pilot_run(spec, size, full)
+    in a new Python process, as a run's wall_seconds counts it, and the
+    seconds that process took before it (interpreter, imports)."""
+    from sam_cli import spec as specs
+    from sam_cli.kernels.threads import set_threads
+
+    order = json.dumps(dict(spec=specs.spec_toml(spec), size=size, full=full))
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(set_threads(None)))  # numba is imported inside the timing, as in a run
+    began = time.perf_counter()
+    done = subprocess.run([sys.executable, "-c", "from sam_cli.experiments.cost import probe; probe()"],
+                          input=order, capture_output=True, text=True, check=True, env=env)
+    total = time.perf_counter() - began
+    seconds = float(done.stdout.split()[-1])
+    return seconds, total - seconds
+
+
+def probe():
+    """The fresh process of `fresh`: reads its order on stdin, prints the seconds."""
+    import tomllib
+
+    from sam_cli import spec as specs
+    from sam_cli.experiments import KINDS
+
+    order = json.loads(sys.stdin.read())
+    spec = specs.validate(tomllib.loads(order["spec"]), "<sam cost>")
+    _, seconds = timed(lambda: KINDS[spec.kind].pilot_run(spec, order["size"], order["full"]))
+    print(seconds)
+
+
+def process_fixed():
+    """Seconds a fresh process pays once before any kernel runs: numba's
+    import and its first kernel read from the cache (LLVM's set-up), measured
+    in a new process. A campaign's points after the first, run in one
+    process (`sam campaign run`), do not pay them again."""
+    code = ("import time; t = time.perf_counter(); import numpy as np; from sam_cli import libm; "
+            "from sam_cli.kernels import vecmath; vecmath.load(); libm.exp_array(np.zeros(2)); "
+            "print(time.perf_counter() - t)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(done.stdout.split()[-1])
+
+
+@dataclass
+class Pilot:
+    """The measured parts of a spec's time."""
+
+    full: int  # the spec's size
+    size: int  # the larger pilot
+    seconds: float  # its warm time
+    small: int  # the smaller pilot (equal to size when the spec itself was small)
+    small_seconds: float
+    fresh_seconds: float  # the small pilot in a fresh process
+    startup: float  # that process's start-up
+    first_use: float  # the first pilot run's time: compiles or loads the kernels
+    result: object  # the larger pilot's Result
+
+    @property
+    def per_unit(self):
+        if self.size == self.small:
+            return self.seconds / self.size
+        return max(0.0, (self.seconds - self.small_seconds) / (self.size - self.small))
+
+    def fixed(self, variable_small):
+        """The fixed part, given the variable part of the small pilot."""
+        return max(0.0, self.fresh_seconds - variable_small)
+
+    @property
+    def compile_seconds(self):
+        """What this process's first run paid beyond a fresh run with the cache as it is now."""
+        return max(0.0, self.first_use - self.fresh_seconds)
+
+
 def pilot(kind, spec):
-    """(size, seconds, result) of the pilot run."""
+    """Time the spec at growing sizes by the code path of its full size (`Pilot`)."""
     full = kind.size_of(spec)
-    timed(kind, kind.with_size(spec, min(full, 4)))  # compiles
     size = min(full, kind.pilot_start)
+    _, first_use = timed(lambda: kind.pilot_run(spec, size, full))  # compiles, or reads the cache
     while True:
-        result, seconds = timed(kind, kind.with_size(spec, size), repeats=2)
+        result, seconds = timed(lambda: kind.pilot_run(spec, size, full), repeats=2)
         if seconds >= PILOT_SECONDS or size >= full:
-            return size, seconds, result
+            break
         size = min(full, max(size + 1, int(size * min(8.0, 1.5 * PILOT_SECONDS / max(seconds, 1e-3)))))
+    small = size if size >= full else max(1, size // 4)
+    small_seconds = seconds if small == size else timed(lambda: kind.pilot_run(spec, small, full), repeats=2)[1]
+    fresh_seconds, startup = fresh(kind, spec, small, full)
+    return Pilot(full, size, seconds, small, small_seconds, fresh_seconds, startup, first_use, result)
 
 
 @dataclass
@@ -44,19 +138,16 @@ class Estimate:
     kind: str
     statistic: str
     pilot_size: int
-    pilot_seconds: float
     full_size: int
     pilot_error: float
+    fixed_seconds: float
+    per_unit_seconds: float
     predicted_seconds: float = math.nan  # of the spec as given
     rows: list = field(default_factory=list)  # (quantity, value)
     toggles: list = field(default_factory=list)  # (what is turned off, seconds, saving)
 
-    @property
-    def seconds_per_unit(self):
-        return self.pilot_seconds / self.pilot_size
-
     def seconds_for(self, size):
-        return self.seconds_per_unit * size
+        return self.fixed_seconds + self.per_unit_seconds * size
 
     def error_at(self, size):
         return self.pilot_error * math.sqrt(self.pilot_size / size)
@@ -72,20 +163,36 @@ def memory_rows(spec):
                    ("memory available (MB)", memory.available() / 1e6)]
 
 
+def fixed_rows(fixed, compile_seconds, startup):
+    """The fixed costs, as `sam cost` prints them."""
+    from sam_cli.kernels.jit import CACHE_DIR
+
+    cache = ("none writable: every run compiles the kernels (in the fixed seconds)" if CACHE_DIR is None
+             else f"{CACHE_DIR} (the prediction assumes the kernels read from it)")
+    return [
+        ("fixed seconds of a run (kernels loaded, statistics' fits, threads; measured in a fresh process)", fixed),
+        ("kernel cache", cache),
+        ("compile seconds paid by this sam cost (a run without this cache pays them on top)", compile_seconds),
+        ("start-up of a process before its run (not in wall_seconds)", startup),
+    ]
+
+
 def estimate_by_pilot(kind, spec):
     """Pilot the spec and predict its time, memory and error."""
     target = kind.target_of(spec)
     statistic = target[1] if target else kind.statistic
-    size, seconds, result = pilot(kind, spec)
-    est = Estimate(kind.name, statistic, size, seconds, kind.size_of(spec), kind.error_of(result, statistic))
+    p = pilot(kind, spec)
+    per_unit = p.per_unit
+    fixed = p.fixed(per_unit * p.small)
+    est = Estimate(kind.name, statistic, p.size, p.full, kind.error_of(p.result, statistic), fixed, per_unit)
     est.predicted_seconds = est.seconds_for(est.full_size)
+    unit = kind.unit_name
     est.rows += [
-        ("pilot: silos", size),
-        ("pilot: seconds", seconds),
-        ("seconds per silo", est.seconds_per_unit),
-        (f"predicted seconds for {est.full_size} ({kind.name} size of the spec)", est.seconds_for(est.full_size)),
+        (f"predicted seconds for {est.full_size} {unit}s (the run's wall_seconds)", est.predicted_seconds),
+        *fixed_rows(fixed, p.compile_seconds, p.startup),
+        (f"seconds per {unit} (pilots of {p.small} and {p.size} {unit}s, warm)", per_unit),
         *memory_rows(spec),
-        (f"pilot error of {statistic}", est.pilot_error),
+        (f"pilot error of {statistic} ({p.size} {unit}s)", est.pilot_error),
         (f"predicted error of {statistic} at {est.full_size}", est.error_at(est.full_size)),
     ]
     if math.isfinite(est.pilot_error):
@@ -93,13 +200,33 @@ def estimate_by_pilot(kind, spec):
         for goal in goals:
             n = est.size_for(goal)
             est.rows.append((f"to reach {statistic} error {goal:.3g}: size, seconds", f"{n}, {est.seconds_for(n):.3g}"))
+    _, base = timed(lambda: kind.pilot_run(spec, p.size, p.full), repeats=2)
     for name, change in kind.toggles(spec):
         other = kind.fixed_size(spec)
         change(other)
-        timed(kind, kind.with_size(other, min(size, 4)))  # compiles that variant
-        _, t = timed(kind, kind.with_size(other, size), repeats=2)
-        est.toggles.append((name, t, 1 - t / seconds))
+        timed(lambda: kind.pilot_run(other, min(p.size, 4), p.full))  # compiles that variant
+        _, t = timed(lambda: kind.pilot_run(other, p.size, p.full), repeats=2)
+        est.toggles.append((name, t, 1 - t / base))
     return est
+
+
+def campaign_estimate(plan):
+    """`sam cost` of a campaign (a sam_cli.campaign.Campaign): (rows, the predicted
+    seconds of the points not done, each alone, and all in one process)."""
+    from sam_cli import campaign as campaigns
+
+    rows, alone = [], []
+    for point in plan.points:
+        seconds = None if campaigns.status(point) == "done" else estimate(point.spec).predicted_seconds
+        alone += [seconds] if seconds is not None else []
+        rows.append((f"point {point.index} ({point.label}): seconds alone (--task {point.index})",
+                     "done" if seconds is None else seconds))
+    once = process_fixed() if alone else 0.0
+    together = max(0.0, sum(alone) - once * (len(alone) - 1))
+    rows += [("predicted seconds for the points not done, each in a process of its own", sum(alone)),
+             ("fixed seconds of a process, paid once by `sam campaign run` (numba, LLVM)", once),
+             ("predicted seconds for the points not done, in one process (sam campaign run)", together)]
+    return rows, sum(alone), together
 
 
 def estimate(spec):

@@ -24,6 +24,7 @@ class Kind(ABC):
     target_key = "ensemble.target_error"  # the spec key that asks for a target run
     effects = ()  # names in EFFECTS that `sam cost` times without
     pilot_start = 16  # units of the first timed pilot of `sam cost`
+    unit_name = "unit"  # what size_of counts
 
     # -- the work: axes of independent units, computed in ranges, finished once
 
@@ -96,6 +97,11 @@ class Kind(ABC):
         """[(name, change)]: every effect and observable the spec turns on, and
         how to turn it off in a copy (`sam cost` times the spec without each)."""
         return [(label(spec), change) for label, on, change in (EFFECTS[e] for e in self.effects) if on(spec)]
+
+    def pilot_run(self, spec, size, full):
+        """The Result of the spec at `size`, computed the way a run of size
+        `full` computes (`sam cost`'s pilot: the same code path)."""
+        return self.run(self.with_size(spec, size))
 
     def estimate(self, spec, cost):
         """`sam cost`: time, memory and error predicted from a pilot run.

@@ -160,13 +160,15 @@ def group_bounds(N):
     return [g * N // groups for g in range(groups + 1)]
 
 
-def compute(spec, ranges, progress=None, stop=None):
+def compute(spec, ranges, progress=None, stop=None, numpy=None):
     """Simulate silos [lo, hi) of a resolved silo spec into a SiloWork.
 
     The profile's moments are kept per jackknife group in a MomentTree of
     pieces (a BLOCK of silos cut at group boundaries), so that shards and
     checkpoints add up exactly. `progress(done, total)` is called after each
     chunk; when `stop()` says True the silos done so far are returned.
+    `numpy`: the NumPy reference (True) or the kernels (False) instead of
+    the faster for this many silos (the same bits either way).
     """
     (lo, hi), = ranges
     args = kernel_arguments(spec)
@@ -184,7 +186,8 @@ def compute(spec, ranges, progress=None, stop=None):
     if obs.fields:
         fields_w = np.zeros((obs.fields, H + 1, ncols))
         fields_q = np.zeros((obs.fields, H + 1, ncols))
-    numpy = numpy_is_faster(args, hi - lo)
+    if numpy is None:
+        numpy = numpy_is_faster(args, hi - lo)
     end = lo
     for first in range(lo, hi, chunk):
         count = min(chunk, hi - first)
@@ -225,6 +228,10 @@ def finish(spec, work):
     obs = spec.observables
     W, absorbed = work.W, work.absorbed
     N = W.size
+    if not numpy_is_faster(args, N):  # a run of the kernels: the statistics' math compiled too
+        from sam_cli.kernels import vecmath
+
+        vecmath.load()
     grains = total_grains(L, H, periodic)
     mass = spec.grains.weight * grains
     summary = weight_statistics(W)
@@ -433,6 +440,7 @@ def _network(plt, root, w, q, k):
 
 class Silo(Kind):
     name = "silo"
+    unit_name = "silo"
     spec_model = SiloSpec
     statistic = "W_relstd"
     effects = ("arching", "walls", "random q")
@@ -447,6 +455,15 @@ class Silo(Kind):
         spec = super().with_size(spec, size)
         spec.observables.fields = min(spec.observables.fields, size)
         return spec
+
+    def pilot_run(self, spec, size, full):
+        numpy = numpy_is_faster(kernel_arguments(spec), full)
+        if not numpy:  # as the full run's finish does
+            from sam_cli.kernels import vecmath
+
+            vecmath.load()
+        small = self.with_size(spec, size)
+        return finish(small, compute(small, [(0, size)], numpy=numpy))
 
     def toggles(self, spec):
         obs, out = spec.observables, []

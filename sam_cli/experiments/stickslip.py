@@ -337,6 +337,9 @@ def _piston_part(spec, part, fs, fw, dyns):
 
 def finish(spec, part):
     """The Result of a PistonWork (a ScanWork): the experiment, or the scan."""
+    from sam_cli.kernels import vecmath
+
+    vecmath.load()  # the piston runs its kernels at any size: the statistics' math compiled too
     if spec.scan is not None:
         return finish_scan(spec, part)
     pst = spec.piston
@@ -826,54 +829,84 @@ def figures(plt, root, s, d):
 
 
 def cost_parts(spec):
-    """Seconds per fresh configuration (per alpha) and per dynamics step."""
+    """(seconds per fresh configuration (per alpha), per dynamics step, the
+    first calls' seconds: they compile the kernels or read them from the cache)."""
     args = piston_arguments(spec, spec.scan.R_c[0] if spec.scan is not None and spec.scan.R_c else None)
     alpha = spec.piston.alpha if spec.scan is None else 0.5 * (spec.scan.alpha_min + spec.scan.alpha_max)
     small = KIND.with_size(spec, min(spec.piston.n_fresh, 2000))
     small.piston.n_runs, small.piston.steps = 1, min(spec.piston.steps, 200_000)
-    fresh_transmission(small, args, [alpha])  # compiles
+    t = time.perf_counter()
+    fresh_transmission(small, args, [alpha])
     run_dynamics(small, args, alpha, spec.piston.p, 0.1, 0, False)
+    first = time.perf_counter() - t
     t = time.perf_counter()
     fresh_transmission(small, args, [alpha])
     per_config = (time.perf_counter() - t) / small.piston.n_fresh
     t = time.perf_counter()
     run_dynamics(small, args, alpha, spec.piston.p, 0.1, 0, False)
     per_step = (time.perf_counter() - t) / small.piston.steps
-    return per_config, per_step
+    return per_config, per_step, first - per_config * small.piston.n_fresh - per_step * small.piston.steps
 
 
-def estimate(spec, cost):
-    """`sam cost` of the piston: fresh configurations and dynamics steps
-    separately (their numbers do not scale together), errors from the pilot;
-    `cost`: the module sam_cli.experiments.cost."""
+def variable_seconds(spec, per_config, per_step):
+    """The part of a piston run that scales: fresh configurations (per alpha
+    of the grid, the bisection and the refined points) and dynamics steps."""
     p, scan = spec.piston, spec.scan
-    per_config, per_step = cost_parts(spec)
     values = len(scan.p or scan.R_c) if scan else 1
     refined = scan.refine_points if scan and scan.refine else 0
     alphas = scan.n_alpha + 14 + refined if scan else 1  # the grid, the bisection, the refined points
     runs_per_value = scan.n_alpha + refined if scan else 1
-    seconds = values * (per_config * p.n_fresh * alphas + per_step * p.steps * p.n_runs * runs_per_value)
-    est = cost.Estimate("stickslip", "alpha_c" if scan else "pi", 1, 0.0, p.n_fresh, math.nan, seconds)
+    return values * (per_config * p.n_fresh * alphas + per_step * p.steps * p.n_runs * runs_per_value)
+
+
+def probe_spec(spec):
+    """A small copy of the spec (one scan value, three alphas, short runs) for
+    the fresh-process measurement of the fixed costs."""
+    small = KIND.with_size(spec, min(spec.piston.n_fresh, 1000))
+    small.piston.steps = min(small.piston.steps, 5000)
+    if small.scan is not None:
+        small.scan.refine, small.scan.n_alpha = False, 3
+        if small.scan.p:
+            small.scan.p = small.scan.p[:1]
+        else:
+            small.scan.R_c = small.scan.R_c[:1]
+    return small
+
+
+def estimate(spec, cost):
+    """`sam cost` of the piston: fresh configurations and dynamics steps
+    separately (their numbers do not scale together), the fixed part from a
+    small copy of the spec in a fresh process, errors from the pilot;
+    `cost`: the module sam_cli.experiments.cost."""
+    p, scan = spec.piston, spec.scan
+    per_config, per_step, first_use = cost_parts(spec)
+    small = probe_spec(spec)
+    fresh, startup = cost.fresh(KIND, small, small.piston.n_fresh, small.piston.n_fresh)
+    fixed = max(0.0, fresh - variable_seconds(small, per_config, per_step))
+    seconds = fixed + variable_seconds(spec, per_config, per_step)
+    est = cost.Estimate("stickslip", "alpha_c" if scan else "pi", 1, p.n_fresh, math.nan, fixed,
+                        per_config * (scan.n_alpha + 14 if scan else 1), seconds)
     est.rows += [
+        ("predicted seconds for the spec (the run's wall_seconds)", seconds),
+        *cost.fixed_rows(fixed, max(0.0, first_use - fresh), startup),
         ("seconds per fresh configuration (one alpha)", per_config),
-        ("seconds per dynamics step (one run; runs go in parallel)", per_step),
-        ("predicted seconds for the spec (one thread)", seconds),
+        ("seconds per dynamics step (one run)", per_step),
         *cost.memory_rows(spec),
     ]
     if scan is None:
-        size, _, result = cost.pilot(KIND, spec)
-        pi = result.summary["pi"]
+        size = min(p.n_fresh, 2000)
+        pi = KIND.pilot_run(spec, size, p.n_fresh).summary["pi"]
         err = math.sqrt(max(pi * (1 - pi), 1 / p.n_fresh) / p.n_fresh)
         est.rows += [(f"pilot pi ({size} configurations)", pi), (f"predicted pi error at n_fresh = {p.n_fresh}", err)]
         for goal in (err / 2, err / 5):
             n = math.ceil(p.n_fresh * (err / goal) * (err / goal))
-            est.rows.append((f"to reach pi error {goal:.3g}: n_fresh, seconds", f"{n}, {per_config * n:.3g}"))
+            est.rows.append((f"to reach pi error {goal:.3g}: n_fresh, seconds", f"{n}, {fixed + per_config * n:.3g}"))
+        _, base = cost.timed(lambda: KIND.run(KIND.fixed_size(spec)))
         for name, change in KIND.toggles(spec):
             other = KIND.fixed_size(spec)
             change(other)
-            cost.timed(KIND, KIND.with_size(other, 4))
-            _, t = cost.timed(KIND, other)
-            _, base = cost.timed(KIND, KIND.fixed_size(spec))
+            cost.timed(lambda: KIND.run(KIND.with_size(other, 4)))  # compiles that variant
+            _, t = cost.timed(lambda: KIND.run(other))
             est.toggles.append((name, t, 1 - t / base))
     return est
 
@@ -883,6 +916,7 @@ class Stickslip(Kind):
     spec_model = StickslipSpec
     statistic = "alpha_c"
     pilot_start = 200
+    unit_name = "fresh configuration"
     target_key = "scan.target_error"
     effects = ("arching", "random q")
 
