@@ -10,7 +10,9 @@ the silo kernel per thread count and per law, the whole run with W alone and
 with every default observable, the piston's fresh configurations (L = 20,
 H = 30, R_c = 0.5, alpha = 0.9) and direct dynamics, the exact R_c sweep
 (L = 20, H = 200, 16 silos), and the wall time of `sam` processes with cached
-kernels. Prints Markdown tables; each number is the best of --repeats.
+kernels; and the beta law's rate over the uniform law's, the median of
+2 --repeats + 1 pairs run one right after the other. Prints Markdown
+tables; each number is the best of --repeats.
 Then the roofline of the silo kernel on this core (see docs/speed.md).
 """
 
@@ -72,6 +74,17 @@ def measure(n, repeats):
     kernel("q law band", silo_spec(n, grains__q_law="band"), n)
     kernel("q law fixed (no draws)", silo_spec(n, grains__q_law="fixed"), n)
     kernel("q law beta(2, 2)", silo_spec(n, grains__q_law="beta"), n)
+    # the beta law against the uniform law, W only, 2 threads: pairs one right after the other, the median
+    # of their ratios (the two cases above lie seconds apart, and the VM's speed drifts by 20 % and more)
+    pairs = []
+    for _ in range(2 * repeats + 1):
+        rates = []
+        for law in ("uniform", "beta"):
+            spec = silo_spec(n, grains__q_law=law)
+            args = kernel_arguments(spec)
+            rates.append(best_time(lambda: run_chunk(spec, args, 0, n, False, False), 1))
+        pairs.append(rates[0] / rates[1])
+    out["beta / uniform rate, paired (ratio)"] = sorted(pairs)[repeats]
     sites = n * total_grains(L, H, False)
     off = dict(observables__profile=False, observables__hist_W=False, observables__hist_w_bottom=False)
     w_only, everything = silo_spec(n, **off), silo_spec(n)
@@ -207,6 +220,9 @@ def main():
     print("|---|---|---|---|")
     for name in before:
         b, a = before[name], after[name]
+        if name.endswith("(ratio)"):
+            print(f"| {name} | {b:.3g} | {a:.3g} | |")
+            continue
         seconds = name.endswith("(s)")
         ratio = b / a if seconds else a / b  # > 1 is faster
         unit = "s" if seconds else "/s"
@@ -215,8 +231,9 @@ def main():
         w, full = rates["whole run, W only"], rates["whole run, default observables"]
         print(f"\nDefault observables cost {w / full - 1:+.1%} against W alone ({tag}).", end="")
     for tag, rates in (("before", before), ("after", after)):
-        ratio = rates["q law beta(2, 2)"] / rates["silo kernel, 2 threads"]
-        print(f"\nThe beta law at {ratio:.3f}x the uniform law's site-update rate ({tag}).", end="")
+        ratio = rates["beta / uniform rate, paired (ratio)"]
+        print(f"\nThe beta law at {ratio:.3f}x the uniform law's site-update rate ({tag}; median of "
+              f"{2 * opts.repeats + 1} pairs, W only, 2 threads).", end="")
     print("\n\nRoofline (1 thread, this tree):\n")
     print("| what one site costs | site-updates/s | ns per site |")
     print("|---|---|---|")

@@ -63,3 +63,28 @@ def test_beta_law_of_the_silo_kernel_is_beta_a_a(a):
     assert q.size == 10 * 1000 * (51 + 50)  # every grain of the ten silos: 1.01e6 draws
     assert np.all((q >= 0.0) & (q <= 1.0))
     assert stats.kstest(q, stats.beta(a, a).cdf).pvalue > 1e-4
+
+
+def test_beta_law_draws_do_not_depend_on_the_thread_count():
+    """The row-at-a-time beta draws of the silo kernel: identical W, profile
+    sums and q+ fields with 1 and 2 threads, equal to the scalar draw."""
+    import numba
+
+    from conftest import make_spec
+    from sam_cli.experiments.silo import kernel_arguments, run_chunk
+    from sam_cli.lattice import n_columns
+
+    spec = make_spec(L=7, H=41, law="beta", R_c=0.4, n_silos=300)
+    args = kernel_arguments(spec)
+    out = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        fq = np.zeros((3, 42, n_columns(7, False)))
+        W, _, rows, _ = run_chunk(spec, args, 0, 300, True, False, np.zeros_like(fq), fq)
+        out.append((W, rows, fq))
+    numba.set_num_threads(2)
+    for a, b in zip(*out):
+        assert a.tobytes() == b.tobytes()
+    with np.errstate(over="ignore"):  # an unslipped site of silo 0, row 0: the draw itself
+        key = rng.row_key(rng.silo_keys(spec.seed, 0, 1)[0], 0, rng.PURPOSE_Q)
+        assert out[0][2][0, 0, 0] == rng.beta_symmetric(rng.site_draw(key, 0), spec.grains.q_beta_a)

@@ -110,12 +110,12 @@ def test_the_cost_model_takes_per_unit_time_from_the_difference_of_two_pilots():
 
     # 0.3 s fixed in this process, 2 ms a unit; a fresh process pays 0.8 s more once
     p = Pilot(full=10_000, size=400, seconds=0.3 + 0.8, small=100, small_seconds=0.3 + 0.2,
-              fresh_seconds=1.1 + 0.2, startup=0.5, first_use=7.0, result=None)
+              fresh_seconds=1.1 + 0.2, startup=0.5, first_size=16, first_use=7.0, result=None)
     assert p.per_unit == pytest.approx(0.002)
     assert p.fixed(p.per_unit * p.small) == pytest.approx(1.1)  # not scaled with the size
-    assert p.compile_seconds == pytest.approx(7.0 - 1.3)
+    assert p.compile_seconds == pytest.approx(7.0 - (1.1 + 0.002 * 16))
     whole = Pilot(full=50, size=50, seconds=0.2, small=50, small_seconds=0.2, fresh_seconds=0.9, startup=0.5,
-                  first_use=0.9, result=None)  # the spec itself was the pilot
+                  first_size=16, first_use=0.9, result=None)  # the spec itself was the pilot
     assert whole.per_unit == pytest.approx(0.2 / 50) and whole.fixed(0.2) == pytest.approx(0.7)
 
 

@@ -98,7 +98,8 @@ class Pilot:
     small_seconds: float
     fresh_seconds: float  # the small pilot in a fresh process
     startup: float  # that process's start-up
-    first_use: float  # the first pilot run's time: compiles or loads the kernels
+    first_size: int  # the first pilot run's size
+    first_use: float  # its time: it compiles the kernels or reads them from the cache
     result: object  # the larger pilot's Result
 
     @property
@@ -113,15 +114,15 @@ class Pilot:
 
     @property
     def compile_seconds(self):
-        """What this process's first run paid beyond a fresh run with the cache as it is now."""
-        return max(0.0, self.first_use - self.fresh_seconds)
+        """What this process's first run paid beyond a fresh run of its size with the cache as it is now."""
+        return max(0.0, self.first_use - self.fresh_seconds - self.per_unit * (self.first_size - self.small))
 
 
 def pilot(kind, spec):
     """Time the spec at growing sizes by the code path of its full size (`Pilot`)."""
     full = kind.size_of(spec)
     size = min(full, kind.pilot_start)
-    _, first_use = timed(lambda: kind.pilot_run(spec, size, full))  # compiles, or reads the cache
+    _, first_use = timed(lambda: kind.pilot_run(spec, size, full))  # compiles the kernels, or reads the cache
     while True:
         result, seconds = timed(lambda: kind.pilot_run(spec, size, full), repeats=2)
         if seconds >= PILOT_SECONDS or size >= full:
@@ -130,7 +131,8 @@ def pilot(kind, spec):
     small = size if size >= full else max(1, size // 4)
     small_seconds = seconds if small == size else timed(lambda: kind.pilot_run(spec, small, full), repeats=2)[1]
     fresh_seconds, startup = fresh(kind, spec, small, full)
-    return Pilot(full, size, seconds, small, small_seconds, fresh_seconds, startup, first_use, result)
+    first_size = min(full, kind.pilot_start)
+    return Pilot(full, size, seconds, small, small_seconds, fresh_seconds, startup, first_size, first_use, result)
 
 
 @dataclass

@@ -13,7 +13,10 @@ silos. Only the q law and the slip rule change the grain loop; they are
 constants of the kernel's closure (one machine code per pair, compiled once
 and cached). Walls, the grain weight and the observables are decided per row
 or per silo, outside the grain loop, so an observable that is off costs one
-test per row, and w_g = 0 adds an exact zero.
+test per row, and w_g = 0 adds an exact zero. The beta law's draws of a row
+are made before its grain loop, all lanes and columns at once in short
+staged loops (rng.beta_symmetric_many): one draw is too long a chain of
+dependent operations to overlap with the next inside the grain loop.
 """
 
 import numpy as np
