@@ -119,6 +119,18 @@ def test_the_cost_model_takes_per_unit_time_from_the_difference_of_two_pilots():
     assert whole.per_unit == pytest.approx(0.2 / 50) and whole.fixed(0.2) == pytest.approx(0.7)
 
 
+def test_neither_pilot_is_smaller_than_the_jackknife_groups():
+    """Below 16 silos a silo run's finish does one fit per silo more: a
+    pilot there would count fixed work as per-silo work (a periodic q-model
+    was predicted 12 times too slow)."""
+    from sam_cli import spec as specs
+    from sam_cli.experiments import cost, silo
+
+    spec = specs.resolve(specs.load_spec("configs/qmodel_periodic.toml", ["lattice.H=200", "ensemble.n_silos=5000"]))
+    p = cost.pilot(silo.KIND, spec)
+    assert p.small >= silo.JACKKNIFE_GROUPS == silo.KIND.pilot_start and p.size >= 4 * silo.KIND.pilot_start
+
+
 def test_the_pilot_takes_the_code_path_of_the_full_run(monkeypatch):
     """A pilot of 16 silos of a big run uses the kernels and the compiled
     statistics, as the run will; of a run of 16 silos, the NumPy path."""

@@ -10,7 +10,9 @@ with the two parts measured apart:
 - `per_unit` from two warm pilot runs of the spec itself (computation and
   statistics, by the code path of the full size: the kernels, or the NumPy
   reference that a tiny run takes), at sizes n and n / 4, n grown until its
-  run takes PILOT_SECONDS: their difference is per-unit work alone;
+  run takes PILOT_SECONDS: their difference is per-unit work alone. Neither
+  is smaller than the kind's `pilot_start` (a silo run's 16 jackknife
+  groups: below it the finish's fits grow with the size, beyond it not);
 - `fixed` from the small pilot run again in a fresh process, less its
   per-unit part: what every run pays once, numba's import and the kernels
   read from the cache (or compiled, where no cache folder is writable), the
@@ -125,10 +127,10 @@ def pilot(kind, spec):
     _, first_use = timed(lambda: kind.pilot_run(spec, size, full))  # compiles the kernels, or reads the cache
     while True:
         result, seconds = timed(lambda: kind.pilot_run(spec, size, full), repeats=2)
-        if seconds >= PILOT_SECONDS or size >= full:
+        if (seconds >= PILOT_SECONDS and size >= 4 * kind.pilot_start) or size >= full:
             break
-        size = min(full, max(size + 1, int(size * min(8.0, 1.5 * PILOT_SECONDS / max(seconds, 1e-3)))))
-    small = size if size >= full else max(1, size // 4)
+        size = min(full, max(4 * kind.pilot_start, int(size * min(8.0, 1.5 * PILOT_SECONDS / max(seconds, 1e-3)))))
+    small = size if size >= full else max(kind.pilot_start, size // 4)
     small_seconds = seconds if small == size else timed(lambda: kind.pilot_run(spec, small, full), repeats=2)[1]
     fresh_seconds, startup = fresh(kind, spec, small, full)
     first_size = min(full, kind.pilot_start)

@@ -23,7 +23,7 @@ class Kind(ABC):
     statistic = ""  # what a target run and `sam cost` follow by default
     target_key = "ensemble.target_error"  # the spec key that asks for a target run
     effects = ()  # names in EFFECTS that `sam cost` times without
-    pilot_start = 16  # units of the first timed pilot of `sam cost`
+    pilot_start = 16  # units of the first timed pilot of `sam cost`, and of its smallest (a silo run's jackknife groups)
     unit_name = "unit"  # what size_of counts
 
     # -- the work: axes of independent units, computed in ranges, finished once
