@@ -1,5 +1,7 @@
 """Runs to a target error, and `sam cost` against real runs."""
 
+from pathlib import Path
+
 import h5py
 import numpy as np
 import pytest
@@ -203,3 +205,22 @@ def test_stickslip_scan_runs_to_a_target_on_alpha_c(tmp_path):
         spec = f.attrs["spec_toml"]
     assert s["target_reached"] and np.all(errs <= 0.008)
     assert s["target_rounds"] >= 2 and "n_fresh = 500" not in spec and "target_error" not in spec
+
+
+def test_a_campaign_in_one_process_pays_the_fresh_fixed_part_once(monkeypatch, tmp_path):
+    """`sam cost` of a campaign: each point alone, and in one process the
+    first point as alone and every other with its warm fixed part."""
+    import math
+
+    from sam_cli import campaign as campaigns
+    from sam_cli.experiments import cost
+
+    config = tmp_path / "c.toml"
+    config.write_text('kind = "campaign"\nbase = "%s"\n[grid]\n"arching.R_c" = [0.3, 0.5, 0.7]\n[output]\ndir = "%s"\n'
+                      % (Path("configs/silo.toml").resolve(), tmp_path / "out"))
+    fake = cost.Estimate("silo", "W_relstd", 16, 100, math.nan, fixed_seconds=1.0, per_unit_seconds=0.005,
+                         predicted_seconds=1.5, warm_fixed_seconds=0.2)
+    monkeypatch.setattr(cost, "estimate", lambda spec: fake)
+    rows, alone, together = cost.campaign_estimate(campaigns.load_campaign(config))
+    assert alone == pytest.approx(3 * 1.5) and together == pytest.approx(1.5 + 2 * (1.5 - 1.0 + 0.2))
+    assert len(rows) == 3 + 2

@@ -77,18 +77,6 @@ def probe():
     print(seconds)
 
 
-def process_fixed():
-    """Seconds a fresh process pays once before any kernel runs: numba's
-    import and its first kernel read from the cache (LLVM's set-up), measured
-    in a new process. A campaign's points after the first, run in one
-    process (`sam campaign run`), do not pay them again."""
-    code = ("import time; t = time.perf_counter(); import numpy as np; from sam_cli import libm; "
-            "from sam_cli.kernels import vecmath; vecmath.load(); libm.exp_array(np.zeros(2)); "
-            "print(time.perf_counter() - t)")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return float(done.stdout.split()[-1])
-
-
 @dataclass
 class Pilot:
     """The measured parts of a spec's time."""
@@ -127,8 +115,8 @@ def pilot(kind, spec):
     _, first_use = timed(lambda: kind.pilot_run(spec, size, full))  # compiles the kernels, or reads the cache
     while True:
         result, seconds = timed(lambda: kind.pilot_run(spec, size, full), repeats=2)
-        if (seconds >= PILOT_SECONDS and size >= 4 * kind.pilot_start) or size >= full:
-            break
+        if (seconds >= PILOT_SECONDS and size >= 4 * kind.pilot_start) or seconds >= 8 * PILOT_SECONDS or size >= full:
+            break  # (at 4 s a pilot's fixed part is negligible: a huge spec need not grow to 4 pilot_start)
         size = min(full, max(4 * kind.pilot_start, int(size * min(8.0, 1.5 * PILOT_SECONDS / max(seconds, 1e-3)))))
     small = size if size >= full else max(kind.pilot_start, size // 4)
     small_seconds = seconds if small == size else timed(lambda: kind.pilot_run(spec, small, full), repeats=2)[1]
@@ -147,6 +135,7 @@ class Estimate:
     fixed_seconds: float
     per_unit_seconds: float
     predicted_seconds: float = math.nan  # of the spec as given
+    warm_fixed_seconds: float = math.nan  # the fixed part in a process that has run the kernels already
     rows: list = field(default_factory=list)  # (quantity, value)
     toggles: list = field(default_factory=list)  # (what is turned off, seconds, saving)
 
@@ -190,6 +179,7 @@ def estimate_by_pilot(kind, spec):
     fixed = p.fixed(per_unit * p.small)
     est = Estimate(kind.name, statistic, p.size, p.full, kind.error_of(p.result, statistic), fixed, per_unit)
     est.predicted_seconds = est.seconds_for(est.full_size)
+    est.warm_fixed_seconds = min(fixed, max(0.0, p.small_seconds - per_unit * p.small))
     unit = kind.unit_name
     est.rows += [
         (f"predicted seconds for {est.full_size} {unit}s (the run's wall_seconds)", est.predicted_seconds),
@@ -219,18 +209,19 @@ def campaign_estimate(plan):
     seconds of the points not done, each alone, and all in one process)."""
     from sam_cli import campaign as campaigns
 
-    rows, alone = [], []
+    rows, alone, together = [], [], []
     for point in plan.points:
-        seconds = None if campaigns.status(point) == "done" else estimate(point.spec).predicted_seconds
-        alone += [seconds] if seconds is not None else []
+        est = None if campaigns.status(point) == "done" else estimate(point.spec)
         rows.append((f"point {point.index} ({point.label}): seconds alone (--task {point.index})",
-                     "done" if seconds is None else seconds))
-    once = process_fixed() if alone else 0.0
-    together = max(0.0, sum(alone) - once * (len(alone) - 1))
+                     "done" if est is None else est.predicted_seconds))
+        if est is not None:
+            alone.append(est.predicted_seconds)
+            # in one process only the first point pays numba's import and the kernels' loading
+            warm = est.warm_fixed_seconds if math.isfinite(est.warm_fixed_seconds) else est.fixed_seconds
+            together.append(est.predicted_seconds - (est.fixed_seconds - warm if together else 0.0))
     rows += [("predicted seconds for the points not done, each in a process of its own", sum(alone)),
-             ("fixed seconds of a process, paid once by `sam campaign run` (numba, LLVM)", once),
-             ("predicted seconds for the points not done, in one process (sam campaign run)", together)]
-    return rows, sum(alone), together
+             ("predicted seconds for the points not done, in one process (sam campaign run)", sum(together))]
+    return rows, sum(alone), sum(together)
 
 
 def estimate(spec):
