@@ -63,12 +63,15 @@ def main():
     parser.add_argument("--max-seconds", type=float, default=90.0)
     parser.add_argument("--cold", action="store_true", help="an empty kernel cache for every spec")
     parser.add_argument("--no-paper", action="store_true", help="leave out configs/paper's campaigns")
+    parser.add_argument("--only", default="", help="only the specs whose name holds this text")
     opts = parser.parse_args()
     print("| spec | predicted (s) | measured wall_seconds (s) | measured / predicted | fixed (s) | compiled by sam cost (s) |")
     print("|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         shared = Path(tmp) / "cache"
         for k, (name, kind, toml) in enumerate(cases(not opts.no_paper)):
+            if opts.only not in name:
+                continue
             cache = Path(tmp) / f"cache-{k}" if opts.cold else shared
             env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
             env.pop("PYTHONDONTWRITEBYTECODE", None)
@@ -86,7 +89,8 @@ def main():
             print(f"| {name} | {est['predicted']:.3g} | {wall:.3g} | {wall / est['predicted']:.2f} | "
                   f"{est['fixed']:.3g} | {est['compile']:.3g} |", flush=True)
             out.unlink()
-        one_process(Path(tmp), shared)
+        if opts.only in "configs/campaign_rc_by_L.toml":
+            one_process(Path(tmp), shared)
 
 
 def one_process(tmp, cache):
