@@ -8,6 +8,7 @@ sam_cli.libm and every sum of products through NumPy's own summation
 the same on every processor (docs/reproducibility.md).
 """
 
+import functools
 import math
 
 import numpy as np
@@ -119,6 +120,20 @@ def _least_squares_bound(y, f, scale, sum_squares):
     return 2 * eta * np.sqrt(sum_squares * t) + eta * eta * t + 64 * 2.0**-52 * sum_squares
 
 
+@functools.lru_cache(maxsize=4)
+def _janssen_shapes(log_lams, size, rough=False):
+    """1 - exp(-(n+1)/lambda) for n = 0..size-1 at each log(lambda), by libm
+    (rough: by NumPy's own exp and expm1), and their squared norms: the same
+    for every jackknife fit of a profile, so a grid's are computed once."""
+    n1 = np.arange(1, size + 1, dtype=np.float64)
+    if rough:
+        with np.errstate(all="ignore"):
+            f = -np.expm1(-n1 / np.exp(np.array(log_lams))[:, None])
+    else:
+        f = -expm1_array(-n1 / exp_array(np.array(log_lams))[:, None])
+    return f, (f * f).sum(axis=1)
+
+
 def fit_janssen(profile, screen=None):
     """Least-squares fit of W(n) = W_sat (1 - exp(-(n+1)/lambda)), n = 0..H.
 
@@ -141,16 +156,20 @@ def fit_janssen(profile, screen=None):
         r = y - w_sat * f
         return w_sat, (r * r).sum()  # as np.sum(r**2), without its Python overhead
 
+    def shapes(log_lams, rough=False):  # a grid's cached, a golden-section point's not
+        compute = _janssen_shapes if len(log_lams) > 1 else _janssen_shapes.__wrapped__
+        return compute(tuple(log_lams), y.size, rough)
+
     def on_grid(log_lams):  # best() of grid points at once; only the grid's argmin is used
-        f = -expm1_array(-n1 / exp_array(log_lams)[:, None])
-        w_sat = (f * y).sum(axis=1) / (f * f).sum(axis=1)
+        f, ff = shapes(log_lams)
+        w_sat = (f * y).sum(axis=1) / ff
         r = y - w_sat[:, None] * f
         return np.sum(r * r, axis=1)
 
     def rough(log_lams):
+        f, ff = shapes(log_lams, rough=True)
         with np.errstate(all="ignore"):
-            f = -np.expm1(-n1 / np.exp(log_lams)[:, None])
-            w_sat = (f * y).sum(axis=1) / (f * f).sum(axis=1)
+            w_sat = (f * y).sum(axis=1) / ff
             r = y - w_sat[:, None] * f
             sum_squares = np.sum(r * r, axis=1)
             return sum_squares, _least_squares_bound(y, f, w_sat, sum_squares)
