@@ -107,14 +107,13 @@ def _grid_then_golden(f, lo, hi, points=200, f_grid=None, rough=None):
     return x, k in (0, points - 1)
 
 
-def _least_squares_bound(y, f, scale, sum_squares):
+def _least_squares_bound(y, f, ff, scale, sum_squares):
     """A bound on how far sum((y - w f)^2), w = (f y) / (f f), computed in
     floating point, can move when each f changes by a relative 1e-13 (rows
     of f, one per point): some 40 times what NumPy's exp and expm1 (glibc's
     or SVML's, within 4 units in the last place) and libm's (tests/test_libm.py)
     may differ, with room for the roundings of the sums."""
     eta = 1e-13
-    ff = (f * f).sum(axis=1)
     dw = ((np.abs(f * y)).sum(axis=1) + 2 * np.abs(scale) * ff) / ff  # |w| moves by at most eta dw
     t = ((np.abs(y) + (np.abs(scale) + dw)[:, None] * np.abs(f)) ** 2).sum(axis=1)
     return 2 * eta * np.sqrt(sum_squares * t) + eta * eta * t + 64 * 2.0**-52 * sum_squares
@@ -172,7 +171,7 @@ def fit_janssen(profile, screen=None):
             w_sat = (f * y).sum(axis=1) / ff
             r = y - w_sat[:, None] * f
             sum_squares = np.sum(r * r, axis=1)
-            return sum_squares, _least_squares_bound(y, f, w_sat, sum_squares)
+            return sum_squares, _least_squares_bound(y, f, ff, w_sat, sum_squares)
 
     if screen is None:
         screen = not libm.COMPILED
