@@ -297,13 +297,14 @@ def merged_result(spec, parts, present, count):
     return result
 
 
-def scaling(table, x, y, by=None):
+def scaling(table, x, y, by=None, log=False):
     """Finite-size scaling of a campaign table (a path or its Result, as
     `sam campaign gather` writes it): the local exponents of statistic `y`
-    against grid parameter `x` and the asymptotic exponent with its
-    statistical and systematic errors, per value of grid parameter `by`
-    (docs/model.md section 7.1). Returns a Result of kind "scaling";
-    `save` writes it."""
+    against grid parameter `x`, every correction form's fit and the limit
+    where the sequence converged, with its statistical and systematic
+    errors, per value of grid parameter `by` (docs/model.md section 7.1,
+    sam_cli.limits); `log`: the law allows a logarithmic correction.
+    Returns a Result of kind "scaling"; `save` writes it."""
     from types import SimpleNamespace
 
     from sam_cli import finite_size as fss
@@ -314,7 +315,7 @@ def scaling(table, x, y, by=None):
         root, summary, data = store.read_data(source)
     else:
         source, root, summary, data = table.kind, {**table.provenance, "kind": table.kind}, table.summary, table.data
-    result = fss.scaling(root, summary, data, x, y, by, source)
+    result = fss.scaling(root, summary, data, x, y, by, source, log)
     result.provenance = store.provenance("scaling", SimpleNamespace(seed=root.get("seed")), root.get("spec_toml", ""),
                                          root.get("spec_id", ""), 0.0, 1)
     result.provenance.update(source_table=str(source),

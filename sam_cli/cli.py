@@ -404,10 +404,12 @@ def scaling_cmd(
     x: Annotated[str, typer.Option("--x", help="The grid parameter the law is about (for example lattice.L).")],
     y: Annotated[str, typer.Option("--y", help="The statistic (its _err column gives the errors), e.g. lambda.")],
     by: Annotated[Optional[str], typer.Option("--by", help="A grid parameter: one analysis per value.")] = None,
+    log: Annotated[bool, typer.Option("--log", help="The law allows a logarithmic correction: fit e_inf + c/ln x too.")] = False,
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Write the table (HDF5, and CSV beside it).")] = None,
     force: ForceOpt = False,
 ):
-    """Finite-size scaling: local exponents of y against x and their limit, with statistical and systematic errors."""
+    """Finite-size scaling: local exponents of y against x, every correction form's fit, and the limit where the
+    sequence converged, with statistical and systematic (spread of the acceptable forms) errors."""
     from sam_cli import api, store
     from sam_cli.results import table_csv
 
@@ -417,7 +419,7 @@ def scaling_cmd(
                 raise UserError(out, "--out", "the table is HDF5, its CSV is written beside it: give a name ending in .h5")
             store.check_output_path(out, force)
             store.check_output_path(out.with_suffix(".csv"), force)
-        result = api.scaling(table, x, y, by)
+        result = api.scaling(table, x, y, by, log=log)
         if out is not None:
             api.save(result, out)
             store.atomic_text(out.with_suffix(".csv"), table_csv(result, "scaling/"))
@@ -430,12 +432,16 @@ def scaling_cmd(
         for at, e, err in zip(d["scaling/local_x"][i], d["scaling/local_exponent"][i], d["scaling/local_exponent_err"][i]):
             if math.isfinite(at):
                 rows.append((f"{head}local exponent at {x} = {at:.4g}", e, err))
-        rows.append((f"{head}asymptotic exponent (statistical error)", d["scaling/exponent_asymptotic"][i],
-                     d["scaling/exponent_asymptotic_err"][i]))
-        rows.append((f"{head}  systematic error (correction forms)", d["scaling/exponent_asymptotic_syst"][i], None))
-        rows.append((f"{head}  chi^2 / dof", d["scaling/chi2_dof"][i], None))
-        if d["scaling/status"][i] != "ok":
-            rows.append((f"{head}  status", str(d["scaling/status"][i]), None))
+        for k, name in enumerate(d["scaling/forms/name"]):
+            if math.isfinite(d["scaling/forms/e_inf"][i][k]):
+                mark = "acceptable" if d["scaling/forms/acceptable"][i][k] else "refused"
+                rows.append((f"{head}  e_inf + {name}: chi^2 {d['scaling/forms/chi2'][i][k]:.3g} / "
+                             f"{d['scaling/forms/dof'][i][k]}, p {d['scaling/forms/p_value'][i][k]:.2g}, {mark}",
+                             d["scaling/forms/e_inf"][i][k], d["scaling/forms/e_inf_err"][i][k]))
+        rows.append((f"{head}limit (statistical error), form {d['scaling/best_form'][i] or 'none'}",
+                     d["scaling/exponent_asymptotic"][i], d["scaling/exponent_asymptotic_err"][i]))
+        rows.append((f"{head}  systematic error (spread of the acceptable forms)", d["scaling/exponent_asymptotic_syst"][i], None))
+        rows.append((f"{head}  status", str(d["scaling/status"][i]), None))
     _summary_table(f"sam scaling: {y} against {x} in {table}" + (f" -> {out}" if out else ""), rows)
 
 

@@ -4,15 +4,13 @@ A law y ~ x^e about a limit (large L) is judged by its limit, not at one
 finite x. For each group of points (one value of `by`, or the whole table)
 sorted by x:
 - local exponents between consecutive x, e_k = ln(y_{k+1} / y_k) / ln(x_{k+1} / x_k),
-  at the geometric mean of the two x, with errors from those of y
-  (independent points); neighbours share a y, so their errors are correlated
-  and the fits below use the whole covariance;
-- the asymptotic exponent: generalized least squares of the local exponents
-  on e(x) = e_inf + c / x (the leading correction to scaling), with
-  chi^2 / dof; its statistical error is the fit's. The same fit with a
-  second correction, e_inf + c / x + c2 / x^2, moves e_inf by what the
-  choice of correction form is worth: that difference is quoted as the
-  systematic error (NaN with fewer than three local exponents).
+  at the geometric mean of the two x, with errors from those of y;
+  neighbours share a y, so their errors are correlated and the fits use
+  the whole covariance;
+- their limit by sam_cli.limits: several correction forms, those with a
+  chi^2 p-value of at least 0.01 acceptable, the limit the best acceptable
+  form's, its systematic error the spread over all acceptable forms, and
+  no limit where the sequence has not converged (docs/accuracy.md section 7).
 Arithmetic is plain IEEE on Python floats in a fixed order, and the
 logarithms sam_cli.libm's, so the numbers are the same on every processor.
 """
@@ -21,11 +19,11 @@ import math
 
 import numpy as np
 
-from sam_cli import libm
+from sam_cli import libm, limits
 from sam_cli.errors import UserError
 from sam_cli.results import Dataset, Result
 
-FORMS = ((1,), (1, 2))  # powers of 1/x in the corrections: the fit, and the one for the systematic error
+CURVE_POINTS = 64  # each form's fitted e(x) is stored at this many values of 1/x, from 0 to the largest
 
 
 def local_exponents(x, y, err):
@@ -45,70 +43,26 @@ def local_exponents(x, y, err):
     return at, e, cov
 
 
-def _solve(matrix, columns):
-    """matrix^-1 columns (lists of rows) by Gauss-Jordan elimination with partial pivoting; None if singular."""
-    n = len(matrix)
-    a = [list(row) + list(extra) for row, extra in zip(matrix, columns)]
-    for i in range(n):
-        pivot = max(range(i, n), key=lambda r: abs(a[r][i]))
-        if a[pivot][i] == 0.0 or not math.isfinite(a[pivot][i]):
-            return None
-        a[i], a[pivot] = a[pivot], a[i]
-        for r in range(n):
-            if r != i:
-                f = a[r][i] / a[i][i]
-                a[r] = [u - f * v for u, v in zip(a[r], a[i])]
-    return [[v / a[i][i] for v in a[i][n:]] for i in range(n)]
-
-
-def _identity(n):
-    return [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
-
-
-def fit_corrections(at, e, cov, powers):
-    """Generalized least squares of e(x) = e_inf + sum_k c_k x^-powers[k].
-    Returns (coefficients [e_inf, c_1, ...], their errors, chi^2, dof); NaN
-    where there are fewer local exponents than coefficients."""
-    n, m = len(e), 1 + len(powers)
-    nan = ([math.nan] * m, [math.nan] * m, math.nan, n - m)
-    if n < m:
-        return nan
-    weight = _solve(cov, _identity(n))  # the inverse covariance
-    if weight is None:
-        return nan
-    design = [[1.0] + [math.prod([1.0 / x] * p) for p in powers] for x in at]  # products: C's pow differs by processor
-    normal = [[sum(design[i][a] * weight[i][j] * design[j][b] for i in range(n) for j in range(n)) for b in range(m)]
-              for a in range(m)]
-    rhs = [[sum(design[i][a] * weight[i][j] * e[j] for i in range(n) for j in range(n))] for a in range(m)]
-    inverse = _solve(normal, _identity(m))
-    if inverse is None:
-        return nan
-    coef = [sum(inverse[a][b] * rhs[b][0] for b in range(m)) for a in range(m)]
-    resid = [e[i] - sum(design[i][a] * coef[a] for a in range(m)) for i in range(n)]
-    chi2 = sum(resid[i] * weight[i][j] * resid[j] for i in range(n) for j in range(n))
-    return coef, [math.sqrt(max(inverse[a][a], 0.0)) for a in range(m)], chi2, n - m
-
-
-def scale(x, y, err):
-    """The finite-size analysis of one group: a dict of the local exponents
-    and the asymptotic exponent (docs/results-format.md, /scaling)."""
+def scale(x, y, err, log=False):
+    """The finite-size analysis of one group: a dict of the local exponents,
+    their Limit and every form's fit (docs/results-format.md, /scaling)."""
     keep = [k for k in range(len(x)) if all(math.isfinite(v) for v in (x[k], y[k], err[k])) and x[k] > 0 and y[k] > 0]
     order = sorted(keep, key=lambda k: x[k])
     xs, ys, es = [x[k] for k in order], [y[k] for k in order], [err[k] for k in order]
     at, e, cov = local_exponents(xs, ys, es) if len(xs) > 1 else ([], [], [])
-    (e_inf, c, *_), (e_err, c_err, *_), chi2, dof = fit_corrections(at, e, cov, FORMS[0])
-    (e_inf2, *_), _, _, _ = fit_corrections(at, e, cov, FORMS[1])
-    if len(e) < 2:
-        status = f"{len(xs)} usable points: need 3 for an extrapolation"
-    elif not math.isfinite(e_inf):
-        status = "the local exponents' covariance is singular (zero errors?)"
-    else:
-        status = "ok" if math.isfinite(e_inf2) else "ok; no systematic error: need 4 points for the second correction form"
+    found = limits.limit(at, e, cov, log)
+    if len(xs) < 5:
+        found.reason = f"{len(xs)} usable points: need 5 (4 local exponents: two correction forms tested) for a limit"
+    good = [f.e_inf for f in found.fits if f.acceptable] + [v for f in found.fits if f.acceptable for v in f.band]
+    u = [max((1 / v for v in at), default=0.0) * k / (CURVE_POINTS - 1) for k in range(CURVE_POINTS)]
+    curves = [[f.e_inf if k == 0 else f.curve(1 / u[k]) for k in range(CURVE_POINTS)] if math.isfinite(f.e_inf)
+              else [math.nan] * CURVE_POINTS for f in found.fits]
     return dict(
         n_points=len(xs), local_x=at, local_exponent=e, local_exponent_err=[math.sqrt(cov[k][k]) for k in range(len(e))],
-        exponent_asymptotic=e_inf, exponent_asymptotic_err=e_err, exponent_asymptotic_syst=abs(e_inf2 - e_inf),
-        exponent_asymptotic_second=e_inf2, correction=c, correction_err=c_err,
-        chi2_dof=chi2 / dof if dof > 0 else math.nan, status=status,
+        exponent_asymptotic=found.value, exponent_asymptotic_err=found.stat, exponent_asymptotic_syst=found.syst,
+        converged=found.converged, status=found.reason, best_form=found.best,
+        band_lo=min(good, default=math.nan), band_hi=max(good, default=math.nan), fits=found.fits,
+        curve_u=u, curves=curves,
     )
 
 
@@ -120,9 +74,10 @@ def _column(data, key, source):
     return np.asarray(data[name])
 
 
-def scaling(root, summary, data, x, y, by=None, source="table"):
+def scaling(root, summary, data, x, y, by=None, source="table", log=False):
     """The Result (kind "scaling") of the finite-size analysis of a campaign
-    table's statistic `y` against its grid parameter `x`, per value of `by`."""
+    table's statistic `y` against its grid parameter `x`, per value of `by`;
+    `log`: the law allows a logarithmic correction (the form c / ln x)."""
     if root.get("kind") != "campaign":
         raise UserError(source, "kind", f"a {root.get('kind')!r} file, not a campaign table (sam campaign gather)")
     keys = str(summary.get("grid_keys", "")).split()
@@ -138,12 +93,22 @@ def scaling(root, summary, data, x, y, by=None, source="table"):
     errs = np.asarray(data[f"campaign/{y}_err"], dtype=float)
     groups = _column(data, by, source) if by is not None else np.zeros(xs.size)
     values = sorted(set(groups.tolist()), key=lambda v: (isinstance(v, str), v))
-    rows = [scale(xs[groups == v].tolist(), ys[groups == v].tolist(), errs[groups == v].tolist()) for v in values]
+    rows = [scale(xs[groups == v].tolist(), ys[groups == v].tolist(), errs[groups == v].tolist(), log) for v in values]
     width = max([len(r["local_x"]) for r in rows] + [0])
+    names = [f.name for f in limits.forms(log)]
 
     def padded(name):
         return np.array([r[name] + [math.nan] * (width - len(r[name])) for r in rows]).reshape(len(rows), width)
 
+    def per_form(attribute, dtype=float):
+        return np.array([[getattr(f, attribute) for f in r["fits"]] for r in rows], dtype=dtype).reshape(len(rows), len(names))
+
+    seeds = str(summary.get("seeds", "common"))
+    shared = ("the points share their seed (seeds = common): the errors of y are correlated across points by an amount "
+              "the table does not hold; the fits use the covariance of independent points (neighbours' shared y only), "
+              "so their p-values are approximate" if seeds == "common" else
+              "independent seeds: the points' errors are independent; the local exponents' covariance (neighbours "
+              "share a y) is exact")
     group_key = by or "group"
     datasets = {
         f"scaling/{group_key}": Dataset(np.array(values, dtype=object if any(isinstance(v, str) for v in values)
@@ -152,14 +117,30 @@ def scaling(root, summary, data, x, y, by=None, source="table"):
         "scaling/local_x": Dataset(padded("local_x"), "", f"geometric mean of the consecutive {x} of each local exponent (NaN padded)"),
         "scaling/local_exponent": Dataset(padded("local_exponent"), "1", f"ln(y_k+1 / y_k) / ln(x_k+1 / x_k) of {y} against {x}"),
         "scaling/local_exponent_err": Dataset(padded("local_exponent_err"), "1", "its error, from the errors of y"),
-        "scaling/status": Dataset(np.array([r["status"] for r in rows], dtype=object), "", "ok, or why an exponent is NaN"),
+        "scaling/converged": Dataset(np.array([r["converged"] for r in rows], dtype=np.int8), "1",
+                                     "1 where a correction form is acceptable and the last three local exponents approach monotonically"),
+        "scaling/status": Dataset(np.array([r["status"] for r in rows], dtype=object), "", "converged, or why there is no limit"),
+        "scaling/best_form": Dataset(np.array([r["best_form"] for r in rows], dtype=object), "",
+                                     "the best acceptable form (fewest parameters, all points, larger p); empty if none"),
+        "scaling/forms/name": Dataset(np.array(names, dtype=object), "", "the correction forms e(x) = e_inf + ... fitted"),
+        "scaling/forms/e_inf": Dataset(per_form("e_inf"), "1", "e_inf of each form (NaN where it has no degree of freedom)"),
+        "scaling/forms/e_inf_err": Dataset(per_form("err"), "1", "its statistical error (the fit's, never scaled by chi^2/dof)"),
+        "scaling/forms/chi2": Dataset(per_form("chi2"), "1", "chi^2 of the fit"),
+        "scaling/forms/dof": Dataset(per_form("dof", np.int64), "1", "its degrees of freedom"),
+        "scaling/forms/p_value": Dataset(per_form("p"), "1", "P(chi^2 >= the fit's) for a right form"),
+        "scaling/forms/acceptable": Dataset(per_form("acceptable", np.int8), "1", f"1 where the p-value is at least {limits.P_MIN:g}"),
+        "scaling/forms/curve_inverse_x": Dataset(np.array([r["curve_u"] for r in rows]).reshape(len(rows), CURVE_POINTS),
+                                                 "", f"1 / {x} where each form's e(x) is stored"),
+        "scaling/forms/curve": Dataset(np.array([r["curves"] for r in rows]).reshape(len(rows), len(names), CURVE_POINTS),
+                                       "1", "each form's fitted e(x) there (its e_inf at 1/x = 0)"),
     }
-    for name, text in (("exponent_asymptotic", "e_inf of e(x) = e_inf + c / x, generalized least squares on the local exponents"),
+    for name, text in (("exponent_asymptotic", "the limit: e_inf of the best acceptable form; NaN unless converged"),
                        ("exponent_asymptotic_err", "its statistical error"),
-                       ("exponent_asymptotic_syst", "systematic error: |e_inf(c / x + c2 / x^2) - e_inf(c / x)|"),
-                       ("exponent_asymptotic_second", "e_inf of e(x) = e_inf + c / x + c2 / x^2"),
-                       ("correction", "c of e(x) = e_inf + c / x"), ("correction_err", "its error"),
-                       ("chi2_dof", "chi^2 / dof of the c / x fit (NaN without a degree of freedom)")):
+                       ("exponent_asymptotic_syst", "systematic error: half the spread of e_inf over the acceptable forms "
+                                                    "(the free exponent's at every acceptable omega of its profile)"),
+                       ("band_lo", "the lowest acceptable e_inf (also where not converged)"),
+                       ("band_hi", "the highest acceptable e_inf")):
         datasets[f"scaling/{name}"] = Dataset(np.array([r[name] for r in rows], dtype=float), "1", text)
-    summary = dict(x=x, y=y, by=by or "", n_groups=len(rows), forms="e_inf + c/x; e_inf + c/x + c2/x^2 (systematic)")
+    summary = dict(x=x, y=y, by=by or "", n_groups=len(rows), forms="; ".join(names), p_min=limits.P_MIN,
+                   omega_range=f"{limits.OMEGA[0]:g} {limits.OMEGA[1]:g}", seeds=seeds, covariance=shared)
     return Result("scaling", datasets, summary)

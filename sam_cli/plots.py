@@ -86,28 +86,31 @@ def campaign_figure(root, summary, data, x, y, source="table"):
 
 
 def scaling_figure(root, summary, data):
-    """Local exponents against 1/x, per group, with the extrapolation
-    e_inf + c / x and both e_inf at 1/x = 0 (sam scaling)."""
+    """Local exponents against 1/x, per group, with each acceptable form's
+    fitted curve (refused forms dotted), the band of acceptable limits at
+    1/x = 0 and the limit with its total error where converged (sam scaling)."""
     plt = require_matplotlib()
     x, y, by = summary.get("x"), summary.get("y"), summary.get("by") or ""
-    fig, ax = plt.subplots(figsize=(5.2, 3.8))
-    ax.set_title(f"Local exponents of {y} against {x} (square: e_inf + c/x; triangle: + c2/x^2)\n"
-                 f"scaling of a campaign table, seed {root.get('seed')}", fontsize=9)
+    fig, ax = plt.subplots(figsize=(5.6, 4.0))
+    ax.set_title(f"Local exponents of {y} against {x}: each form's fit (dotted: refused, p < {summary.get('p_min', 0.01):g}),\n"
+                 f"the band of acceptable limits, the limit (square) where converged; seed {root.get('seed')}", fontsize=8)
     groups = data[f"scaling/{by or 'group'}"]
     for i, value in enumerate(groups):
         at, e, err = data["scaling/local_x"][i], data["scaling/local_exponent"][i], data["scaling/local_exponent_err"][i]
         keep = np.isfinite(at)
         label = f"{by} = {_text(value)}" if by else y
-        line = ax.errorbar(1 / at[keep], e[keep], yerr=err[keep], fmt="o", capsize=3, label=label)
-        e_inf, c = data["scaling/exponent_asymptotic"][i], data["scaling/correction"][i]
-        if np.isfinite(e_inf) and keep.any():
-            grid = np.linspace(0.0, (1 / at[keep]).max(), 50)
-            color = line[0].get_color()
-            ax.plot(grid, e_inf + c * grid, "-", color=color, lw=1)
-            ax.errorbar([0.0], [e_inf], yerr=[data["scaling/exponent_asymptotic_err"][i]], fmt="s", color=color, capsize=3)
-            second = data["scaling/exponent_asymptotic_second"][i]
-            if np.isfinite(second):
-                ax.plot([0.0], [second], "^", mfc="none", color=color)
+        color = ax.errorbar(1 / at[keep], e[keep], yerr=err[keep], fmt="o", capsize=3, label=label)[0].get_color()
+        u = data["scaling/forms/curve_inverse_x"][i]
+        for k, curve in enumerate(data["scaling/forms/curve"][i]):
+            if np.isfinite(curve).all():
+                ax.plot(u, curve, "-" if data["scaling/forms/acceptable"][i][k] else ":", color=color, lw=0.7, alpha=0.8)
+        lo, hi = data["scaling/band_lo"][i], data["scaling/band_hi"][i]
+        if np.isfinite(lo):
+            ax.plot([0.0, 0.0], [lo, hi], "-", color=color, lw=5, alpha=0.35, solid_capstyle="butt")
+        limit = data["scaling/exponent_asymptotic"][i]
+        if np.isfinite(limit):
+            total = float(np.hypot(data["scaling/exponent_asymptotic_err"][i], data["scaling/exponent_asymptotic_syst"][i]))
+            ax.errorbar([0.0], [limit], yerr=[total], fmt="s", color=color, capsize=3)
     ax.set_xlabel(f"1 / {x}")
     ax.set_ylabel(f"local exponent of {y}")
     ax.set_xlim(left=-0.005)

@@ -42,15 +42,20 @@ class Result:
 
 def table_csv(result, prefix):
     """A table Result (one row per point or group) as CSV text: a column per
-    dataset under `prefix`, named without it; a 2-D dataset gives columns NAME_K."""
+    dataset under `prefix`, named without it; a 2-D dataset gives columns NAME_K.
+    Datasets of another length than the first (one per form, say) or of
+    more dimensions stay in the HDF5 file only."""
     import csv
     import io
 
     import numpy as np
 
-    columns = []
+    columns, rows = [], None
     for name, ds in result.datasets.items():
         data, short = np.asarray(ds.data), name.removeprefix(prefix)
+        rows = data.shape[0] if rows is None else rows
+        if data.ndim > 2 or data.shape[0] != rows:
+            continue
         columns += [(f"{short}_{k}", data[:, k]) for k in range(data.shape[1])] if data.ndim == 2 else [(short, data)]
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")

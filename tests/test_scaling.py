@@ -26,29 +26,30 @@ def synthetic(rng, e_inf=1.5, b=2.0, rel=0.01):
 def test_the_asymptotic_exponent_of_synthetic_data_is_recovered_and_its_error_is_the_scatter():
     rng = np.random.default_rng(11)
     found = [scale(X.tolist(), *(v.tolist() for v in synthetic(rng))) for _ in range(400)]
+    ok = np.array([r["converged"] for r in found], dtype=bool)
     e = np.array([r["exponent_asymptotic"] for r in found])
-    stat = np.array([r["exponent_asymptotic_err"] for r in found])
-    syst = np.array([r["exponent_asymptotic_syst"] for r in found])
-    one = found[0]
-    assert abs(one["exponent_asymptotic"] - 1.5) < 4 * math.hypot(one["exponent_asymptotic_err"], one["exponent_asymptotic_syst"])
-    # the mean over 400 data sets: within its own error and the systematic one of the correction form
-    assert abs(e.mean() - 1.5) < 4 * e.std() / math.sqrt(e.size) + syst.mean()
-    # the statistical error is the scatter over data sets (the std of 400 estimates is known to 3.5 %)
-    assert abs(e.std() / stat.mean() - 1) < 4 * 0.035
+    total = np.hypot([r["exponent_asymptotic_err"] for r in found], [r["exponent_asymptotic_syst"] for r in found])
+    assert ok.mean() > 0.5 and np.all(np.isnan(e[~ok]))
+    covered = np.mean(np.abs(e[ok] - 1.5) <= 2 * total[ok])  # 2 sigma of the total error
+    assert covered >= 0.90 - 4 * math.sqrt(0.09 / ok.sum()), covered
+    # the c/x form's statistical error is the scatter of its e_inf over data sets (known to 3.5 %)
+    first = np.array([r["fits"][0].e_inf for r in found])
+    first_err = np.array([r["fits"][0].err for r in found])
+    assert abs(first.std() / first_err.mean() - 1) < 4 * 0.035
     # local exponents: their errors are the scatter too, and their mean the exact local exponent
     local = np.array([r["local_exponent"] for r in found])
     exact = 1.5 + np.log((1 + 2 / X[1:]) / (1 + 2 / X[:-1])) / np.log(2.0)
     err = np.array([r["local_exponent_err"] for r in found]).mean(axis=0)
     assert np.all(np.abs(local.mean(axis=0) - exact) < 4 * err / math.sqrt(local.shape[0]))
     assert np.all(np.abs(local.std(axis=0) / err - 1) < 4 * 0.035)
-    assert all(r["status"] == "ok" for r in found)
+    assert all(r["status"] == "converged" for r in np.array(found)[ok])
 
 
 def test_too_few_points_say_so():
-    r = scale([8.0, 16.0], [1.0, 2.0], [0.1, 0.1])
-    assert math.isnan(r["exponent_asymptotic"]) and "need 3" in r["status"] and len(r["local_exponent"]) == 1
-    r = scale([8.0, 16.0, 32.0], [1.0, 2.0, 4.1], [0.01, 0.02, 0.04])
-    assert math.isfinite(r["exponent_asymptotic"]) and math.isnan(r["exponent_asymptotic_syst"]) and "need 4" in r["status"]
+    for n in (2, 3, 4):
+        r = scale(X[:n].tolist(), (X[:n] ** 1.5).tolist(), (0.01 * X[:n] ** 1.5).tolist())
+        assert math.isnan(r["exponent_asymptotic"]) and not r["converged"] and "need 5" in r["status"]
+        assert len(r["local_exponent"]) == n - 1
 
 
 def test_the_slowest_mode_of_the_mean_profile_is_the_q_models_screening_length():
@@ -67,8 +68,8 @@ lattice = {{ L = 4, H = 240, boundary = "absorbing" }}
 ensemble = {{ n_silos = 400 }}
 output = {{ path = "unused.h5" }}
 [grid]
-"lattice.L" = [4, 6, 8, 12]
-"lattice.H" = [240, 540, 960, 2160]
+"lattice.L" = [4, 6, 8, 12, 16]
+"lattice.H" = [240, 540, 960, 2160, 3840]
 zip = true
 [output]
 dir = "{out}"
@@ -88,7 +89,7 @@ def test_the_pure_q_models_lambda_scales_as_the_exact_lambda_and_extrapolates_to
     out = tmp_path / "scaling.h5"
     done = cli("scaling", table, "--x", "lattice.L", "--y", "lambda", "-o", out)
     assert done.exit_code == 0, done.output
-    assert "asymptotic exponent" in done.output
+    assert "limit (statistical error)" in done.output and "status" in done.output
     with h5py.File(table) as f:
         L, lam, err = (f[f"campaign/{k}"][()] for k in ("lattice.L", "lambda", "lambda_err"))
     exact = np.array([fit_janssen(mean_field_profile(int(l), 15 * int(l) ** 2, False).sum(axis=1))[1] for l in L])
@@ -120,7 +121,7 @@ def test_scaling_by_a_parameter_and_its_bad_input(tmp_path):
     rng = np.random.default_rng(3)
     xs, ys, errs, groups = [], [], [], []
     for g, e_inf in ((0.3, 1.0), (0.7, 2.0)):
-        y, err = synthetic(rng, e_inf=e_inf)
+        y, err = synthetic(rng, e_inf=e_inf, rel=0.001)
         xs += X.tolist()
         ys += y.tolist()
         errs += err.tolist()
@@ -133,7 +134,10 @@ def test_scaling_by_a_parameter_and_its_bad_input(tmp_path):
     assert list(r.data["scaling/arching.R_c"]) == [0.3, 0.7]
     e, stat, syst = (r.data[f"scaling/{k}"] for k in ("exponent_asymptotic", "exponent_asymptotic_err",
                                                        "exponent_asymptotic_syst"))
-    assert np.all(np.abs(e - [1.0, 2.0]) < 4 * np.hypot(stat, syst))
+    assert np.all(r.data["scaling/converged"] == 1) and np.all(np.abs(e - [1.0, 2.0]) < 4 * np.hypot(stat, syst))
+    forms = r.data["scaling/forms/name"]
+    assert r.data["scaling/forms/e_inf"].shape == (2, len(forms)) and r.data["scaling/forms/curve"].shape[:2] == (2, len(forms))
+    assert np.all(r.data["scaling/band_lo"] <= e) and np.all(e <= r.data["scaling/band_hi"])
     path = tmp_path / "s.h5"
     sam.save(r, path)
     assert sam.open(path).data["scaling/exponent_asymptotic"].tolist() == e.tolist()
