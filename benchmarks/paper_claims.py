@@ -139,15 +139,17 @@ def prepare(name, quick, out):
 
 
 def run_campaign(plan):
-    """Run the points not done yet; return [(point, summary, data)] in point order and their wall time."""
+    """Run the points not done yet (sam.campaign_run); return [(point, summary, data)] in point order and their wall time."""
+    began = [time.perf_counter()]
+
+    def notify(point, what):
+        if what != "already done":
+            print(f"  {plan.source.stem} point {point.index} ({point.label}): {time.perf_counter() - began[0]:.1f} s", flush=True)
+        began[0] = time.perf_counter()
+
+    api.campaign_run(plan, notify=notify)
     rows = []
     for point in plan.points:
-        if campaigns.status(point) != "done":
-            began = time.perf_counter()
-            point.path.parent.mkdir(parents=True, exist_ok=True)
-            api.save(api.run(point.spec), point.path)
-            print(f"  {plan.source.stem} point {point.index} ({point.label}): {time.perf_counter() - began:.1f} s",
-                  flush=True)
         root, summary, datasets = store.read_results(point.path)
         rows.append((point, summary, {name: ds.data for name, ds in datasets.items()}, root["wall_seconds"]))
     return [row[:3] for row in rows], sum(row[3] for row in rows)
@@ -322,7 +324,7 @@ def grid_of(rows, key):
 def scaling_by(plan, y, by):
     """`sam scaling` of the campaign's table (y against lattice.L, per value of
     `by`): {group value: (local L, local e, errors, e_inf, stat, syst, chi2/dof)}."""
-    result = api.scaling(campaigns.gather(plan), "lattice.L", y, by)
+    result = api.scaling(api.campaign_gather(plan), "lattice.L", y, by)
     d = result.data
     groups = d[f"scaling/{by or 'group'}"]
     out = {}

@@ -1,15 +1,17 @@
 """sam: experiment runner for the Scalar Arching Model of granular silos.
 
 `import sam_cli as sam` gives the Python API (sam_cli.api, docs/notebook.md):
-load_spec, run, save, open, plot, merge, reproduce, scaling, and UserError for bad input. They are
+load_spec, run, save, open, plot, merge, reproduce, scaling, campaign_run,
+campaign_gather, and UserError for bad input. They are
 imported on first use, so that `sam --help` stays instant.
 """
 
 from sam_cli.errors import UserError
 
 __version__ = "0.2.0"
-__all__ = ["UserError", "__version__", "load_spec", "merge", "open", "plot", "reproduce", "run", "save", "scaling"]
-_API = ("load_spec", "run", "save", "open", "plot", "merge", "reproduce", "scaling")
+__all__ = ["UserError", "__version__", "campaign_gather", "campaign_run", "load_spec", "merge", "open", "plot",
+           "reproduce", "run", "save", "scaling"]
+_API = ("load_spec", "run", "save", "open", "plot", "merge", "reproduce", "scaling", "campaign_run", "campaign_gather")
 
 
 def __getattr__(name):

@@ -297,6 +297,52 @@ def merged_result(spec, parts, present, count):
     return result
 
 
+def _campaign(campaign):
+    from sam_cli import campaign as campaigns
+
+    return campaigns.load_campaign(campaign) if isinstance(campaign, (str, Path)) else campaign
+
+
+def _run_point(point, threads, resume):
+    point.path.parent.mkdir(parents=True, exist_ok=True)
+    save(run(point.spec, threads), point.path)
+
+
+def campaign_run(campaign, task=None, threads=None, *, run_point=None, notify=None):
+    """Run the points of a campaign (its file, or a loaded campaign) that
+    are not done, in order; `task`: point K only (or "slurm", K from the
+    array task). `run_point(point, threads, resume)` runs one (default: run
+    and save; the command line's keeps checkpoints and signals), `notify
+    (point, what)` hears of each. Returns the loaded campaign."""
+    from sam_cli import campaign as campaigns
+
+    plan = _campaign(campaign)
+    points = [plan.points[campaigns.task_index(str(task), plan)]] if task is not None else plan.points
+    for point in points:
+        if campaigns.status(point) == "done":
+            what = "already done"
+        else:
+            resume = checkpoint_path(point.path).exists()
+            (run_point or _run_point)(point, threads, resume)
+            what = "resumed and done" if resume else "done"
+        if notify is not None:
+            notify(point, what)
+    return plan
+
+
+def campaign_gather(campaign):
+    """The table of a campaign (its file, or a loaded campaign): a Result of
+    kind "campaign", one row per point, points not done kept with NaN and
+    their status (docs/campaign.md); `save` writes it."""
+    from sam_cli import campaign as campaigns
+    from sam_cli import store
+
+    plan = _campaign(campaign)
+    result = campaigns.gather(plan)
+    result.provenance = store.provenance("campaign", plan, plan.text, campaigns.campaign_id(plan), 0.0, 1)
+    return result
+
+
 def scaling(table, x, y, by=None, log=False):
     """Finite-size scaling of a campaign table (a path or its Result, as
     `sam campaign gather` writes it): the local exponents of statistic `y`

@@ -14,12 +14,17 @@ table) and a grid of overrides in the `--set` key syntax:
 
 Point K (0, 1, ...) runs over the grid in the order of the product (the
 last key fastest) and writes DIR/point-KKK.h5. Every point is validated
-before anything runs. All points share the base's seed (common random
-numbers across parameters), which a campaign therefore requires.
+before anything runs. A campaign needs a fixed seed in its base. With
+`seeds = "common"` (the default) every point uses it: parameters are
+compared on common random numbers, and the points' results are correlated.
+With `seeds = "independent"` each point's seed is derived from the base's
+and the point's coordinates (`point_seed`), so that the points are
+independent samples.
 """
 
 import hashlib
 import itertools
+import json
 import math
 import re
 from dataclasses import dataclass
@@ -50,9 +55,21 @@ class Campaign:
     points: list
     base_kind: str
     text: str  # the campaign file as given
+    seeds: str = "common"  # or "independent" (docs/campaign.md)
+    seed: int = None  # the base's seed (the table's); each point's is in its spec
 
 
 MAX_POINTS = 10_000  # a campaign's points; each is one results file
+SEEDS = ("common", "independent")
+
+
+def point_seed(seed, overrides):
+    """The seed of a point of a campaign with independent seeds: the first 63
+    bits of SHA-256 of the base seed and the point's coordinates (its
+    overrides as JSON, keys sorted), so the same point always gets the same
+    seed and distinct points distinct ones."""
+    text = f"sam campaign point {seed} {json.dumps(overrides, sort_keys=True)}"
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "big") >> 1
 
 
 def load_campaign(path):
@@ -61,9 +78,13 @@ def load_campaign(path):
     data = specs.read_toml(path)
     if data.get("kind") != "campaign":
         raise SpecError(path, "kind", f"this is a {data.get('kind')!r} spec, not a campaign (kind = \"campaign\")")
-    unknown = sorted(set(data) - {"kind", "base", "grid", "output"})
+    unknown = sorted(set(data) - {"kind", "base", "grid", "output", "seeds"})
     if unknown:
-        raise SpecError(path, unknown[0], "unknown key; a campaign has kind, base, grid and output")
+        raise SpecError(path, unknown[0], "unknown key; a campaign has kind, base, grid, output and seeds")
+    seeds = data.get("seeds", "common")
+    if seeds not in SEEDS:
+        raise SpecError(path, "seeds", f"{seeds!r}: must be \"common\" (every point the base's seed) or "
+                                       "\"independent\" (a seed per point, derived from it)")
     base = data.get("base")
     if isinstance(base, str):
         base_data = specs.read_toml(path.parent / base)
@@ -83,6 +104,8 @@ def load_campaign(path):
     for key, values in grid.items():
         if not isinstance(values, list) or not values:
             raise SpecError(path, f"grid.{key}", "must be a non-empty list of values")
+    if seeds == "independent" and "seed" in grid:
+        raise SpecError(path, "grid.seed", "seeds = \"independent\" derives each point's seed: no seed grid key")
     lengths = {len(v) for v in grid.values()}
     if pair and len(lengths) > 1:
         raise SpecError(path, "grid.zip", f"zip = true needs lists of one length; got {sorted(lengths)}")
@@ -106,10 +129,13 @@ def load_campaign(path):
         except UserError as error:
             raise SpecError(path, f"grid point {k} ({label}): {error.key}", error.reason) from None
         if spec.seed is None:
-            raise SpecError(path, "base.seed", "a campaign needs a fixed seed (every point uses it), so that a rerun "
-                                               "skips the points already done")
-        points.append(Point(k, overrides, specs.resolve(spec, out=folder / f"point-{k:03d}.h5"), folder / f"point-{k:03d}.h5"))
-    return Campaign(path, keys, points, points[0].spec.kind, path.read_text())
+            raise SpecError(path, "base.seed", "a campaign needs a fixed seed (every point uses it, or derives its "
+                                               "own from it), so that a rerun skips the points already done")
+        seed = point_seed(spec.seed, overrides) if seeds == "independent" else None
+        out = folder / f"point-{k:03d}.h5"
+        points.append(Point(k, overrides, specs.resolve(spec, seed=seed, out=out), out))
+    seed = points[0].spec.seed if seeds == "common" else specs.load_spec(base_data, points[0].overrides).seed
+    return Campaign(path, keys, points, points[0].spec.kind, path.read_text(), seeds, seed)
 
 
 def campaign_id(campaign):
@@ -171,6 +197,8 @@ def gather(campaign):
                                     "spec id of each point (its file's spec_id; its resolved spec is in that file)"),
         "campaign/status": Dataset(np.array([s for _, s, _ in rows], dtype=object), "",
                                    "done, missing, or invalid: why (then every statistic is NaN)"),
+        "campaign/seed": Dataset(np.array([p.spec.seed for p, _, _ in rows], dtype=np.int64), "1",
+                                 f"the seed of each point (seeds = {campaign.seeds})"),
     }
     for key in campaign.keys:
         values = [p.overrides[key] for p, _, _ in rows]
@@ -182,5 +210,5 @@ def gather(campaign):
                                                f"summary statistic {name} of each point")
     missing = [p.index for p, s, _ in rows if s != "done"]
     summary = dict(n_points=len(rows), n_done=len(rows) - len(missing), base_kind=campaign.base_kind,
-                   grid_keys=" ".join(campaign.keys), not_done=" ".join(map(str, missing)))
+                   grid_keys=" ".join(campaign.keys), not_done=" ".join(map(str, missing)), seeds=campaign.seeds)
     return Result("campaign", datasets, summary)

@@ -280,20 +280,16 @@ def campaign_run(
     from sam_cli import campaign as campaigns
     from sam_cli import spec as specs
 
+    def run_point(point, threads, resume):
+        run_experiment(point.spec.kind, specs.spec_dict(point.spec), None, None, threads, None, True, False, False,
+                       _no_report, None, checkpoint_every, resume, "rerun the same command: it resumes the point")
+
+    def notify(point, what):
+        typer.echo(f"sam campaign: point {point.index} of {len(plan.points)} ({point.label}): {what}, {point.path}")
+
     try:
         plan = campaigns.load_campaign(config)
-        points = [plan.points[campaigns.task_index(task, plan)]] if task is not None else plan.points
-        for point in points:
-            where = f"sam campaign: point {point.index} of {len(plan.points)} ({point.label})"
-            state = campaigns.status(point)
-            if state == "done":
-                typer.echo(f"{where}: already done, {point.path}")
-                continue
-            data = specs.spec_dict(point.spec)
-            resume = api.checkpoint_path(point.path).exists()
-            run_experiment(point.spec.kind, data, None, None, threads, None, True, False, False, _no_report,
-                           None, checkpoint_every, resume, "rerun the same command: it resumes the point")
-            typer.echo(f"{where}: {'resumed and ' if resume else ''}done, {point.path}")
+        api.campaign_run(plan, task, threads, run_point=run_point, notify=notify)
     except UserError as error:
         fail(error)
 
@@ -329,9 +325,7 @@ def campaign_gather(
             raise UserError(out, "--out", "the table is HDF5, its CSV is written beside it: give a name ending in .h5")
         store.check_output_path(out, force)
         store.check_output_path(out.with_suffix(".csv"), force)
-        result = campaigns.gather(plan)
-        result.provenance = store.provenance("campaign", plan.points[0].spec, plan.text, campaigns.campaign_id(plan),
-                                             0.0, 1)
+        result = api.campaign_gather(plan)
         api.save(result, out)
         store.atomic_text(out.with_suffix(".csv"), table_csv(result, "campaign/"))
     except UserError as error:

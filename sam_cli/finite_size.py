@@ -84,7 +84,7 @@ def scaling(root, summary, data, x, y, by=None, source="table", log=False):
     for option, key in (("--x", x), ("--by", by)):
         if key is not None and key not in keys:
             raise UserError(source, option, f"{key!r} is not a grid parameter of the table; it has {', '.join(keys)}")
-    if y in keys or y in ("point", "file", "status", "spec_id"):
+    if y in keys or y in ("point", "file", "status", "spec_id", "seed"):
         raise UserError(source, "--y", f"{y!r} is not a statistic of the table")
     xs = _column(data, x, source).astype(float)
     ys = _column(data, y, source).astype(float)

@@ -132,3 +132,41 @@ def test_the_shipped_campaign_validates_and_cost_counts_the_points_not_done(camp
     assert out.exit_code == 0 and len(re.findall(r"│\s+done\s+│", out.output)) == 3, out.output
     total = [line for line in out.output.splitlines() if "points not done" in line][0]
     assert float(total.split("│")[2]) > 0
+
+
+def test_independent_seeds_give_each_point_its_own_derived_seed(campaign, tmp_path):
+    """seeds = "independent": point K's seed is point_seed(base seed, its coordinates), in its file
+    and in the table's seed column; the table and sam scaling say which; the API's loop runs it."""
+    import sam_cli as sam_api
+    from sam_cli.campaign import load_campaign, point_seed
+
+    config = campaign()
+    config.write_text(config.read_text().replace('base = "base.toml"\n', 'base = "base.toml"\nseeds = "independent"\n'))
+    seen = []
+    plan = sam_api.campaign_run(config, notify=lambda point, what: seen.append((point.index, what)))
+    assert seen == [(k, "done") for k in range(4)]
+    seeds = [point_seed(42, p.overrides) for p in plan.points]
+    assert len(set(seeds)) == 4 and seeds == [point_seed(42, dict(p.overrides)) for p in load_campaign(config).points]
+    for k, seed in enumerate(seeds):
+        with h5py.File(tmp_path / "out" / f"point-{k:03d}.h5") as f:
+            assert f.attrs["seed"] == seed
+    table = sam_api.campaign_gather(config)
+    assert table.data["campaign/seed"].tolist() == seeds and table.summary["seeds"] == "independent"
+    assert table.provenance["seed"] == 42
+    assert sam_api.campaign_run(config, task=1, notify=lambda p, w: seen.append((p.index, w))) is not None
+    assert seen[-1] == (1, "already done")
+    common = campaign(name="common.toml")
+    gathered = sam_api.campaign_gather(common)
+    assert gathered.summary["seeds"] == "common" and set(gathered.data["campaign/seed"].tolist()) == {42}
+
+
+@pytest.mark.parametrize("text, key, reason", [
+    ('seeds = "fresh"\n', "seeds", "must be \"common\""),
+    ('seeds = "independent"\n', "grid.seed", "no seed grid key"),
+])
+def test_bad_seeds_are_refused(campaign, tmp_path, text, key, reason):
+    config = campaign(extra='"seed" = [1, 2]' if key == "grid.seed" else "")
+    config.write_text(config.read_text().replace('base = "base.toml"\n', 'base = "base.toml"\n' + text))
+    out = sam("campaign", "run", "-c", config)
+    line = out.output.strip()
+    assert out.exit_code == 2 and line.startswith(f"error: {config}: {key}: ") and reason in line and "\n" not in line
