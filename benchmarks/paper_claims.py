@@ -37,13 +37,13 @@ from sam_cli import spec as specs  # noqa: E402
 from sam_cli.estimators import (compare_tails, jackknife_groups, rank_correlation,  # noqa: E402
                                 truncated_power_law_mle, unit_groups)
 from sam_cli.experiments.stickslip import WINDOWS, critical_exponent, two_state_free_slope, two_state_tau  # noqa: E402
-from sam_cli.finite_size import fit_corrections, local_exponents, scale  # noqa: E402
+from sam_cli.finite_size import local_exponents, scale  # noqa: E402
+from sam_cli.limits import (RESOLUTION, SIGMAS, agrees, independent_covariance, limit, nested_covariance,  # noqa: E402
+                            resolved, total, verdict)
 from sam_cli.formatting import with_error  # noqa: E402
 from sam_cli.lattice import q_model_screening_length  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
 
-SIGMAS = 4.0  # a value agrees with a law when within SIGMAS total errors of it
-RESOLUTION = 0.25  # undecided when SIGMAS total errors exceed this fraction of the law's own number
 BAND = (0.10, 0.25)  # P1: the experiments' range of std(W)/<W> the paper's introduction quotes
 NEGLIGIBLE = 0.1  # P3: |rank correlation| below this is no correlation (Cohen's "small" effect)
 SINGLE = 0.1  # P3: "a very small change": decades of dR_c where at most this fraction rearranges
@@ -181,67 +181,27 @@ def pm2(value, stat, syst):
     return " ± ".join(f"{v:.{digits}f}" for v in (value, stat if np.isfinite(stat) else 0, syst if np.isfinite(syst) else 0))
 
 
-def total(stat, syst):
-    """The total error; an unknown systematic counts as none (said where it happens)."""
-    return float(math.hypot(stat, syst if np.isfinite(syst) else 0.0))
-
-
-def agrees(value, stat, syst, target):
-    sigma = total(stat, syst)
-    return bool(np.isfinite(value) and np.isfinite(sigma) and abs(value - target) <= SIGMAS * sigma)
-
-
-def resolved(stat, syst, target):
-    """Whether the errors can tell the law's number from a quarter away (the rule for 'undecided')."""
-    sigma = total(stat, syst)
-    return bool(np.isfinite(sigma) and SIGMAS * sigma <= RESOLUTION * abs(target))
-
-
-def asymptotic_verdict(finite, limit, target, decide):
-    """The verdict on a law about a limit. `finite`: [(value, error)] in the
-    order of approach; `limit`: (value, stat, syst) of the extrapolation;
-    `decide`: what would decide if the measurement cannot."""
-    value, stat, syst = limit
-    if not (np.isfinite(value) and np.isfinite(stat)):
-        return f"undecided: no extrapolation; {decide}"
-    if not resolved(stat, syst, target):
-        allowed = RESOLUTION * abs(target) / SIGMAS
-        need = (f"about {math.ceil((stat / math.sqrt(allowed ** 2 - np.nan_to_num(syst) ** 2)) ** 2)}× the samples"
-                if np.nan_to_num(syst) < allowed else f"a systematic error below {allowed:.2g} (now {syst:.2g})")
-        return f"undecided: {SIGMAS:g} σ = {SIGMAS * total(stat, syst):.2g}; {decide}: {need}"
-    if not agrees(value, stat, syst, target):
-        return "contradicted"
-    usable = [(v, e) for v, e in finite if np.isfinite(v) and np.isfinite(e)]
-    if usable and all(abs(v - target) <= SIGMAS * e for v, e in usable):
-        return "holds"
-    first, last = usable[0], usable[-1]
-    approaching = abs(last[0] - target) <= abs(first[0] - target) + SIGMAS * math.hypot(first[1], last[1])
-    return "holds asymptotically" if approaching else f"undecided: the finite values do not approach the law; {decide}"
-
-
-def nested_covariance(errors):
-    """Covariance of estimates from nested samples: the larger sample's (smaller) variance between two."""
-    var = [e * e for e in errors]
-    return [[min(a, b) for b in var] for a in var]
+def asymptotic_verdict(finite, limit_, target, decide):
+    """sam_cli.limits.verdict on a law about a limit, with what would decide
+    where it is undecided. `finite`: [(value, error)] in the order of
+    approach; `limit_`: (value, stat, syst) of the extrapolation, NaN where
+    the sequence has not converged."""
+    value, stat, syst = limit_
+    word = verdict(value, stat, syst, target, bool(np.isfinite(value)), finite,
+                   "the sequence has not converged (no acceptable correction form, or it turns round or still drifts)")
+    return f"{word}; {decide}" if word.startswith("undecided") else word
 
 
 def extrapolate(x, values, errors, nested=False):
-    """(e_inf, stat, syst, chi2/dof, c) of e(x) = e_inf + c/x, syst from + c2/x^2;
-    NaN with fewer than two usable points."""
+    """(limit, stat, syst, chi^2/dof, c) of the values at x by sam_cli.limits
+    (c and chi^2/dof of the best acceptable form; NaN where not converged)."""
     keep = [k for k in range(len(x)) if np.isfinite(values[k]) and np.isfinite(errors[k]) and errors[k] > 0]
     xs, vs, es = [float(x[k]) for k in keep], [float(values[k]) for k in keep], [float(errors[k]) for k in keep]
-    cov = nested_covariance(es) if nested else [[es[i] ** 2 if i == j else 0.0 for j in range(len(es))]
-                                                 for i in range(len(es))]
-    (e_inf, c), (err, _), chi2, dof = fit_corrections(xs, vs, cov, (1,))
-    (second, *_), _, _, _ = fit_corrections(xs, vs, cov, (1, 2))
-    syst = abs(second - e_inf) if np.isfinite(second) else np.nan
-    chi2_dof = chi2 / dof if dof > 0 else np.nan
-    return e_inf, inflated(err, chi2_dof), syst, chi2_dof, c
-
-
-def inflated(err, chi2_dof):
-    """A fit's error scaled by sqrt(chi^2/dof) where that exceeds 1 (the points scatter more than their errors)."""
-    return err * math.sqrt(chi2_dof) if np.isfinite(chi2_dof) and chi2_dof > 1 else err
+    found = limit(xs, vs, nested_covariance(es) if nested else independent_covariance(es))
+    best = next((f for f in found.fits if f.form == found.best), None)
+    if best is None or not found.converged:
+        return np.nan, np.nan, np.nan, np.nan, np.nan
+    return found.value, found.stat, found.syst, best.chi2 / best.dof, best.coefficients[1]
 
 
 def table(header, rows):
@@ -327,14 +287,16 @@ def scaling_by(plan, y, by):
     result = api.scaling(api.campaign_gather(plan), "lattice.L", y, by)
     d = result.data
     groups = d[f"scaling/{by or 'group'}"]
+    names = list(d["scaling/forms/name"])
     out = {}
     for k, g in enumerate(groups):
         ok = np.isfinite(d["scaling/local_x"][k])
+        best = names.index(d["scaling/best_form"][k]) if d["scaling/best_form"][k] in names else None
+        chi2_dof = (d["scaling/forms/chi2"][k][best] / d["scaling/forms/dof"][k][best]) if best is not None else np.nan
         out[float(g)] = (d["scaling/local_x"][k][ok], d["scaling/local_exponent"][k][ok],
                          d["scaling/local_exponent_err"][k][ok], float(d["scaling/exponent_asymptotic"][k]),
-                         inflated(float(d["scaling/exponent_asymptotic_err"][k]), float(d["scaling/chi2_dof"][k])),
-                         float(d["scaling/exponent_asymptotic_syst"][k]),
-                         float(d["scaling/chi2_dof"][k]))
+                         float(d["scaling/exponent_asymptotic_err"][k]), float(d["scaling/exponent_asymptotic_syst"][k]),
+                         float(chi2_dof))
     return out
 
 
