@@ -466,69 +466,213 @@ def _fit_bins(k, start, width, lo, hi):
     return s, (1 / np.sqrt(curvature) if curvature > 0 else np.nan), _bin_log_mass(s, start, width)
 
 
-def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100):
+PLAUSIBLE = 0.1  # a power law is plausible where its bootstrap goodness-of-fit p-value is at least this (CSN 4.1)
+
+
+def _binned_ks(k, log_p):
+    """Kolmogorov-Smirnov distance between binned counts and a law's bin
+    probabilities, at the bin edges (all a histogram knows)."""
+    return float(np.max(np.abs(np.cumsum(k) / k.sum() - np.cumsum(exp_array(log_p)))))
+
+
+def _power_window(counts, edges, first, last):
+    """(KS distance, first, s, s_err, log P of each bin) of the power-law fit
+    to the bins [first, last)."""
+    k, e = counts[first:last], edges[first : last + 1]
+    x = log_array(e / e[0])
+    s, s_err, log_p = _fit_bins(k, x[:-1], np.diff(x), -19.0, 4.0)
+    return _binned_ks(k, log_p), first, s, s_err, log_p
+
+
+def _lognormal_log_mass(z, mu, sigma):
+    """Log probability of each bin [z_j, z_j+1) of ln v for a lognormal law
+    (ln v Gaussian, mean mu, width sigma) truncated to the bins' union; the
+    upper tail by erfc, so that bins far out keep their digits."""
+    t = (np.asarray(z) - mu) / (sigma * math.sqrt(2.0))
+    upper = np.array([math.erfc(v) for v in t]) / 2  # P(ln v > z)
+    lower = np.array([math.erfc(-v) for v in t]) / 2  # P(ln v < z)
+    mass = np.where(t[:-1] > 0, upper[:-1] - upper[1:], lower[1:] - lower[:-1])
+    with np.errstate(divide="ignore"):
+        log_mass = log_array(np.maximum(mass, 1e-300))
+    top = log_mass.max()
+    return log_mass - (top + log_array(exp_array(log_mass - top).sum()))
+
+
+def _fit_lognormal(k, e):
+    """Maximum-likelihood (mu, sigma) of a lognormal on binned counts k in
+    the bins of edges e: golden sections in ln sigma around those in mu."""
+    z = log_array(e)
+    span = float(z[-1] - z[0])
+
+    def best_mu(log_sigma):
+        sigma = float(libm.exp(log_sigma))
+
+        def negloglike(mu):
+            return -(k * _lognormal_log_mass(z, mu, sigma)).sum()
+
+        mu = _golden_minimum(negloglike, float(z[0]) - 10 * span, float(z[-1]) + span, tol=1e-7)
+        return mu, negloglike(mu)
+
+    log_sigma = _golden_minimum(lambda v: best_mu(v)[1], libm.log(0.02 * span), libm.log(20.0 * span), tol=1e-6)
+    mu = best_mu(log_sigma)[0]
+    sigma = float(libm.exp(log_sigma))
+    return mu, sigma, _lognormal_log_mass(z, mu, sigma)
+
+
+def _vuong(k, log_p, log_q):
+    """(log-likelihood ratio of p over q on binned counts, Vuong's normalised R)."""
+    n = k.sum()
+    d = log_p - log_q
+    lr = float((k * d).sum())
+    spread = d - lr / n
+    sigma = np.sqrt((k * spread * spread).sum() / n)
+    return lr, float(lr / (sigma * np.sqrt(n))) if sigma > 0 else np.nan
+
+
+def histogram_mean(counts, edges):
+    """The mean of a histogram's values, each bin at its midpoint."""
+    counts, edges = np.asarray(counts, dtype=np.float64), np.asarray(edges, dtype=np.float64)
+    return float((counts * (edges[:-1] + edges[1:]) / 2).sum() / counts.sum()) if counts.sum() > 0 else np.nan
+
+
+def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_boot=0, seed=0):
     """A binned tail tested the Clauset, Shalizi and Newman way (SIAM Rev. 51,
-    661 (2009)): for every lower bin edge v_min >= v_from, fit a power law
+    661 (2009), CSN below): for every lower bin edge v_min above both v_from
+    and the histogram's mean (a tail starts above the mean), fit a power law
     v^-gamma to the bins from v_min to the last non-empty one by maximum
     likelihood and keep the v_min whose fit is closest to the data in
     Kolmogorov-Smirnov distance; on that window, compare with an exponential
-    e^(-v/theta) by Vuong's normalised log-likelihood ratio `lr_normalised`
-    (> 0 favours the power law; |R| > 2 is significant at about 5 %, > 4 at
-    6e-5). `deviance_per_dof` (the G statistic of the power law over its
-    bins, per bin less 2) is near 1 only where it fits exactly. A window must span
-    `min_decades` (v_max / v_min >= 10^min_decades: on a shorter one any
-    smooth tail passes for a power law) and hold >= 3 non-empty bins and
-    `min_counts` counts. Where the data end sooner, both laws are still
-    fitted and compared on the whole tail from v_from, and `status` says
-    "short: ..."; NaN fields and the reason where not even that qualifies.
-    Returns a dict."""
+    e^(-v/theta) and with a lognormal by Vuong's normalised log-likelihood
+    ratios `lr_normalised`, `lr_lognormal_normalised` (> 0 favours the power
+    law; |R| > 2 is significant at about 5 %, > 4 at 6e-5). `deviance_per_dof`
+    (the G statistic of the power law over its bins, per bin less 2) is near 1
+    only where it fits exactly. With `n_boot` > 0, `gof_p` is the power law's
+    goodness of fit by CSN's semi-parametric bootstrap (`power_tail_gof`,
+    v_min chosen again in every synthetic histogram) and `plausible` says
+    whether gof_p >= PLAUSIBLE. A window must span `min_decades` (v_max /
+    v_min >= 10^min_decades: on a shorter one any smooth tail passes for a
+    power law) and hold >= 3 non-empty bins and `min_counts` counts. Where
+    the data end sooner, both laws are still fitted and compared on the
+    whole tail from v_from, and `status` says "short: ..."; NaN fields and
+    the reason where not even that qualifies. Returns a dict."""
     counts = np.asarray(counts, dtype=np.float64)
     edges = np.asarray(edges, dtype=np.float64)
     nonzero = np.nonzero(counts)[0]
     out = dict(gamma=np.nan, gamma_err=np.nan, v_min=np.nan, v_max=np.nan, decades=np.nan, n_tail=0, ks=np.nan,
-               deviance_per_dof=np.nan, theta=np.nan, lr=np.nan, lr_normalised=np.nan, status="")
+               deviance_per_dof=np.nan, theta=np.nan, lr=np.nan, lr_normalised=np.nan, lognormal_mu=np.nan,
+               lognormal_sigma=np.nan, lr_lognormal=np.nan, lr_lognormal_normalised=np.nan, gof_p=np.nan,
+               plausible=False, n_boot=int(n_boot), status="")
     if nonzero.size == 0:
         return out | dict(status="no counts")
+    found = _select_tail(counts, edges, v_from, min_decades, min_counts)
+    if isinstance(found, str):
+        return out | dict(status=found)
+    (ks, first, s, s_err, log_p_power), last, status, found_start = found
+    k, e = counts[first:last], edges[first : last + 1]
+    span = e[-1] - e[0]
+    r, _, log_p_exp = _fit_bins(k, e[:-1] - e[0], np.diff(e), -2000.0 / span, 50.0 / span)
+    mu, sigma_ln, log_p_ln = _fit_lognormal(k, e)
+    n = k.sum()
+    lr, lr_normalised = _vuong(k, log_p_power, log_p_exp)
+    lr_ln, lr_ln_normalised = _vuong(k, log_p_power, log_p_ln)
+    seen = k > 0
+    deviance = 2 * ((k[seen] * log_array(k[seen] / (n * exp_array(log_p_power[seen])))).sum()
+                    + n * exp_array(log_p_power[~seen]).sum())
+    found = out | dict(gamma=1.0 - s, gamma_err=s_err, v_min=float(e[0]), v_max=float(e[-1]),
+                       decades=float(log10(e[-1] / e[0])), n_tail=int(n), ks=float(ks),
+                       deviance_per_dof=float(deviance / (k.size - 2)) if k.size > 2 else np.nan,
+                       theta=float(-1 / r) if r != 0 else np.inf, lr=lr, lr_normalised=lr_normalised,
+                       lognormal_mu=float(mu), lognormal_sigma=float(sigma_ln), lr_lognormal=lr_ln,
+                       lr_lognormal_normalised=lr_ln_normalised, status=status)
+    if n_boot > 0:
+        gof = power_tail_gof(counts, edges, first, last, s, n_boot, seed,
+                             lambda c: _select_tail(c, edges, v_from, min_decades, min_counts), low=found_start)
+        found.update(gof_p=gof, plausible=bool(gof >= PLAUSIBLE))
+    return found
+
+
+def _select_tail(counts, edges, v_from, min_decades, min_counts):
+    """CSN's choice of v_min on a histogram: (the best window's
+    _power_window, its end, status, the first bin considered), or why there
+    is none."""
+    nonzero = np.nonzero(counts)[0]
+    if nonzero.size == 0:
+        return "no counts"
     last = nonzero[-1] + 1
-    start = int(np.searchsorted(edges[:-1], v_from * (1 - 1e-12)))
+    lowest = max(v_from, histogram_mean(counts, edges))
+    start = int(np.searchsorted(edges[:-1], lowest * (1 - 1e-12)))
+    start += int(start < edges.size - 1 and edges[start] <= histogram_mean(counts, edges))  # strictly above the mean
 
     def power_fit(first):
-        k, e = counts[first:last], edges[first : last + 1]
+        k = counts[first:last]
         if np.count_nonzero(k) < 3 or k.sum() < min_counts:
             return None
-        x = log_array(e / e[0])
-        s, s_err, log_p = _fit_bins(k, x[:-1], np.diff(x), -19.0, 4.0)
-        return np.max(np.abs(np.cumsum(k) / k.sum() - np.cumsum(exp_array(log_p)))), first, s, s_err, log_p
+        return _power_window(counts, edges, first, last)
 
     span_factor = libm.exp(min_decades * LN10)
     spans = [f for f in range(start, last) if edges[last] >= edges[f] * span_factor * (1 - 1e-12)]
     fits = [fit for fit in map(power_fit, spans) if fit is not None]
     status = "ok"
     if not fits:
-        fits = [fit for fit in [power_fit(start)] if fit is not None]
+        fits = [fit for fit in [power_fit(start)] if fit is not None] if start < last else []
         if not fits:
-            return out | dict(status=f"fewer than 3 non-empty bins or {min_counts} counts above {v_from:g}")
-        status = (f"short: the tail above {v_from:g} spans {log10(edges[last] / edges[start]):.2g} decades "
+            return f"fewer than 3 non-empty bins or {min_counts} counts above {lowest:g} (v_from and the mean)"
+        status = (f"short: the tail above {lowest:g} spans {log10(edges[last] / edges[start]):.2g} decades "
                   f"(the data end at {edges[last]:.3g})")
-    ks, first, s, s_err, log_p_power = min(fits, key=lambda fit: fit[0])
-    k, e = counts[first:last], edges[first : last + 1]
-    span = e[-1] - e[0]
-    r, _, log_p_exp = _fit_bins(k, e[:-1] - e[0], np.diff(e), -2000.0 / span, 50.0 / span)
-    n = k.sum()
-    d = log_p_power - log_p_exp
-    lr = float((k * d).sum())
-    spread = d - lr / n
-    sigma = np.sqrt((k * spread * spread).sum() / n)
-    seen = k > 0
-    deviance = 2 * ((k[seen] * log_array(k[seen] / (n * exp_array(log_p_power[seen])))).sum()
-                    + n * exp_array(log_p_power[~seen]).sum())
-    return out | dict(gamma=1.0 - s, gamma_err=s_err, v_min=float(e[0]), v_max=float(e[-1]),
-                      decades=float(log10(e[-1] / e[0])), n_tail=int(n), ks=float(ks),
-                      deviance_per_dof=float(deviance / (k.size - 2)) if k.size > 2 else np.nan,
-                      theta=float(-1 / r) if r != 0 else np.inf, lr=lr,
-                      lr_normalised=float(lr / (sigma * np.sqrt(n))) if sigma > 0 else np.nan, status=status)
+    return min(fits, key=lambda fit: fit[0]), last, status, start
 
 
+def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=None, low=None):
+    """The bootstrap p-value of a binned power-law tail's goodness of fit
+    (CSN section 4.1): the fraction of synthetic histograms whose refitted
+    power law is at least as far from them, in binned KS distance, as the
+    fit on bins [first, last) (exponent gamma = 1 - s) is from the data.
+
+    The binning is respected: a synthetic histogram has the data's edges,
+    its values drawn as bins (the power law's bin probabilities, the data's
+    counts), and is fitted and measured on bins as the data are. With
+    `select` (a function of a histogram returning _select_tail's answer),
+    CSN's semi-parametric version: the data's counts from bin `low` (the
+    first a v_min may be chosen from) to the end are kept in number; each is
+    drawn from the fitted power law with the tail's share of them, otherwise
+    from the data's own bins between `low` and v_min; the bins below `low`
+    keep the data's counts; and v_min is chosen again in each.
+    Without `select`, v_min is fixed and only the tail's counts are drawn.
+    Uniform draws from NumPy's PCG64 stream of `seed` (integer arithmetic:
+    the same bits everywhere), bins by inverse CDF. Loads the compiled
+    statistics (sam_cli.kernels.vecmath: the same bits, 50 times faster)."""
+    from sam_cli.kernels import vecmath
+
+    vecmath.load()
+    counts = np.asarray(counts, dtype=np.float64)
+    k = counts[first:last]
+    x = log_array(edges[first : last + 1] / edges[first])
+    log_p = _bin_log_mass(s, x[:-1], np.diff(x))
+    observed = _binned_ks(k, log_p)
+    low = first if low is None else low
+    body = counts[low:first]
+    n_all = int(counts[low:last].sum())
+    tail_share = k.sum() / n_all
+    probability = np.concatenate([body / n_all, tail_share * exp_array(log_p)])
+    cumulative = np.cumsum(probability)
+    cumulative /= cumulative[-1]
+    rng = np.random.Generator(np.random.PCG64(seed))
+    above = 0
+    for _ in range(n_boot):
+        drawn = np.searchsorted(cumulative, rng.random(n_all), side="right")
+        synthetic = np.where(np.arange(counts.size) < low, counts, 0.0)
+        synthetic[low:last] = np.bincount(np.minimum(drawn, last - low - 1), minlength=last - low)
+        if select is None:  # the fixed window's fit, as fit_power_tail makes it
+            gamma, _, lo, hi, state = fit_power_tail(synthetic, edges, edges[first], edges[last])
+            end = int(np.searchsorted(edges, hi * (1 - 1e-12))) if state == "ok" else first
+            distance = (_binned_ks(synthetic[first:end], _bin_log_mass(1.0 - gamma, log_array(edges[first:end] / edges[first]),
+                                                                         np.diff(log_array(edges[first:end + 1] / edges[first]))))
+                        if state == "ok" else np.inf)
+        else:
+            found = select(synthetic)
+            distance = found[0][0] if not isinstance(found, str) else np.inf
+        above += distance >= observed
+    return above / n_boot
 def find_crossing(x, y, y_err, target, curve, level):
     """Where the curve y(x) first crosses `target`, by linear interpolation
     between the two grid points around the crossing; the error propagates

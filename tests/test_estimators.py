@@ -125,12 +125,54 @@ def test_tail_comparison_tells_a_power_law_from_an_exponential():
     assert pareto["status"] == "ok" and pareto["decades"] >= 1 and pareto["lr_normalised"] > 4
     assert abs(pareto["gamma"] - 2.5) < 4 * pareto["gamma_err"]
     assert pareto["deviance_per_dof"] < 2
-    gamma_law = compare_tails(np.histogram(rng.gamma(2.0, 0.5, 400_000), edges)[0], edges)
-    assert gamma_law["status"] == "ok" and gamma_law["lr_normalised"] < -4
+    gamma_law = compare_tails(np.histogram(rng.gamma(2.0, 0.5, 400_000), edges)[0], edges, min_decades=0.8)
+    assert gamma_law["status"] == "ok" and gamma_law["lr_normalised"] < -4 and gamma_law["v_min"] > 1.0  # above the mean
     short = compare_tails(np.histogram(rng.gamma(2.0, 0.5, 2_000_000) * 0.3, edges)[0], edges)
     assert short["status"].startswith("short") and short["decades"] < 1 and short["lr_normalised"] < -4
     empty = compare_tails(np.histogram(rng.random(50) * 3, edges)[0], edges)
     assert empty["status"].startswith("fewer") and np.isnan(empty["gamma"])
+
+
+@pytest.mark.slow
+def test_the_bootstrap_goodness_of_fit_finds_a_power_law_plausible_and_the_others_not():
+    """CSN's semi-parametric bootstrap on histograms of 400 000 samples (w / <w> of each law, 50 log bins
+    a decade from 1e-2): the power law v^-2.5 is plausible (p >= 0.1); an exponential, a lognormal and a
+    power law with an exponential cutoff are not, though the likelihood ratio against an exponential
+    favours a power law for the last two; every tail starts above the mean."""
+    from sam_cli.estimators import PLAUSIBLE, compare_tails
+
+    rng = np.random.default_rng(5)
+    edges = np.logspace(-2, 3, 51)
+    pareto = (1 - rng.random(4_000_000)) ** (-1 / 1.5)
+    samples = {"power law": pareto[:400_000], "exponential": rng.exponential(1.0, 400_000),
+               "lognormal": rng.lognormal(0.0, 1.0, 400_000),
+               "cutoff": pareto[rng.random(pareto.size) < np.exp(-pareto / 30)][:400_000]}
+    found = {}
+    for name, v in samples.items():
+        counts = np.histogram(v / v.mean(), edges)[0]
+        found[name] = compare_tails(counts, edges, n_boot=50, seed=1)
+        assert found[name]["v_min"] > 1.0 and found[name]["status"] == "ok", (name, found[name])
+    assert found["power law"]["gof_p"] >= PLAUSIBLE and found["power law"]["plausible"]
+    assert abs(found["power law"]["gamma"] - 2.5) < 4 * found["power law"]["gamma_err"]
+    for name in ("exponential", "lognormal", "cutoff"):
+        assert found[name]["gof_p"] < PLAUSIBLE and not found[name]["plausible"], (name, found[name])
+    assert found["cutoff"]["lr_normalised"] > 4 and found["exponential"]["lr_normalised"] < -4
+    assert found["lognormal"]["lr_lognormal_normalised"] < 0  # the lognormal fits its own samples better
+
+
+def test_the_fixed_window_bootstrap_is_reproducible_and_rejects_a_wrong_exponent():
+    """power_tail_gof on a fixed window (the silo summary's): the same seed, the same p; the data's own
+    fit is plausible, the same data measured against gamma + 0.3 are not."""
+    from sam_cli.estimators import fit_power_tail, power_tail_gof
+
+    rng = np.random.default_rng(8)
+    edges = np.logspace(0, 3, 31)
+    counts = np.histogram((1 - rng.random(50_000)) ** (-1 / 1.5), edges)[0]
+    gamma, _, lo, hi, status = fit_power_tail(counts, edges, 1.0)
+    first, last = (int(np.searchsorted(edges, v * (1 - 1e-12))) for v in (lo, hi))
+    p = power_tail_gof(counts, edges, first, last, 1.0 - gamma, 60, seed=4)
+    assert status == "ok" and p >= 0.1 and p == power_tail_gof(counts, edges, first, last, 1.0 - gamma, 60, seed=4)
+    assert power_tail_gof(counts, edges, first, last, 1.0 - (gamma + 0.3), 60, seed=4) == 0.0
 
 
 def _discrete(rng, n, x, tau_star, k_min, k_max):

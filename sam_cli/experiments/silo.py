@@ -5,13 +5,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from sam_cli import laws, rng
-from sam_cli.estimators import fit_janssen, fit_power_tail, jackknife, weight_statistics
+from sam_cli.estimators import fit_janssen, fit_power_tail, jackknife, power_tail_gof, weight_statistics
 from sam_cli.experiments.kind import F8, Kind
 from sam_cli.lattice import grains_in_row, n_columns, on_lattice, total_grains
 from sam_cli.results import Dataset, Result
 from sam_cli.spec import SiloSpec
 from sam_cli.statistics import Counts, MomentTree, Moments, histogram_edges
 from sam_cli.work import Work, added, concatenated, trees
+
+TAIL_BOOTSTRAP = 100  # synthetic histograms of the tail's goodness of fit (p known to about 0.03 near 0.1)
 
 
 JACKKNIFE_GROUPS = 16
@@ -260,8 +262,15 @@ def finish(spec, work):
             "<w>: mean of w(i, H) over the bottom row of the same silo",
         )
         gamma, err, lo, hi, status = fit_power_tail(w_counts.counts, w_edges, spec.histograms.tail_min)
+        gof = np.nan
+        if status == "ok" and lo <= 1.0:  # w / <w> has mean 1
+            status = f"ok; the fitted range starts at {lo:g}, not above the mean 1: no tail, no goodness of fit"
+        elif status == "ok":
+            first, last = (int(np.searchsorted(w_edges, v * (1 - 1e-12))) for v in (lo, hi))
+            gof = power_tail_gof(w_counts.counts, w_edges, first, last, 1.0 - gamma, TAIL_BOOTSTRAP, spec.seed)
         summary.update(w_bottom_tail_exponent=gamma, w_bottom_tail_exponent_err=err,
-                       w_bottom_tail_fit_min=lo, w_bottom_tail_fit_max=hi, w_bottom_tail_fit=status)
+                       w_bottom_tail_fit_min=lo, w_bottom_tail_fit_max=hi, w_bottom_tail_fit=status,
+                       w_bottom_tail_gof_p=gof)
     if obs.fields:
         fields_w, fields_q = work.fields_w, work.fields_q
         datasets["fields/w"] = Dataset(fields_w, "w_g", "w(i, n) of the first silos, (silo, n, i + L); 0 off the lattice")
