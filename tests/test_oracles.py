@@ -148,6 +148,9 @@ def test_the_two_state_free_slope_and_drift_are_the_exact_chains():
             assert two_state_free_slope(pi, p, 1.0, 1.0) == pytest.approx(slope, rel=1e-12, abs=1e-14)
             assert pred["slope_free_two_state"] == pytest.approx(slope, rel=1e-12, abs=1e-14)
             assert pred["drift_two_state"] == pytest.approx(drift, rel=1e-12, abs=1e-14)
+            if drift > 0:  # the sticking phase: F grows, its slope the free process's, sticks the chain's share
+                assert pred["slope_two_state"] == pytest.approx(slope, rel=1e-12)
+                assert pred["stick_fraction_two_state"] == pytest.approx((1 + drift) / 2, rel=1e-12)
             # dt and dF scale the slope: F / t in units of dF / dt
             assert two_state_free_slope(pi, p, 0.5, 3.0) == pytest.approx(slope * 3.0 / 0.5, rel=1e-12, abs=1e-14)
 
