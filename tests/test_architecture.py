@@ -15,7 +15,7 @@ PACKAGE = Path(sam_cli.__file__).parent
 LAYERS = [
     ["sam_cli", "errors", "arith", "libm", "rng", "lattice", "laws", "formatting", "progress"],
     ["kernels", "kernels.jit", "kernels.threads", "kernels.vecmath", "kernels.silo", "kernels.sweep", "kernels.piston"],
-    ["statistics", "estimators", "results", "spec", "reference", "shards", "work", "store", "figure_kit",
+    ["statistics", "estimators", "limits", "results", "spec", "reference", "shards", "work", "store", "figure_kit",
      "reproduction"],
     ["experiments", "experiments.kind", "experiments.silo", "experiments.sweep_rc", "experiments.stickslip"],
     ["memory", "experiments.target", "experiments.cost", "campaign", "finite_size", "plots"],
