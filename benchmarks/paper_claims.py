@@ -89,12 +89,14 @@ listed at the end, with why. No fit range, window or tolerance was moved.
   disagrees with the law beyond {SIGMAS:g} σ.
 - **undecided**: the total error is too large to tell ({SIGMAS:g} σ above {100 * RESOLUTION:g} % of the
   law's own number), or the limit cannot be extrapolated; the verdict says what would decide.
-- Extrapolations in L use e(L) = e_∞ + c/L (generalized least squares with the full covariance;
-  `sam scaling` for power laws of a campaign table), the systematic error being the shift of e_∞
-  when a c₂/L² term is added; where the fit's χ²/dof exceeds 1 its statistical error is scaled by
-  √(χ²/dof). Extrapolations of an exponent measured on shrinking windows (in α, or
-  from τ_min upwards) use the same form in the window's width, with the covariance of nested
-  samples (the larger window's variance between two windows).
+- Limits follow `sam_cli.limits` (docs/accuracy.md section 7), for extrapolations in L (`sam
+  scaling` for power laws of a campaign table) and of exponents measured on shrinking windows (in α,
+  or from τ_min upwards, in the window's width, with the covariance of nested samples): several
+  correction forms (c/x, c/x + c₂/x², c x^-ω with ω in [0.5, 3], and each without the smallest x),
+  those with a χ² p-value of at least 0.01 acceptable; the limit is the simplest acceptable form's,
+  its systematic error half the spread over all acceptable forms; no error is scaled by √(χ²/dof); a
+  sequence with no acceptable form, or whose last three values do not approach monotonically, has no
+  limit and its verdict is undecided.
 - Statement-specific readings, fixed with the rules: the paper's "as large as 20 %, as found
   experimentally" is judged against the range its introduction gives for experiments,
   {100 * BAND[0]:g}–{100 * BAND[1]:g} %, at the largest L, the change since the L before counting as the
@@ -103,16 +105,18 @@ listed at the end, with why. No fit range, window or tolerance was moved.
   against the change of R_c of the perturbation experiment, restricted to the "very small"
   changes: decades of δR_c where at most {100 * SINGLE:g} % of the perturbations rearrange the network.
 - A power-law tail (P2) is judged at the largest L by Vuong's likelihood-ratio test of a power law
-  against an exponential on the window the KS distance selects (Clauset, Shalizi and Newman):
-  R > {SIGMAS:g} favours the power law, R < -{SIGMAS:g} the exponential. `sam` has its own fitters
+  against an exponential on the window the KS distance selects (Clauset, Shalizi and Newman), its
+  v_min above the mean: R > {SIGMAS:g} favours the power law, R < -{SIGMAS:g} the exponential, and a
+  favoured power law counts only where the bootstrap goodness of fit finds it plausible (p >= 0.1);
+  the ratio against a lognormal is shown beside it. `sam` has its own fitters
   (`sam_cli.estimators`, unit-tested on samples of known laws) rather than the `powerlaw` package,
   which needs the raw samples (`sam` keeps w(i, H) as histograms) and would add scipy to the
   dependencies the users fixed.
 - Settled after the first look: (1) for P8 and P9 the code first took a fit with one correction
   term as the limit; it now follows the rule above (window exponents extrapolated to zero width)
   and keeps that fit as the systematic check (the verdicts were "undecided" either way); (2) the
-  √(χ²/dof) scaling of a poor extrapolation's statistical error (the standard practice, added when
-  λ's extrapolations showed χ²/dof up to 10³); (3) α_c of the critical laws is the drift's zero
+  √(χ²/dof) scaling of a poor extrapolation's statistical error, added when λ's extrapolations showed
+  χ²/dof up to 10³, was since replaced by refusing the forms that do not fit (above); (3) α_c of the critical laws is the drift's zero
   only: the static estimate from π is a different quantity (where fresh configurations jam), so its
   distance is shown beside the exponents but not counted as their systematic error."""
 
@@ -263,9 +267,13 @@ JSON_KEYS = ("id", "paper_statement", "paper_location", "quantity", "value", "st
              "reference_value", "verdict", "campaigns")
 
 
+TAIL_BOOTSTRAP = (100, 20)  # synthetic histograms of the tails' goodness of fit: the report, its --quick variant
+
+
 class Report:
-    def __init__(self, figures, plt):
+    def __init__(self, figures, plt, quick=False):
         self.figures, self.plt, self.claims = figures, plt, []
+        self.tail_bootstrap = TAIL_BOOTSTRAP[quick]
 
     def add(self, claim):
         self.claims.append(claim)
@@ -380,8 +388,10 @@ def claim_relstd(report, rows, plan):
 
 def claim_tail(report, at, Rcs, Ls):
     plt = report.plt
-    tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
-    power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS for k, t in tails.items()}
+    tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=report.tail_bootstrap, seed=i)
+             for i, (k, (_, d)) in enumerate(sorted(at.items()))}
+    # favoured over an exponential, and plausible in itself (the bootstrap goodness of fit)
+    power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS and t["plausible"] for k, t in tails.items()}
     big = Ls[-1]
     favoured = [r for r in Rcs if power[(r, big)]]
     where = ranges(Rcs, [power[(r, big)] for r in Rcs])
@@ -432,15 +442,19 @@ def claim_tail(report, at, Rcs, Ls):
     figure = report.save(fig, "P2_tail")
     cells = []
     for (r, L), t in sorted(tails.items()):
-        law = ("power law" if t["lr_normalised"] > SIGMAS else "exponential" if t["lr_normalised"] < -SIGMAS
+        law = ("power law" if power[(r, L)] else "favoured, not plausible" if t["lr_normalised"] > SIGMAS
+               else "exponential" if t["lr_normalised"] < -SIGMAS
                else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)")
         cells.append([f"{r:g}", f"{L:g}", f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—",
-                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['lr_normalised']:+.1f}", law])
+                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['lr_normalised']:+.1f}",
+                      f"{t['lr_lognormal_normalised']:+.1f}", f"{t['gof_p']:.2f}", law])
     details = (
         "Tail of v = w(i, H)/<w> (<w>: the mean of the same silo's bottom row) from each point's histogram (10 log "
         "bins per decade): the window [v_min, v_max] of at least a decade whose power-law fit is closest in KS "
-        "distance, and on it Vuong's normalised likelihood ratio R of that power law against an exponential. "
-        "The power law is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
+        "distance (its v_min above the mean), and on it Vuong's normalised likelihood ratios R of that power law "
+        "against an exponential and R_ln against a lognormal, and the power law's own goodness of fit p (the "
+        "Clauset-Shalizi-Newman bootstrap on the binned histogram, v_min chosen again in each synthetic one). "
+        "The power law counts as favoured where R > 4 and it is plausible (p >= 0.1). It is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
                                                     for L in Ls) + ". The verdict is read at the largest L. "
         "The decisive value is the tail exponent "
         f"γ at R_c = {best if best is not None else float('nan'):g} extrapolated in L (γ(L) = γ∞ + c/L over the L where "
@@ -449,7 +463,8 @@ def claim_tail(report, at, Rcs, Ls):
         + (f". Where the power law is favoured its deviance per degree of freedom on the binned counts is "
            f"{min(t['deviance_per_dof'] for _, t in series):.3g}–{max(t['deviance_per_dof'] for _, t in series):.3g} "
            "(1 for counts drawn from that power law): γ is the slope of the tail over its window. " if series else ". ")
-        + "The systematic error is that of the extrapolation's form; the statistical one is scaled by √(χ²/dof).")
+        + "The limit and its errors follow docs/accuracy.md section 7 (several correction forms; none where the "
+          "sequence has not converged).")
     report.add(Claim(
         "P2", "The distribution of the local weight on the bottom, P(w(i,H)), has a power-law tail, so very large "
         "local loads occur.", "§2 (The SAM), paragraph on the walls and the p.d.f. of W (its last sentence)",
@@ -458,7 +473,7 @@ def claim_tail(report, at, Rcs, Ls):
         f"Left: P(v) of v = w(i,H)/<w> at R_c = {best} for every L, with the power law fitted on its window; R > "
         f"{SIGMAS:g} favours the power law over an exponential. Right: γ against 1/L and its extrapolation.",
         details, "#### P2: the tail at every point\n\n" + table(
-            ["R_c", "L", "window", "γ", "deviance/dof", "R", "favoured"], cells)))
+            ["R_c", "L", "window", "γ", "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells)))
 
 
 def overshoot(d, s):
@@ -1383,7 +1398,7 @@ def main(argv=None):
         print(f"campaign {plan.source.name}: {len(plan.points)} points", flush=True)
         rows[name], seconds = run_campaign(plan)
         computed += seconds
-    report = Report(out / "paper-claims", plt)
+    report = Report(out / "paper-claims", plt, args.quick)
     for old in report.figures.glob("*.png"):  # figures of an earlier layout must not linger
         old.unlink()
     at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plans["silo_rc_L"])
