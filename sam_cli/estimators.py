@@ -484,13 +484,39 @@ def _power_window(counts, edges, first, last):
     return _binned_ks(k, log_p), first, s, s_err, log_p
 
 
+def erfc_array(x):
+    """The complementary error function, elementwise, on sam_cli.libm's exp
+    (the C library's erfc calls its own exp, whose bits differ between
+    processors): below |x| = 2 from erf's series of positive terms
+    2x/sqrt(pi) e^(-x^2) sum (2x^2)^n / (1 3 5 ... (2n+1)) (80 terms),
+    above from Laplace's continued fraction e^(-x^2) / sqrt(pi) /
+    (x + (1/2)/(x + 1/(x + (3/2)/(x + ...)))) evaluated from depth 60;
+    erfc(-x) = 2 - erfc(x). Relative error below 2e-13 (tests/test_estimators.py)."""
+    x = np.asarray(x, dtype=np.float64)
+    a = np.abs(x)
+    out = np.empty(a.shape)
+    small = a < 2.0
+    s = a[small]
+    t, term, total = 2.0 * s * s, np.ones(s.shape), np.ones(s.shape)
+    for n in range(1, 80):
+        term = term * t / (2 * n + 1)
+        total = total + term
+    out[small] = 1.0 - 2.0 * s / math.sqrt(math.pi) * exp_array(-s * s) * total
+    big = a[~small]
+    f = big.copy()
+    for k in range(60, 0, -1):
+        f = big + (k / 2) / f
+    out[~small] = exp_array(-big * big) / math.sqrt(math.pi) / f
+    return np.where(x < 0, 2.0 - out, out)[()]
+
+
 def _lognormal_log_mass(z, mu, sigma):
     """Log probability of each bin [z_j, z_j+1) of ln v for a lognormal law
     (ln v Gaussian, mean mu, width sigma) truncated to the bins' union; the
     upper tail by erfc, so that bins far out keep their digits."""
     t = (np.asarray(z) - mu) / (sigma * math.sqrt(2.0))
-    upper = np.array([math.erfc(v) for v in t]) / 2  # P(ln v > z)
-    lower = np.array([math.erfc(-v) for v in t]) / 2  # P(ln v < z)
+    upper = erfc_array(t) / 2  # P(ln v > z)
+    lower = erfc_array(-t) / 2  # P(ln v < z)
     mass = np.where(t[:-1] > 0, upper[:-1] - upper[1:], lower[1:] - lower[:-1])
     with np.errstate(divide="ignore"):
         log_mass = log_array(np.maximum(mass, 1e-300))

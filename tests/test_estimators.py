@@ -1,5 +1,7 @@
 """Moments, error bars and fits against cases with known answers."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -131,6 +133,14 @@ def test_tail_comparison_tells_a_power_law_from_an_exponential():
     assert short["status"].startswith("short") and short["decades"] < 1 and short["lr_normalised"] < -4
     empty = compare_tails(np.histogram(rng.random(50) * 3, edges)[0], edges)
     assert empty["status"].startswith("fewer") and np.isnan(empty["gamma"])
+
+
+def test_erfc_on_libms_exp_matches_the_c_library_to_rounding():
+    from sam_cli.estimators import erfc_array
+
+    x = np.r_[np.linspace(-6.0, 26.0, 20001), 1.9999999, 2.0, 2.0000001, 0.0, 1e-300, -1e-300]
+    ref = np.array([math.erfc(v) for v in x])
+    assert np.all(np.abs(erfc_array(x) - ref) <= 2e-13 * ref)  # to erfc(26) = 6e-296 (below: subnormal digits)
 
 
 @pytest.mark.slow
