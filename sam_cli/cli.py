@@ -437,6 +437,7 @@ def scaling_cmd(
         rows.append((f"{head}  systematic error (spread of the acceptable forms)", d["scaling/exponent_asymptotic_syst"][i], None))
         rows.append((f"{head}  status", str(d["scaling/status"][i]), None))
     _summary_table(f"sam scaling: {y} against {x} in {table}" + (f" -> {out}" if out else ""), rows)
+    typer.echo(f"sam scaling: {result.summary['covariance']}")
 
 
 @app.command("validate")
