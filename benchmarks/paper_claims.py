@@ -38,8 +38,8 @@ from sam_cli.estimators import (compare_tails, jackknife_groups, rank_correlatio
                                 truncated_power_law_mle, unit_groups)
 from sam_cli.experiments.stickslip import WINDOWS, critical_exponent, two_state_free_slope, two_state_tau  # noqa: E402
 from sam_cli.finite_size import local_exponents, scale  # noqa: E402
-from sam_cli.limits import (RESOLUTION, SIGMAS, agrees, independent_covariance, limit, nested_covariance,  # noqa: E402
-                            resolved, total, verdict)
+from sam_cli.limits import (RESOLUTION, SIGMAS, VERDICTS, agrees, independent_covariance, limit,  # noqa: E402
+                            nested_covariance, resolved, total, verdict, verdict_over)
 from sam_cli.formatting import with_error  # noqa: E402
 from sam_cli.lattice import q_model_screening_length  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
@@ -47,12 +47,13 @@ from sam_cli.plots import save_figures  # noqa: E402
 BAND = (0.10, 0.25)  # P1: the experiments' range of std(W)/<W> the paper's introduction quotes
 NEGLIGIBLE = 0.1  # P3: |rank correlation| below this is no correlation (Cohen's "small" effect)
 SINGLE = 0.1  # P3: "a very small change": decades of dR_c where at most this fraction rearranges
-VERDICTS = ("holds", "holds asymptotically", "holds only where", "contradicted", "undecided")
 
 
 def verdict_word(text):
     """Which of the five verdicts a verdict's text is (the longest that starts it)."""
     return max((w for w in VERDICTS if text.startswith(w)), key=len)
+
+
 CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "critical", "traces")
 # --quick: the same campaigns on fewer points and samples (overrides of the base, replaced grid lists).
 QUICK_PISTON = {"piston.steps": 5000, "piston.n_runs": 4, "piston.n_fresh": 4000, "scan.n_alpha": 21}
@@ -1131,22 +1132,11 @@ def window_exponents(rec, name, side):
 
 
 def combine(cells, label, shown):
-    """One verdict from the cells' verdicts: the common one, or where it holds, or what is undecided
-    (with the reason of the cell `shown` where none decides)."""
-    words = {k: verdict_word(v) for k, v in cells.items()}
-    if all(w == "undecided" for w in words.values()):
+    """One verdict from the cells' verdicts (sam_cli.limits.verdict_over), with the reason of the cell
+    `shown` where none decides."""
+    if all(verdict_word(v) == "undecided" for v in cells.values()):
         return f"undecided at every cell; at {label(shown)}{cells[shown].removeprefix('undecided')}"
-    held = {k for k, w in words.items() if w.startswith("holds")}
-    if len(held) == len(cells):
-        return "holds asymptotically" if "holds asymptotically" in words.values() else "holds"
-    if all(w == "contradicted" for w in words.values()):
-        return "contradicted"
-    if "undecided" not in words.values():
-        return "holds only where " + ", ".join(label(k) for k in cells if k in held)
-    groups = {}
-    for k, w in words.items():
-        groups.setdefault(w, []).append(label(k))
-    return "undecided: " + "; ".join(f"{w} at {', '.join(ks)}" for w, ks in groups.items())
+    return verdict_over({label(k): v for k, v in cells.items()})
 
 
 def censoring(rec, side, steps):
