@@ -34,14 +34,14 @@ sys.path.insert(0, str(ROOT))
 from sam_cli import __version__, api, store  # noqa: E402
 from sam_cli import campaign as campaigns  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
-from sam_cli.estimators import (compare_tails, jackknife_groups, rank_correlation,  # noqa: E402
+from sam_cli.estimators import (compare_tails, fit_janssen, jackknife_groups, rank_correlation,  # noqa: E402
                                 truncated_power_law_mle, unit_groups)
 from sam_cli.experiments.stickslip import WINDOWS, critical_exponent, two_state_free_slope, two_state_tau  # noqa: E402
 from sam_cli.finite_size import local_exponents, scale  # noqa: E402
 from sam_cli.limits import (RESOLUTION, SIGMAS, VERDICTS, agrees, independent_covariance, limit,  # noqa: E402
                             nested_covariance, resolved, total, verdict, verdict_over)
 from sam_cli.formatting import with_error  # noqa: E402
-from sam_cli.lattice import q_model_screening_length  # noqa: E402
+from sam_cli.lattice import mean_field_profile, q_model_screening_length  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
 
 BAND = (0.10, 0.25)  # P1: the experiments' range of std(W)/<W> the paper's introduction quotes
@@ -568,7 +568,7 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
             f"holds only where R_c = {ranges(arching, [r in good for r in arching])} (asymptotically)" if good
             else "contradicted")
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for r in arching[::2] + ([ref] if ref not in arching[::2] else []):
+    for r in arching:
         ax.errorbar(Ls, [at[(r, L)][0]["lambda"] for L in Ls], yerr=[at[(r, L)][0]["lambda_err"] for L in Ls],
                     fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")
     Lg = np.array([Ls[0], Ls[-1]])
@@ -580,7 +580,7 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
     ax.set_xlabel("$L$")
     ax.set_ylabel(r"$\lambda$ (rows)")
     ax.legend(fontsize=7)
-    for r in arching[::2] + ([ref] if ref not in arching[::2] else []):
+    for r in arching:
         f = fitted[r]
         line = ax2.errorbar(1 / f[0], f[1], yerr=f[2], fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")[0]
         ax2.errorbar([0], [f[3]], yerr=[total(*limits[r][1:])], fmt="s", color=line.get_color(), capsize=3)
@@ -630,8 +630,10 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
     ax2.legend(fontsize=7)
     figure = report.save(fig, "B3_lambda_qmodel")
     ratio = [s["lambda"] / x for (_, s, _), x in zip(q, exact)]
+    # the estimator's own exact value: the same Janssen fit of the exact mean profile (docs/model.md section 7.1)
+    own = [fit_janssen(mean_field_profile(int(L), depth(d), False).sum(axis=1))[1] for L, _, d in q]
     rows = [[f"{L:g}", f"{depth(d):g}", int(s["n_silos"]), pm(s["lambda"], s["lambda_err"]), f"{x:.4g}",
-             f"{(s['lambda'] - x) / s['lambda_err']:+.1f}"] for (L, s, d), x in zip(q, exact)]
+             f"{j:.4g}", f"{(s['lambda'] - j) / s['lambda_err']:+.1f}"] for (L, s, d), x, j in zip(q, exact, own)]
     report.add(Claim(
         "B3", None, "none: the q-model of Liu, Coppersmith et al. that §2 extends, without the slip rule",
         "Without arching, λ grows like L²", "e_∞ of λ ~ L^e, pure q-model", *qfit[3:6], 2.0, word,
@@ -640,10 +642,12 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
         "Right: the local exponents against 1/L (measured, and those of the exact λ_L) and e_∞.",
         f"Campaign `janssen_qmodel`, H = 15 L² (about 18 λ deep). `sam scaling`: local exponents {local_text(qfit)}, "
         f"e_∞ = {pm2(*qfit[3:6])} (χ²/dof {qfit[6]:.2g}). The exact λ_L = -1/ln cos(π/(2L+2)) (docs/model.md "
-        f"section 7.1) is an oracle for each point: measured / exact = {min(ratio):.4f}–{max(ratio):.4f} (pulls in "
-        "the table; a single exponential fitted to the whole profile also absorbs its faster modes). A ratio "
-        "that does not change with L leaves the exponent as it is.\n\n"
-        + table(["L", "H", "silos", "λ measured", "λ_L exact", "pull"], rows)))
+        f"section 7.1) is the slowest mode: measured / λ_L = {min(ratio):.4f}–{max(ratio):.4f}, because a single "
+        "exponential fitted to the whole profile also absorbs its faster modes; the estimator's own exact value is "
+        "the same Janssen fit of the exact mean profile (λ_J, "
+        f"{min(j / x for j, x in zip(own, exact)):.4f}–{max(j / x for j, x in zip(own, exact)):.4f} λ_L), and the "
+        "pulls (λ - λ_J) / err are taken against it. A ratio that does not change with L leaves the exponent as it "
+        "is.\n\n" + table(["L", "H", "silos", "λ measured", "λ_L exact", "λ_J (fit of the exact profile)", "pull"], rows)))
 
 
 # ---------------------------------------------------------------- static avalanches: P3, P4
@@ -994,13 +998,22 @@ def claim_phases(report, brows, rrows, trows):
     exists_r = {p: [np.isfinite(alpha_c_of(R[(p, r)])[0]) for r in rcs] for p in rps}
     two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
            for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))]
-    everywhere = all(exists_p) and all(all(v) for v in exists_r.values())
-    slipping = {p: [alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs] for p in rps}
-    beyond = ("at the other R_c the cell slips at every α ≤ 1" if all(s or e for p in rps for s, e in
-                                                                   zip(slipping[p], exists_r[p]))
-              else "elsewhere no crossing of p/(1+p) inside the grid")
-    word = "holds" if everywhere else "holds only where " + "; ".join(
-        [f"p = {p:g}: R_c = {ranges(rcs, exists_r[p])}" for p in rps if any(exists_r[p])]) + f" (b = {b0:g}; {beyond})"
+    # a cell whose pi never crosses p/(1+p) on the grid has its alpha_c outside the measured range
+    # (beyond alpha = 1, or below alpha_min): not a failure of the statement, which is about the curves
+    cells_p = {p: alpha_c_of(A[(b0, p)])[0] for p in ps}
+    cells_r = {(p, r): alpha_c_of(R[(p, r)])[0] for p in rps for r in rcs}
+    every = list(cells_p.values()) + list(cells_r.values())
+    unknown = [v for v in every if np.isnan(v)]
+    outside = [k for k, v in list(cells_p.items()) + list(cells_r.items()) if np.isinf(v)]
+    beyond = (f"; at {len(outside)} of {len(every)} cells α_c lies outside the measured α range (the cell slips at "
+              "every α ≤ 1 or sticks at every α of the grid): not a failure, the curve is beyond the scan" if outside else "")
+    if not unknown and all(two):
+        word = "holds" + (f" (within the measured α range{beyond})" if outside else "")
+    elif not unknown:
+        word = (f"holds only where the two estimators of α_c agree ({sum(two)} of {len(two)} cells with a "
+                f"crossing){beyond}")
+    else:
+        word = f"undecided: {len(unknown)} cells without an α_c for another reason{beyond}"
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     draw_alpha_c(ax, ps, [(f"b = {b0:g}", [A[(b0, p)] for p in ps])], alpha_min, "$p$")
     draw_alpha_c(ax2, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
@@ -1152,6 +1165,26 @@ def censoring(rec, side, steps):
     return f"α_c - α = {dist[k]:.4f}: <τ> = {tau[k]:.3g}, a run {steps / tau[k]:.3g} <τ> long"
 
 
+BELOW = 3.0  # P7: a cell is "just below" alpha_c when alpha_c(drift) - alpha exceeds this many of its errors
+
+
+def pooled_limit(cells, law, decide):
+    """((value, stat, syst), verdict, cells used) of the converged limits of the cells that count
+    {key: ((value, stat, syst, ...), verdict, counts, finite values)}: weights 1/stat^2, the systematic
+    errors fully correlated (their weighted mean), and sam_cli.limits.verdict on the pooled value with
+    the finite values of those cells."""
+    counted = [c for c in cells.values() if c[2] and np.isfinite(c[0][0]) and np.isfinite(c[0][1]) and c[0][1] > 0]
+    use = [c[0] for c in counted]
+    if not use:
+        return (np.nan, np.nan, np.nan), f"undecided: no cell below α_c with a converged limit; {decide}", 0
+    w = np.array([1 / u[1] ** 2 for u in use])
+    value = float(np.sum(w * [u[0] for u in use]) / w.sum())
+    syst = float(np.sum(w * [np.nan_to_num(u[2]) for u in use]) / w.sum())
+    stat = float(1 / math.sqrt(w.sum()))
+    word = verdict(value, stat, syst, law, True, [f for c in counted for f in c[3]], "")
+    return (value, stat, syst), (f"{word}; {decide}" if word.startswith("undecided") else word), len(use)
+
+
 def cell_label(key):
     return f"(b = {key[0]:g}, p = {key[1]:g})"
 
@@ -1172,8 +1205,13 @@ def claim_critical(report, crows):
         x, xe = np.asarray(rec["tau_exponent_by_min"], dtype=float), np.asarray(rec["tau_exponent_by_min_err"], dtype=float)
         use = tmin >= 5  # below 5 dt the lattice's first steps dominate
         limit = extrapolate(tmin[use], x[use], xe[use], nested=True)
-        p7[key] = (limit, asymptotic_verdict(list(zip(x[use], xe[use])), limit[:3], 1.5, "longer runs, larger τ_min"))
-        rows7.append([cell_label(key), f"{float(rec['tau_alpha']):.3f}", f"{float(rec['tau_fit_max']):g}", f"{float(rec['alpha_c_dynamics']) - float(rec['tau_alpha']):+.4f}",
+        gap, gap_err = float(rec["alpha_c_dynamics"]) - float(rec["tau_alpha"]), float(rec["alpha_c_dynamics_err"])
+        if not gap > BELOW * gap_err:  # "just below" alpha_c(drift), by more than BELOW of its errors
+            p7[key] = (limit, f"not below α_c: α_c(drift) - α = {gap:+.4f} ± {gap_err:.4f}", False, [])
+        else:
+            p7[key] = (limit, asymptotic_verdict(list(zip(x[use], xe[use])), limit[:3], 1.5, "longer runs, larger τ_min"),
+                       True, list(zip(x[use], xe[use])))
+        rows7.append([cell_label(key), f"{float(rec['tau_alpha']):.3f}", f"{float(rec['tau_fit_max']):g}", f"{gap:+.4f} ± {gap_err:.4f}",
                       ", ".join(f"{t:g}: {pm(a, b)}" for t, a, b in zip(tmin, x, xe)), pm(float(rec["tau_star"]), float(rec["tau_star_err"])),
                       pm2(*limit[:3]), p7[key][1]])
         counts, edges = np.asarray(rec["tau_hist/counts"], dtype=float), np.asarray(rec["tau_hist/edges"], dtype=float)
@@ -1195,12 +1233,13 @@ def claim_critical(report, crows):
     ax2.set_ylabel(r"exponent of $P(\tau)$")
     ax2.legend(fontsize=6)
     figure = report.save(fig, "P7_P_tau")
-    (v, s, y, *_), _ = p7[shipped]
+    pooled, word7, used = pooled_limit(p7, 1.5, "longer runs, larger τ_min")
+    v, s, y = pooled
     report.add(Claim(
         "P7", "Just below the critical point the return times τ of F to zero are distributed as a power law of "
         "exponent 3/2, that of a random walk's first returns.", "§3 (Stick-slip motion), last paragraph",
-        "P(τ) ~ τ^-3/2 just below α_c", f"exponent of P(τ) at τ_min → ∞, {cell_label(shipped)}", v, s, y, 1.5,
-        combine({k: p7[k][1] for k in p7}, cell_label, shipped), ["critical"], figure,
+        "P(τ) ~ τ^-3/2 just below α_c", f"exponent of P(τ) at τ_min → ∞, pooled over {used} cells", v, s, y, 1.5,
+        word7, ["critical"], figure,
         "Left: P(τ) at the grid α just below α_c of each cell, with τ^-3/2 (dashed). Right: the exponent of the "
         "cutoff fit P(τ) ~ τ^-x e^(-τ/τ*) on [τ_min, τ_fit,max] against 1/τ_min, and its extrapolation to "
         "long τ (squares).",
@@ -1208,8 +1247,11 @@ def claim_critical(report, crows):
         "return times: a random walk's first-return distribution is τ^-3/2 (1 + O(1/τ)), and below α_c the "
         "walk's drift cuts it off at τ*. The fit has the cutoff; its exponent is measured from τ_min = 5 to 50 "
         "and extrapolated as x(τ_min) = x_∞ + c/τ_min (nested samples). The systematic error is the correction "
-        "form's. The verdict needs every cell.\n\n"
-        + table(["cell", "α", "τ_fit,max", "α_c - α", "x by τ_min", "τ*", "x_∞ ± stat ± syst", "verdict"], rows7)))
+        f"form's. A cell counts only where its α lies below α_c of the drift by more than {BELOW:g} of that α_c's "
+        "errors (otherwise it is at the critical point, not below it); the limits of the cells that count and "
+        "converged are pooled (weights 1/stat², the systematic errors taken as fully correlated: their weighted "
+        "mean), and the verdict is the pooled value's.\n\n"
+        + table(["cell", "α", "τ_fit,max", "α_c(drift) - α", "x by τ_min", "τ*", "x_∞ ± stat ± syst", "verdict"], rows7)))
     # P8, P9: <tau> ~ (alpha_c - alpha)^-1, <s> ~ (alpha - alpha_c)
     for ident, name, side, paper, title, symbol, ylabel, plain in (
             ("P8", "tau_mean_censored", -1, "As α approaches α_c from below, the mean return time diverges like "
