@@ -39,7 +39,7 @@ from sam_cli.estimators import (compare_tails, fit_janssen, jackknife_groups, ra
 from sam_cli.experiments.stickslip import WINDOWS, critical_exponent, two_state_free_slope, two_state_tau  # noqa: E402
 from sam_cli.finite_size import local_exponents, scale  # noqa: E402
 from sam_cli.limits import (RESOLUTION, SIGMAS, VERDICTS, agrees, independent_covariance, limit,  # noqa: E402
-                            nested_covariance, resolved, total, verdict, verdict_over)
+                            nested_covariance, total, verdict, verdict_over)
 from sam_cli.formatting import with_error  # noqa: E402
 from sam_cli.lattice import mean_field_profile, q_model_screening_length  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
@@ -675,66 +675,107 @@ def window_exponent(delta, group, lo, hi):
     return full, float(jackknife_groups(lambda keep: truncated_power_law_mle(delta[keep], lo, hi)[0], group, full))
 
 
+def flat_decades(decades, x, err):
+    """The longest run (at least two) of consecutive decades whose local exponents are one constant: the
+    chi^2 of their weighted mean has p >= 0.01 (sam_cli.limits.P_MIN); ties to the larger p. Returns
+    (decades, p, from, to, exponent, its error, chi^2/dof), or None."""
+    from sam_cli.limits import P_MIN, chi2_sf
+
+    ok = np.isfinite(x) & np.isfinite(err) & (err > 0)
+    best = None
+    for i in range(len(x)):
+        for j in range(i + 2, len(x) + 1):
+            if not ok[i:j].all():
+                break
+            w = 1 / err[i:j] ** 2
+            mean = float(np.sum(w * x[i:j]) / w.sum())
+            chi2 = float(np.sum(w * (x[i:j] - mean) ** 2))
+            p = chi2_sf(chi2, j - i - 1)
+            if p >= P_MIN and (best is None or (j - i, p) > best[:2]):
+                best = (j - i, p, float(decades[i]), float(decades[j]), mean, float(1 / np.sqrt(w.sum())), chi2 / (j - i - 1))
+    return best
+
+
 def claim_delta(report, rows):
     plt = report.plt
     Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
     fits = {w: [window_exponent(*jumps(d), *w) for _, _, d in rows] for w in WINDOWS_DELTA}
     limits = {w: extrapolate(Ls, [v for v, _ in fits[w]], [e for _, e in fits[w]]) for w in WINDOWS_DELTA}
     main, other = WINDOWS_DELTA
-    e_inf, stat, form, chi2, _ = limits[main]
-    syst = math.hypot(np.nan_to_num(form), np.nan_to_num(limits[other][0] - e_inf))
-    word = asymptotic_verdict(fits[main], (e_inf, stat, syst), 1.0, f"L beyond {Ls[-1]:g}")
+    # the law judged per L on the decades where the local exponent is flat, and in the limit of those exponents
+    flat = [flat_decades(d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"])
+            for _, _, d in rows]
+    have = [k for k, f in enumerate(flat) if f is not None]
+    flat_limit = extrapolate([Ls[k] for k in have], [flat[k][4] for k in have], [flat[k][5] for k in have])
+    e_inf, stat, syst, chi2, _ = flat_limit
+    word = asymptotic_verdict([(flat[k][4], flat[k][5]) for k in have], (e_inf, stat, syst), 1.0,
+                              f"L beyond {Ls[-1]:g}, and a flat range that holds its place")
     steps = [fits[w][-1][0] - fits[w][-2][0] if len(Ls) > 1 else np.nan for w in WINDOWS_DELTA]
     one_law = [abs(a[0] - b[0]) <= SIGMAS * math.hypot(a[1], b[1]) for a, b in zip(fits[main], fits[other])]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for (point, s, d), L in zip(rows, Ls):
-        edges, counts = d["hist/delta/edges"], d["hist/delta/counts"]
-        p = counts / (max(counts.sum(), 1) * np.diff(edges))
+    for (point, s, d), L, f in zip(rows, Ls, flat):
+        delta = jumps(d)[0]
+        delta = delta[delta > 0]
+        edges = np.logspace(np.floor(np.log10(delta.min())), np.ceil(np.log10(delta.max())),
+                            int(2 * (np.ceil(np.log10(delta.max())) - np.floor(np.log10(delta.min())))) + 1)
+        counts = np.histogram(delta, edges)[0]
         centre = np.sqrt(edges[:-1] * edges[1:])
-        ax.plot(centre[p > 0], p[p > 0], "o", ms=2.5, label=f"L = {L:g}")
-    grid = np.geomspace(1e-14, 1, 50)
-    ax.plot(grid, 1e-2 / grid, "k--", lw=0.8, label=r"$1/\Delta$")
-    for lo, hi in WINDOWS_DELTA:
-        ax.axvspan(lo, hi, color="0.9" if (lo, hi) == main else "0.95", zorder=0)
+        compensated = centre * counts / (delta.size * np.diff(edges))  # Delta P(Delta): flat for 1/Delta
+        line = ax.plot(centre[counts > 0], compensated[counts > 0], "o-", ms=2.5, lw=0.6, label=f"L = {L:g}")[0]
+        if f is not None:
+            ax.axvspan(f[2], f[3], color=line.get_color(), alpha=0.08, zorder=0)
+    for lo, hi in WINDOWS_DELTA[:1]:
+        ax.axvline(lo, color="0.6", lw=0.6, ls=":")
+        ax.axvline(hi, color="0.6", lw=0.6, ls=":")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel(r"$\Delta = |\delta W| / W$")
-    ax.set_ylabel(r"$P(\Delta)$")
+    ax.set_xlabel(r"$\Delta = |\delta W| / W$ (every rearrangement)")
+    ax.set_ylabel(r"$\Delta\, P(\Delta)$ (flat for $1/\Delta$; shaded: each L's flat decades)")
     ax.legend(fontsize=7)
     x = 1 / np.array(Ls)
+    ax2.errorbar(x[have], [flat[k][4] for k in have], yerr=[flat[k][5] for k in have], fmt="D", ms=4, capsize=2,
+                 color="k", label="exponent on each L's flat decades")
+    if np.isfinite(e_inf):
+        ax2.errorbar([0], [e_inf], yerr=[total(stat, syst)], fmt="D", color="k", mfc="none", capsize=3)
     for w, marker in zip(WINDOWS_DELTA, "os"):
         ax2.errorbar(x, [v for v, _ in fits[w]], yerr=[e for _, e in fits[w]], fmt=marker, ms=4, capsize=2,
                      label=f"exponent on [{w[0]:g}, {w[1]:g})")
-        ax2.errorbar([0], [limits[w][0]], yerr=[total(*limits[w][1:3])], fmt=marker, color="k", mfc="none", capsize=3)
+        ax2.errorbar([0], [limits[w][0]], yerr=[total(*limits[w][1:3])], fmt=marker, color="0.4", mfc="none", capsize=3)
     ax2.axhline(1.0, color="k", ls="--", lw=0.8, label=r"$P(\Delta) \sim 1/\Delta$")
     ax2.set_xlabel("1 / L")
     ax2.set_ylabel(r"exponent of $P(\Delta)$")
     ax2.legend(fontsize=7)
     figure = report.save(fig, "P4_P_delta")
     cells, local = [], []
-    for (point, s, d), L, a, b in zip(rows, Ls, fits[main], fits[other]):
-        cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), pm(*a), pm(*b)])
+    for (point, s, d), L, a, b, f in zip(rows, Ls, fits[main], fits[other], flat):
+        span = (f"{f[2]:.0e}–{f[3]:.0e} ({f[0]} decades, χ²/dof {f[6]:.2g})", pm(f[4], f[5])) if f else ("none", "—")
+        cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), f"{jumps(d)[0].min():.1e}", *span,
+                      pm(*a), pm(*b)])
         dec, xx, xe = d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"]
         ok = np.isfinite(xx) & np.isfinite(xe)
         local.append([f"{L:g}", "; ".join(f"{dec[k]:.0e}: {pm(xx[k], xe[k])}" for k in range(xx.size) if ok[k])])
     report.add(Claim(
         "P4", "The relative jumps Δ of W at the rearrangements are distributed as P(Δ) ~ 1/Δ: large rearrangements "
         "are as likely as small ones (per decade).", "§2 (The SAM), paragraph on perturbing R_c",
-        "P(Δ) ~ 1/Δ", f"exponent of P(Δ) on [{main[0]:g}, {main[1]:g}), L → ∞", e_inf, stat, syst, 1.0, word,
+        "P(Δ) ~ 1/Δ", "exponent of P(Δ) on each L's flat decades, L → ∞", e_inf, stat, syst, 1.0, word,
         ["sweep_L"], figure,
-        "Left: P(Δ) of every rearrangement of W(R_c) on R_c = 0.3–0.6 (b = 5) for each L, the 1/Δ law (dashed) and "
-        "the two fit windows (shaded). Right: the maximum-likelihood exponent on each window against 1/L, and their "
-        "extrapolations (open symbols at 1/L = 0).",
-        "Every breakpoint of W(R_c) on [0.3, 0.6] found exactly (campaign `sweep_L`, b = 5). The exponent is the "
-        "maximum-likelihood exponent of a power law truncated to the window (errors by jackknife over 16 groups of "
-        f"silos), extrapolated as e(L) = e_∞ + c/L (χ²/dof {chi2:.2g}). The systematic error adds in quadrature the "
-        f"correction form ({form:.2g}) and the window: on [{other[0]:g}, {other[1]:g}) the extrapolation gives "
-        f"{pm2(*limits[other][:3])}. Between the last two L the exponents still move by "
+        "Left: Δ P(Δ) (compensated: flat for 1/Δ) of every rearrangement of W(R_c) on R_c = 0.3–0.6 (b = 5) over "
+        "the whole observed range, each L's flat decades shaded, the declared window dotted. Right: the exponent on "
+        "each L's flat decades (diamonds) and on the two fixed windows against 1/L, with their limits (open symbols "
+        "at 1/L = 0) where the sequences converged.",
+        "Every breakpoint of W(R_c) on [0.3, 0.6] found exactly (campaign `sweep_L`, b = 5). The distribution's "
+        "features move with L, so the law is judged per L where it can hold: on the longest run of decades whose "
+        "local exponents (maximum likelihood per decade, jackknife errors) are one constant (χ² p ≥ 0.01 of their "
+        "weighted mean), that constant; then the limit of those exponents in L (docs/accuracy.md section 7: "
+        f"{pm2(e_inf, stat, syst)}; NaN where the sequence has not converged). The fixed windows, for comparison: "
+        "the maximum-likelihood exponent of a power law truncated to each (errors by jackknife over 16 groups of "
+        f"silos); their limits {pm2(*limits[main][:3])} on [{main[0]:g}, {main[1]:g}) and "
+        f"{pm2(*limits[other][:3])} on [{other[0]:g}, {other[1]:g}). Between the last two L the exponents still move by "
         f"{steps[0]:+.3f} and {steps[1]:+.3f}; the two windows' exponents agree within {SIGMAS:g} σ (one power law "
         f"over both) at L = {', '.join(f'{L:g}' for L, same in zip(Ls, one_law) if same) or 'none'}. The local "
         "exponent per decade is in the appendix.\n\n"
-        + table(["L", "silos", "rearrangements", f"on [{main[0]:g}, {main[1]:g})", f"on [{other[0]:g}, {other[1]:g})"],
-                cells),
+        + table(["L", "silos", "rearrangements", "smallest Δ", "flat decades", "exponent there",
+                 f"on [{main[0]:g}, {main[1]:g})", f"on [{other[0]:g}, {other[1]:g})"], cells),
         "#### P4: the local exponent of P(Δ) per decade (decade from)\n\n" + table(["L", "local exponents"], local)))
 
 
@@ -1003,8 +1044,6 @@ def claim_phases(report, brows, rrows, trows):
         f"p = {p0:g} (weighted line; systematic: the same slope of the drift's zeros).\n\n"
         + table(["b"] + [f"p = {p:g}" for p in ps], cells)))
     # P6: the critical curves alpha_c(p) and alpha_c(R_c) at fixed b
-    exists_p = [np.isfinite(alpha_c_of(A[(b0, p)])[0]) for p in ps]
-    exists_r = {p: [np.isfinite(alpha_c_of(R[(p, r)])[0]) for r in rcs] for p in rps}
     two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
            for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))]
     # a cell whose pi never crosses p/(1+p) on the grid has its alpha_c outside the measured range
