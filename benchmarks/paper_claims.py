@@ -396,6 +396,20 @@ def claim_relstd(report, rows, plan):
     return at, Rcs, Ls
 
 
+def crossover(Rcs, R):
+    """R_c* where Vuong's R (power law against exponential) peaks on the R_c grid: the vertex of the
+    parabola through the largest value and its neighbours (the grid's end where it peaks there), with
+    a third of the grid step as its error."""
+    k = int(np.nanargmax(R))
+    step = Rcs[1] - Rcs[0] if len(Rcs) > 1 else np.nan
+    if 0 < k < len(Rcs) - 1 and np.all(np.isfinite(R[k - 1:k + 2])):
+        a, b, c = R[k - 1], R[k], R[k + 1]
+        curvature = a - 2 * b + c
+        shift = 0.5 * (a - c) / curvature if curvature < 0 else 0.0
+        return Rcs[k] + shift * step, step / 3
+    return Rcs[k], step / 3
+
+
 def claim_tail(report, at, Rcs, Ls):
     plt = report.plt
     tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=report.tail_bootstrap, seed=i)
@@ -416,6 +430,24 @@ def claim_tail(report, at, Rcs, Ls):
         series, e_inf, stat, syst, chi2, c = [], np.nan, np.nan, np.nan, np.nan, np.nan
         word = "contradicted" if all(tails[(r, big)]["lr_normalised"] < -SIGMAS for r in Rcs) else (
             "undecided: neither law favoured at the largest L (larger L would decide)")
+    # the tail at fixed R_c as L grows, and the crossover R_c*(L) where it is most power-law-like
+    arching = [r for r in Rcs if r < 1]
+    lost = [r for r in arching if any(power[(r, L)] for L in Ls) and not power[(r, big)]]
+    star = {L: crossover(np.array(arching), np.array([tails[(r, L)]["lr_normalised"] for r in arching])) for L in Ls}
+    move = extrapolate(Ls, [star[L][0] for L in Ls], [star[L][1] for L in Ls])
+    lnL = np.log(np.array(Ls))
+    w = np.array([1 / star[L][1] ** 2 for L in Ls])
+    slope = float(np.sum(w * (lnL - np.average(lnL, weights=w)) * [star[L][0] for L in Ls])
+                  / np.sum(w * (lnL - np.average(lnL, weights=w)) ** 2)) * math.log(2)
+    crossover_text = (
+        f"At fixed R_c the tail goes away as L grows: it is favoured and plausible at some L but not at L = {big:g} "
+        f"for R_c = {', '.join(f'{r:g}' for r in lost) or 'none'}. The R_c where the tail is most power-law-like "
+        "(R_c*(L), the peak of R over R_c, error a third of the grid step) moves with L: "
+        + ", ".join(f"L = {L:g}: {pm(*star[L])}" for L in Ls)
+        + f", by {slope:+.3f} per doubling of L (weighted line in ln L); its limit by the rules of the extrapolations: "
+        + (pm2(*move[:3]) if np.isfinite(move[0]) else "none (the sequence has not converged)") + ". ")
+    if best is not None:
+        word += f"; a crossover that moves with L (R_c* = {star[Ls[0]][0]:.2f} at L = {Ls[0]:g}, {star[big][0]:.2f} at L = {big:g})"
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     for L in Ls:
         if best is None:
@@ -474,7 +506,7 @@ def claim_tail(report, at, Rcs, Ls):
            f"{min(t['deviance_per_dof'] for _, t in series):.3g}–{max(t['deviance_per_dof'] for _, t in series):.3g} "
            "(1 for counts drawn from that power law): γ is the slope of the tail over its window. " if series else ". ")
         + "The limit and its errors follow docs/accuracy.md section 7 (several correction forms; none where the "
-          "sequence has not converged).")
+          "sequence has not converged). " + crossover_text)
     report.add(Claim(
         "P2", "The distribution of the local weight on the bottom, P(w(i,H)), has a power-law tail, so very large "
         "local loads occur.", "§2 (The SAM), paragraph on the walls and the p.d.f. of W (its last sentence)",
@@ -519,7 +551,6 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
     arching = [r for r in Rcs if r < 1]
     big = Ls[-1]
     ref = min(arching, key=lambda r: abs(r - 0.5))
-    saturated = {k: np.isfinite(s["lambda"]) and depth(d) >= 3 * s["lambda"] for k, (s, d) in at.items()}
     peaks = {k: overshoot(d, s) for k, (s, d) in at.items() if k[0] < 1 and np.isfinite(s["lambda"])}
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for L in Ls:
@@ -540,27 +571,55 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
                            f"({depth(at[(r, L)][1]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
                            f"{100 * peaks[(r, L)][0]:+.2g} %)" if (r, L) in peaks else
                            pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err']) for L in Ls] for r in Rcs]
+    # B1: saturation, judged with the larger of two definitions of lambda (the Janssen fit, the 1 - 1/e depth)
+    deep = {k: (depth(d) / s["lambda"], depth(d) / crossing_length(d, s)) for k, (s, d) in at.items()
+            if np.isfinite(s["lambda"])}
+    saturated = {k: k in deep and min(deep[k]) >= 3 for k in at}
     n_sat = sum(saturated[(r, L)] for r in arching for L in Ls)
     word = "holds" if n_sat == len(arching) * len(Ls) else "holds only where " + "; ".join(
-        f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching])}" for L in Ls)
-    value, err = peaks[(ref, big)][0], peaks[(ref, big)][2]
+        f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching]) or 'none'}" for L in Ls)
+    h_lam, h_cross = deep[(ref, big)]
     report.add(Claim(
         "B1", None, "none: §1 recalls Janssen's effect as the known background",
-        "W(n) of the arching silo saturates like Janssen's", f"overshoot of the mean profile over W_sat, R_c = {ref:g}, "
-        f"L = {big:g}", value, err, np.nan, None, word, ["silo_rc_L"], figure,
+        "W(n) of the arching silo saturates", f"depth H/λ of the silo, R_c = {ref:g}, L = {big:g}", h_lam, 0.0,
+        abs(h_lam - h_cross), None, word, ["silo_rc_L"], figure,
         f"The mean profile W(n)/W_sat of the arching silo (R_c = {ref:g}) against depth n/L for each L, rows n and n+1 "
         "paired; dashed: the Janssen form with the fitted λ, which rises monotonically to its plateau.",
-        f"Janssen fit W(n) = W_sat (1 - exp(-(n+1)/λ)) of each point's mean profile. The silo saturates (H ≥ 3 λ) "
-        f"at {n_sat} of {len(arching) * len(Ls)} arching points. The decisive value is the overshoot of the profile "
-        f"above W_sat, which the Janssen form lacks: {100 * value:+.3g} % at R_c = {ref:g}, L = {big:g}, from "
+        "A silo saturates where it is at least 3 λ deep (W within e^-3 = 5 % of its plateau), λ taken as the larger "
+        "of the Janssen fit's and the depth where the paired profile reaches (1 - 1/e) W_sat (the profile is not "
+        f"exactly Janssen's, B6): {n_sat} of {len(arching) * len(Ls)} arching points. The decisive value is H/λ at "
+        f"R_c = {ref:g}, L = {big:g}, its systematic error the difference between the two definitions of λ.",
+        "#### B1, B2, B6: λ at every point (depth in λ; overshoot)\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells)))
+    # B6: Janssen's form rises monotonically to its plateau; an overshoot of the mean profile departs from it
+    def plateau_overshoot(k):
+        s, d = at[k]
+        W = d["silo/profile_mean"]
+        pairs = 0.5 * (W[:-1] + W[1:])
+        tail = pairs[int(0.8 * pairs.size):].mean()  # the plateau as the last fifth of the profile
+        return float(pairs.max() / tail - 1)
+
+    syst6 = {k: abs(plateau_overshoot(k) - v[0]) for k, v in peaks.items()}
+    significant = {k: v[0] - SIGMAS * total(v[2], syst6[k]) > 0 for k, v in peaks.items() if saturated[k]}
+    flat = [k for k, sig in significant.items() if not sig]
+    word6 = ("holds" if not any(significant.values()) else "contradicted" if not flat else
+             "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [(r, L) in flat for r in arching])}"
+                                              for L in Ls if any((r, L) in flat for r in arching)))
+    value, err = peaks[(ref, big)][0], peaks[(ref, big)][2]
+    report.add(Claim(
+        "B6", None, "none: §1 recalls Janssen's effect as the known background",
+        "W(n) has Janssen's monotone form", f"overshoot of the mean profile over W_sat, R_c = {ref:g}, L = {big:g}",
+        value, err, syst6[(ref, big)], 0.0, word6, ["silo_rc_L"], figure,
+        "As B1: the paired mean profiles and the Janssen form, which has no overshoot.",
+        f"Janssen's form W_sat (1 - exp(-(n+1)/λ)) rises monotonically; the decisive value is the overshoot of the "
+        f"paired mean profile above its plateau, {100 * value:+.3g} % at R_c = {ref:g}, L = {big:g}, from "
         f"{100 * min(v for v, *_ in peaks.values()):+.2g} % to {100 * peaks[top][0]:+.2g} % over the arching points "
         f"(largest at R_c = {top[0]:g}, L = {top[1]:g}), at depths of "
         f"{min(k / L for (_, L), (_, k, _) in peaks.items()):.2g}–{max(k / L for (_, L), (_, k, _) in peaks.items()):.2g} L. "
-        "Its statistical error is that of the paired mean at the peak (rows "
-        "taken as perfectly correlated: an upper bound); no systematic error is defined (the overshoot is read off "
-        "the profile, no model). The Janssen form's miss is the systematic error of λ that B2 takes into account.",
-        "#### B1, B2: λ at every point (depth in λ; overshoot)\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells),
-        shown=f"{100 * value:+.3g} % (saturated: {n_sat} of {len(arching) * len(Ls)} points)"))
+        "Its statistical error is that of the paired mean at the peak (rows taken as perfectly correlated: an upper "
+        "bound); its systematic error the change when the plateau is the mean of the profile's last fifth instead "
+        f"of W_sat. Significant (beyond {SIGMAS:g} total errors) at {sum(significant.values())} of {len(significant)} "
+        "saturated arching points. The Janssen form's miss is the systematic error of λ that B2 takes into account.",
+        shown=f"{100 * value:+.3g} %"))
     # B2: lambda ~ L with arching, by sam scaling; syst adds the (1 - 1/e) crossing's exponent
     fitted = scaling_by(splan, "lambda", "arching.R_c")
     cross = {}
@@ -1488,7 +1547,7 @@ def main(argv=None):
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
     claim_critical(report, rows["critical"])
     claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])
-    order = [f"P{k}" for k in range(1, 10)] + [f"B{k}" for k in range(1, 6)]
+    order = [f"P{k}" for k in range(1, 10)] + [f"B{k}" for k in range(1, 7)]
     report.claims.sort(key=lambda c: order.index(c.id))
     records = write_report(report, out, args.quick, time.perf_counter() - began, computed, api.set_threads(None),
                            list(plans.values()))
