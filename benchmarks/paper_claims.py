@@ -36,10 +36,11 @@ from sam_cli import campaign as campaigns  # noqa: E402
 from sam_cli import spec as specs  # noqa: E402
 from sam_cli.estimators import (compare_tails, fit_janssen, jackknife_groups, rank_correlation,  # noqa: E402
                                 truncated_power_law_mle, unit_groups)
-from sam_cli.experiments.stickslip import WINDOWS, critical_exponent, two_state_free_slope, two_state_tau  # noqa: E402
+from sam_cli.experiments.stickslip import (WINDOWS, critical_exponent, two_state_errors,  # noqa: E402
+                                           two_state_free_slope, two_state_tau)
 from sam_cli.finite_size import local_exponents, scale  # noqa: E402
-from sam_cli.limits import (RESOLUTION, SIGMAS, VERDICTS, agrees, independent_covariance, limit,  # noqa: E402
-                            nested_covariance, total, verdict, verdict_over)
+from sam_cli.limits import (RESOLUTION, SIGMAS, VERDICTS, agrees, chi2_sf, independent_covariance,  # noqa: E402
+                            limit, nested_covariance, total, verdict, verdict_over)
 from sam_cli.formatting import with_error  # noqa: E402
 from sam_cli.lattice import mean_field_profile, q_model_screening_length  # noqa: E402
 from sam_cli.plots import save_figures  # noqa: E402
@@ -1206,6 +1207,44 @@ def corrected_exponent(d, y, err, side):
     return float(grid[best]), float(0.5 * (inside.max() - inside.min()))
 
 
+def against_chain(rec, name, side, p, dt, dF, window=0.2):
+    """The direct test of the two-state chain: chi^2 of the measured <tau> (side -1) or free slope (+1)
+    within `window` of alpha_c (drift) against the chain's curve from the measured pi, the errors of
+    both (the curve's propagated from pi's). Returns (chi^2, points, p-value)."""
+    a_c = float(rec["alpha_c_dynamics"])
+    alphas = np.asarray(rec["alphas"], dtype=float)
+    y, err = np.asarray(rec[name], dtype=float), np.asarray(rec[f"{name}_err"], dtype=float)
+    pi, pi_err = np.asarray(rec["pi"], dtype=float), np.asarray(rec["pi_err"], dtype=float)
+    dist = side * (alphas - a_c)
+    chi2, n = 0.0, 0
+    for k in np.flatnonzero(np.isfinite(alphas) & (dist > 0) & (dist <= window) & np.isfinite(y) & (err > 0)):
+        model = float(two_state_tau(pi[k], p, dt) if side < 0 else two_state_free_slope(pi[k], p, dt, dF))
+        model_err = two_state_errors(pi[k], pi_err[k], p, dt, dF)["tau_mean_two_state_err" if side < 0 else
+                                                                  "slope_free_two_state_err"]
+        if np.isfinite(model) and np.isfinite(model_err):
+            chi2 += (y[k] - model) ** 2 / (err[k] ** 2 + model_err ** 2)
+            n += 1
+    return chi2, n, chi2_sf(chi2, n) if n else np.nan
+
+
+def requirements(rec, side, steps, window=0.05):
+    """What the limit needs at the nearest distance d measured: sigma(alpha_c) below d/10, so this many
+    times the runs now; and runs so long that the bias of F/t, about sqrt(2/(pi T)) a step, stays below
+    a tenth of the drift there (the drift's slope at alpha_c from a line through the points within
+    `window`): T >= 200 / (pi drift(d)^2). Returns (d, sigma(alpha_c), runs factor, T needed / T now)."""
+    a_c, a_err = float(rec["alpha_c_dynamics"]), float(rec["alpha_c_dynamics_err"])
+    alphas, drift = np.asarray(rec["alphas"], dtype=float), np.asarray(rec["drift"], dtype=float)
+    dist = side * (alphas - a_c)
+    mine = np.isfinite(alphas) & (dist > 0) & np.isfinite(drift)
+    if not mine.any():
+        return (np.nan,) * 4
+    d = float(dist[mine].min())
+    close = np.isfinite(alphas) & (np.abs(alphas - a_c) <= window) & np.isfinite(drift)
+    slope = float(np.polyfit(alphas[close], drift[close], 1)[0]) if close.sum() >= 2 else np.nan
+    need_T = 200 / (math.pi * (slope * d) ** 2)
+    return d, a_err, (a_err / (d / 10)) ** 2, need_T / steps
+
+
 def near(rec, a_c, side, window, name):
     alphas = np.asarray(rec["alphas"], dtype=float)
     y, err = np.asarray(rec[name], dtype=float), np.asarray(rec[f"{name}_err"], dtype=float)
@@ -1372,10 +1411,13 @@ def claim_critical(report, crows):
             laws[key] = asymptotic_verdict([(e, err) for _, e, err in windows], limit, 1.0,
                                            "more refined points nearer α_c, longer runs")
             nearest = censoring(rec, side, steps)
+            chi2, n_chain, p_chain = against_chain(rec, name, side, key[1], dt, dF)
+            d_near, a_err, more_runs, longer = requirements(rec, side, steps)
             rows.append([cell_label(key), pm(float(rec["alpha_c_dynamics"]), float(rec["alpha_c_dynamics_err"])),
                          f"{float(rec['alpha_c']) - float(rec['alpha_c_dynamics']):+.4f}", nearest,
                          ", ".join(f"{w:g}: {pm(e, err)}" for w, e, err in windows), pm(*corrected), pm2(*limit),
-                         laws[key]])
+                         f"{chi2:.3g} / {n_chain} (p {p_chain:.2g})",
+                         f"d = {d_near:.4f}: σ(α_c) = {a_err:.4f}, ×{more_runs:.3g} runs, ×{longer:.3g} steps", laws[key]])
             a_c = float(rec["alpha_c_dynamics"])
             dist, y, err = near(rec, a_c, side, 0.2, name)
             line = ax.errorbar(dist, y, yerr=err, fmt="o", ms=3, capsize=1.5, label=cell_label(key))[0]
@@ -1428,10 +1470,18 @@ def claim_critical(report, crows):
             "(nested samples). The systematic error adds in quadrature the correction form (c₂ w²) and the "
             "distance to a second way to the limit: a fit of the chain's form with its first correction, "
             + ("<τ> = a + C (α_c - α)^-x" if side < 0 else "<s> = C (α - α_c)^y (1 + k (α - α_c))")
-            + ", on the window 0.1. The verdict needs every cell.\n\n"
+            + ", on the window 0.1. The direct test beside it: χ² of the measured " + plain + " within 0.2 of α_c "
+            "against the two-state chain's curve from the measured π (both errors; the chain's exponent is exactly 1, "
+            "docs/model.md section 6.2), with its p-value. What a limit needs at the nearest distance d: σ(α_c) below "
+            "d/10 (the runs that takes, as a factor of today's, σ falling as 1/√runs), and runs long enough that the "
+            "bias of F/t, about √(2/(πT)) a step, stays below a tenth of the drift at d (T ≥ 200/(π drift(d)²), the "
+            "drift's slope at α_c from the points within 0.05; as a factor of today's steps): both grow like d⁻², "
+            "and on a cluster the points are independent array tasks (scripts/slurm/campaign.sh). "
+            "The verdict combines the cells.\n\n"
             + table(["cell", "α_c (drift)", "α_c(π) - α_c(drift)", "nearest point",
                      f"plain {symbol} by window",
-                     f"{symbol} corrected fit", f"{symbol} at w → 0 ± stat ± syst", "verdict"], rows)))
+                     f"{symbol} corrected fit", f"{symbol} at w → 0 ± stat ± syst", "χ² / points vs the chain",
+                     "a limit needs", "verdict"], rows)))
 
 
 # ---------------------------------------------------------------- the report
