@@ -278,6 +278,7 @@ class Report:
     def __init__(self, figures, plt, quick=False):
         self.figures, self.plt, self.claims = figures, plt, []
         self.tail_bootstrap = TAIL_BOOTSTRAP[quick]
+        self.network = None  # (figure name, L) of the stress-path network
 
     def add(self, claim):
         self.claims.append(claim)
@@ -1486,6 +1487,19 @@ def claim_critical(report, crows):
 
 # ---------------------------------------------------------------- the report
 
+def network(report, rows):
+    """The stress-path network of the paper's figure (§2): the first silo's fields at the R_c nearest 0.5
+    and the smallest L of the silo campaign, drawn by sam's own silo figure; kept as report.network."""
+    from sam_cli.plots import figures_of
+
+    pick = min(rows, key=lambda row: (abs(float(value_of(row[0], "arching.R_c")) - 0.5), float(value_of(row[0], "lattice.L"))))
+    root, summary, data = store.read_data(pick[0].path)
+    drawn = dict(figures_of(root, summary, data))
+    if "network_0" in drawn:
+        report.network = (report.save(drawn["network_0"], "network"), float(value_of(pick[0], "lattice.L")),
+                          float(value_of(pick[0], "arching.R_c")))
+
+
 def summary_table(records, docs=""):
     """The summary: one row per statement from the JSON records, paper first."""
     def rows(paper):
@@ -1542,6 +1556,13 @@ Introduction, §2 The SAM, §3 Stick-slip motion); docs/model.md describes the m
                          f"{c.shown or pm2(c.value, c.stat_err, c.syst_err)}"
                          + ("" if c.reference_value is None else f" against the law's {c.reference_value:g}") + "."
                          for c in unlike) + "\n"]
+    if report.network is not None:
+        name, L, R_c = report.network
+        parts.append(f"\n## The stress-path network\n\nThe paper's figure of the model (§2) shows the paths along which "
+                     f"the weight flows down, where arches form and where links are cut. `sam` keeps the fields w(i, n) "
+                     f"and q+(i, n) of each point's first silo; here R_c = {R_c:g}, L = {L:g} of the campaign `silo_rc_L`, "
+                     "drawn by `sam plot` (the width of a link the weight it carries).\n\n"
+                     f"![network](paper-claims/{name}.png)\n")
     for title, claims in (("The paper's statements", paper), ("Beyond the paper", beyond)):
         parts.append(f"\n## {title}\n")
         for c in claims:
@@ -1597,6 +1618,7 @@ def main(argv=None):
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
     claim_critical(report, rows["critical"])
     claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])
+    network(report, rows["silo_rc_L"])
     order = [f"P{k}" for k in range(1, 10)] + [f"B{k}" for k in range(1, 7)]
     report.claims.sort(key=lambda c: order.index(c.id))
     records = write_report(report, out, args.quick, time.perf_counter() - began, computed, api.set_threads(None),
