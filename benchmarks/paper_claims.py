@@ -840,6 +840,102 @@ def claim_delta(report, rows):
         "#### P4: the local exponent of P(Δ) per decade (decade from)\n\n" + table(["L", "local exponents"], local)))
 
 
+def chained_removals(d):
+    """The static avalanche in the first silo's fields: a grain whose left link is cut (q- = 0, so q+ = 1)
+    sends all its load to (i+1, n+1), whose left link is then likely cut too; mirrored for right links
+    (q+ = 0, next grain (i-1, n+1)). Wall columns left out (their q is the walls' share). Returns
+    (chained, cut with a next grain, cut, links) counts: P(cut next | cut) = chained / cut with a next
+    grain, against P(cut) = cut / links."""
+    q, w = d["fields/q"][0], d["fields/w"][0]
+    on = w > 0
+    on[:, 0] = on[:, -1] = False
+    left, right = on & (q == 1.0), on & (q == 0.0)
+    down_right = on[:-1, :-1] & on[1:, 1:]
+    down_left = on[:-1, 1:] & on[1:, :-1]
+    chained = int((left[:-1, :-1] & left[1:, 1:] & down_right).sum() + (right[:-1, 1:] & right[1:, :-1] & down_left).sum())
+    cut_next = int((left[:-1, :-1] & down_right).sum() + (right[:-1, 1:] & down_left).sum())
+    return chained, cut_next, int(left.sum() + right.sum()), int(2 * on.sum())
+
+
+def claim_avalanche(report, rows):
+    """P10: once a link is cut, the next along the same diagonal is very likely cut too (§2)."""
+    plt = report.plt
+    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows if "fields/q" in d}
+    Rcs = sorted({r for r, _ in at if r < 1})
+    Ls = sorted({L for _, L in at})
+    per = {k: chained_removals(d) for k, d in at.items()}
+    found, cells = {}, []
+    for r in Rcs:
+        counts = [per[(r, L)] for L in Ls if (r, L) in per]
+        each = [c / n for c, n, _, _ in counts if n > 0]
+        chained, cut_next, cut, links = (sum(c[k] for c in counts) for k in range(4))
+        cond = chained / cut_next if cut_next else np.nan
+        base = cut / links if links else np.nan
+        binomial = math.sqrt(cond * (1 - cond) / cut_next) if cut_next else np.nan
+        scatter = float(np.std(each, ddof=1) / math.sqrt(len(each))) if len(each) > 1 else np.nan
+        stat = float(np.nanmax([binomial, scatter]))
+        state = ("holds" if cond - SIGMAS * stat > max(0.5, base) else
+                 "contradicted" if cond + SIGMAS * stat < 0.5 or cond + SIGMAS * stat < base else "undecided")
+        found[r] = (cond, stat, base, state)
+        cells.append([f"{r:g}", f"{cut_next}", pm(cond, stat), f"{base:.3f}", f"{cond / base:.3g}" if base else "—",
+                      ", ".join(f"{v:.3f}" for v in each), state])
+    ref = min(Rcs, key=lambda r: abs(r - 0.5))
+    held = [r for r in Rcs if found[r][3] == "holds"]
+    word = ("holds" if len(held) == len(Rcs) else "contradicted" if all(found[r][3] == "contradicted" for r in Rcs)
+            else f"holds only where R_c = {ranges(Rcs, [r in held for r in Rcs])}" if held and
+            all(found[r][3] == "contradicted" for r in Rcs if r not in held) else
+            "undecided: " + "; ".join(f"R_c = {r:g}: {found[r][3]}" for r in Rcs if found[r][3] == "undecided"))
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.errorbar(Rcs, [found[r][0] for r in Rcs], yerr=[found[r][1] for r in Rcs], fmt="o-", capsize=2,
+                label="P(next link cut, given a cut link)")
+    ax.plot(Rcs, [found[r][2] for r in Rcs], "s--", label="P(link cut)")
+    ax.axhline(0.5, color="k", lw=0.8, ls=":", label="1/2")
+    ax.set_xlabel("$R_c$")
+    ax.set_ylabel("probability")
+    ax.legend(fontsize=7)
+    figure = report.save(fig, "P10_static_avalanche")
+    report.add(Claim(
+        "P10", "Once the slip rule cuts a link, the grain below along the same diagonal receives a much larger force "
+        "from that side and very likely has its corresponding link cut too: a static avalanche, the formation of "
+        "an arch.", "§2 (The SAM), paragraph after the slip rule", "A cut link is very likely followed by the next",
+        f"P(next link along the diagonal cut, given a cut link), R_c = {ref:g}", found[ref][0], found[ref][1], np.nan, None,
+        word, ["silo_rc_L"], figure,
+        "The conditional probability that the next link along the same diagonal is cut, given a cut link, against "
+        "R_c (pooled over the L of the campaign), beside the unconditional probability of a cut link and 1/2.",
+        "From the kept fields q+(i, n) of each point's first silo (campaign `silo_rc_L`, wall columns left out): a "
+        "cut left link (q+ = 1) followed by a cut left link of grain (i+1, n+1), and the mirror image. \"Very "
+        f"likely\" is read as above 1/2 and above the unconditional probability, each by {SIGMAS:g} σ; the error is "
+        "the larger of the binomial one and the scatter over the L (one silo each, independent).\n\n"
+        + table(["R_c", "cut links with a next", "P(next cut, given a cut)", "P(cut)", "ratio", "by L", "verdict"], cells)))
+
+
+def claim_sometimes(report, rows):
+    """P11: a very small change of R_c sometimes rearranges the network and sometimes does not (§2)."""
+    Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
+    states, cells = {}, []
+    for (point, s, d), L in zip(rows, Ls):
+        prob, err, edges = d["perturb/probability"], d["perturb/probability_err"], d["perturb/decade_edges"]
+        inside = (prob - SIGMAS * err > 0) & (prob + SIGMAS * err < 1)
+        states[L] = (float(prob[0]), float(err[0]), bool(inside[0]))
+        cells.append([f"{L:g}"] + [pm(a, b) + (" ✓" if ok else "") for a, b, ok in zip(prob, err, inside)])
+    big = Ls[-1]
+    good = [L for L in Ls if states[L][2]]
+    word = ("holds" if len(good) == len(Ls) else
+            f"holds only where L = {', '.join(f'{L:g}' for L in good)}" if good else "contradicted")
+    edges = rows[-1][2]["perturb/decade_edges"]
+    report.add(Claim(
+        "P11", "A very small change of R_c sometimes rearranges the stress-path network and sometimes does not.",
+        "§2 (The SAM), paragraph on perturbing R_c", "A very small change sometimes rearranges, sometimes not",
+        f"P(rearrangement) for dR_c in [{edges[0]:.0e}, {edges[1]:.0e}), L = {big:g}", states[big][0], states[big][1],
+        np.nan, None, word, ["sweep_L"], "P3_delta_vs_dRc",
+        "As P3: the perturbation experiment.",
+        "The perturbation experiment of campaign `sweep_L` (R_c uniform in the window, dR_c log-uniform over six "
+        "decades from 1e-8): the probability that the change rearranges the network, per decade of dR_c (jackknife "
+        f"errors over groups of silos). \"Sometimes ... sometimes not\" holds in a decade where it lies strictly "
+        f"between 0 and 1 by {SIGMAS:g} σ (✓); the statement is about very small changes, so it is judged in the "
+        "smallest decade.\n\n" + table(["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], cells)))
+
+
 def small_changes(d, share):
     """Mask of the rearranging perturbations whose dR_c lies in a decade where
     at most `share` of the perturbations rearrange (and that has some)."""
@@ -1487,6 +1583,18 @@ def claim_critical(report, crows):
 
 # ---------------------------------------------------------------- the report
 
+NOT_JUDGED = """- **Arching is more pronounced in two dimensions than in three** (§2, where the model is introduced): not
+  testable with this report's campaigns, which are two-dimensional; it needs the same measurements on
+  three-dimensional silos.
+- **The model is close in spirit to self-organised criticality** (§2, after P4): an analogy, not a
+  measurable statement.
+- **The stick-slip motion is irregular: sticks and slips alternate irregularly** (§1 and §3): not yet
+  measured here beyond the F(t) traces of P5; it needs the distributions of stick durations and slip sizes
+  from the traces campaign.
+- **At the critical point F behaves like a random walk** (§3, last paragraph, beside P7): not yet measured
+  here; it needs traces at α_c (drift) to show Var F(t) ~ t."""
+
+
 def network(report, rows):
     """The stress-path network of the paper's figure (§2): the first silo's fields at the R_c nearest 0.5
     and the smallest L of the silo campaign, drawn by sam's own silo figure; kept as report.network."""
@@ -1573,6 +1681,7 @@ Introduction, §2 The SAM, §3 Stick-slip motion); docs/model.md describes the m
             parts.append(f"\n### {c.id}. {c.title}\n\n{said}**Measured**: {c.details}\n\n"
                          f"![{c.id}](paper-claims/{c.figure}.png)\n\n*Figure {c.id}.* {c.caption}\n\n"
                          f"**Verdict: {c.verdict}.** {c.quantity}: {value}{law}.\n")
+    parts.append("\n## Statements not judged here\n\n" + NOT_JUDGED + "\n")
     parts.append("\n## Appendix: the long tables\n\n" + "\n\n".join(c.appendix for c in report.claims if c.appendix)
                  + "\n")
     store.atomic_text(out / "paper-claims.md", "".join(parts))
@@ -1614,12 +1723,14 @@ def main(argv=None):
     at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plans["silo_rc_L"])
     claim_tail(report, at, Rcs, Ls)
     claim_perturb(report, rows["sweep_L"])
+    claim_sometimes(report, rows["sweep_L"])
+    claim_avalanche(report, rows["silo_rc_L"])
     claim_delta(report, rows["sweep_L"])
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
     claim_critical(report, rows["critical"])
     claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])
     network(report, rows["silo_rc_L"])
-    order = [f"P{k}" for k in range(1, 10)] + [f"B{k}" for k in range(1, 7)]
+    order = [f"P{k}" for k in range(1, 12)] + [f"B{k}" for k in range(1, 7)]
     report.claims.sort(key=lambda c: order.index(c.id))
     records = write_report(report, out, args.quick, time.perf_counter() - began, computed, api.set_threads(None),
                            list(plans.values()))
