@@ -318,7 +318,7 @@ def local_text(fit):
     return ", ".join(f"{a:.3g}: {pm(v, s)}" for a, v, s in zip(at, e, err))
 
 
-def claim_relstd(report, rows, plan):
+def claim_relstd(report, rows, plan, qrows, qplan):
     plt = report.plt
     Rcs, Ls = grid_of(rows, "arching.R_c"), grid_of(rows, "lattice.L")
     at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): (s, d) for p, s, d in rows}
@@ -371,6 +371,18 @@ def claim_relstd(report, rows, plan):
                    local_text(scaled[r]), pm2(*scaled[r][3:6]), "in the band" if inside.get(r) else
                    ("outside" if r < 1 else "no arching")] for r in Rcs]
     qm = scaled.get(Rcs[-1]) if Rcs[-1] >= 1 else None
+    # the baseline without arching compared at saturation: the pure q-model of janssen_qmodel, H = 15 L^2
+    qsat = sorted((float(value_of(p, "lattice.L")), s["W_relstd"], s["W_relstd_err"], depth(d) / s["lambda"])
+                  for p, s, d in qrows)
+    qscaled = scaling_by(qplan, "W_relstd", None)[0.0]
+    saturated_text = (
+        " At saturation (campaign `janssen_qmodel`, the same walls and q law without arching, H = 15 L², "
+        + ", ".join(f"L = {L:g}: {pm(v, e)} ({h:.3g} λ deep)" for L, v, e, h in qsat)
+        + f"; e_∞ = {pm2(*qscaled[3:6]) if np.isfinite(qscaled[3]) else 'none (not converged)'}) the spread without "
+        "arching is what the comparison needs: the silo_rc_L baseline at R_c = 1 is only "
+        + ", ".join(f"{depth(at[(Rcs[-1], L)][1]) / at[(Rcs[-1], L)][0]['lambda']:.2g}" for L in Ls
+                    if Rcs[-1] >= 1 and np.isfinite(at[(Rcs[-1], L)][0]["lambda"]))
+        + " λ deep (H = 10 L while λ ~ L²), not saturated.")
     details = (
         f"std(W)/<W> over {int(at[(ref, big)][0]['n_silos'])} silos per point (campaign `silo_rc_L`, b = 5: H = 10 L, "
         f"uniform q law, L = {Ls[0]:g}–{big:g}). The decisive value is R_c = {ref:g} at L = {big:g}; the systematic "
@@ -380,7 +392,7 @@ def claim_relstd(report, rows, plan):
         "(e_∞ = 0: a spread that stays finite as L grows; errors in the table), without arching "
         + (f"e_∞ = {pm2(*qm[3:6])}" + (": the spread of W vanishes as L grows, so the model reaches the paper's "
                                        "20 % only with arches" if qm[3] + SIGMAS * total(*qm[4:6]) < 0 else "")
-           if qm else "not measured") + ".\n\n"
+           if qm else "not measured") + "." + saturated_text + "\n\n"
         + table(["R_c", f"value at L = {big:g}", "syst", "local e of std/mean vs L (at L)", "e_∞ ± stat ± syst",
                  f"{100 * BAND[0]:g}–{100 * BAND[1]:g} %"], limit_rows))
     cells = [[f"{r:g}"] + [pm(*rel[(r, L)]) for L in Ls] for r in Rcs]
@@ -1720,7 +1732,8 @@ def main(argv=None):
     report = Report(out / "paper-claims", plt, args.quick)
     for old in report.figures.glob("*.png"):  # figures of an earlier layout must not linger
         old.unlink()
-    at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plans["silo_rc_L"])
+    at, Rcs, Ls = claim_relstd(report, rows["silo_rc_L"], plans["silo_rc_L"], rows["janssen_qmodel"],
+                               plans["janssen_qmodel"])
     claim_tail(report, at, Rcs, Ls)
     claim_perturb(report, rows["sweep_L"])
     claim_sometimes(report, rows["sweep_L"])
