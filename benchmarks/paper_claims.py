@@ -928,24 +928,28 @@ def claim_sometimes(report, rows):
     for (point, s, d), L in zip(rows, Ls):
         prob, err, edges = d["perturb/probability"], d["perturb/probability_err"], d["perturb/decade_edges"]
         inside = (prob - SIGMAS * err > 0) & (prob + SIGMAS * err < 1)
-        states[L] = (float(prob[0]), float(err[0]), bool(inside[0]))
+        small = prob <= SINGLE  # P3's "very small changes": decades where at most SINGLE of them rearrange
+        k = int(np.flatnonzero(small & inside)[0]) if (small & inside).any() else 0
+        states[L] = (float(prob[k]), float(err[k]), bool((small & inside).any()), k)
         cells.append([f"{L:g}"] + [pm(a, b) + (" ✓" if ok else "") for a, b, ok in zip(prob, err, inside)])
     big = Ls[-1]
     good = [L for L in Ls if states[L][2]]
     word = ("holds" if len(good) == len(Ls) else
             f"holds only where L = {', '.join(f'{L:g}' for L in good)}" if good else "contradicted")
     edges = rows[-1][2]["perturb/decade_edges"]
+    k = states[big][3]
     report.add(Claim(
         "P11", "A very small change of R_c sometimes rearranges the stress-path network and sometimes does not.",
         "§2 (The SAM), paragraph on perturbing R_c", "A very small change sometimes rearranges, sometimes not",
-        f"P(rearrangement) for dR_c in [{edges[0]:.0e}, {edges[1]:.0e}), L = {big:g}", states[big][0], states[big][1],
+        f"P(rearrangement) for dR_c in [{edges[k]:.0e}, {edges[k + 1]:.0e}), L = {big:g}", states[big][0], states[big][1],
         np.nan, None, word, ["sweep_L"], "P3_delta_vs_dRc",
         "As P3: the perturbation experiment.",
         "The perturbation experiment of campaign `sweep_L` (R_c uniform in the window, dR_c log-uniform over six "
         "decades from 1e-8): the probability that the change rearranges the network, per decade of dR_c (jackknife "
         f"errors over groups of silos). \"Sometimes ... sometimes not\" holds in a decade where it lies strictly "
-        f"between 0 and 1 by {SIGMAS:g} σ (✓); the statement is about very small changes, so it is judged in the "
-        "smallest decade.\n\n" + table(["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], cells)))
+        f"between 0 and 1 by {SIGMAS:g} σ (✓); the statement is about very small changes, read as in P3: the decades "
+        f"where at most {100 * SINGLE:g} % of the perturbations rearrange. It holds at an L where such a decade has "
+        "a ✓; the decisive value is the smallest such decade at the largest L.\n\n" + table(["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], cells)))
 
 
 def small_changes(d, share):
@@ -1072,6 +1076,63 @@ def claim_perturb(report, rows):
 
 
 # ---------------------------------------------------------------- the piston: P5, P6, B4, B5
+
+def run_lengths(F):
+    """Lengths of the runs of sticks (F up) and of slips (F down) of one F(t) trace, the first and last run
+    (cut by the trace's ends) left out, and steps at F = 0 (the boundary) ending a run."""
+    step = np.sign(np.diff(F))
+    out = {1: [], -1: []}
+    k = 0
+    while k < step.size:
+        j = k
+        while j < step.size and step[j] == step[k]:
+            j += 1
+        if k > 0 and j < step.size and step[k] != 0:
+            out[int(step[k])].append(j - k)
+        k = j
+    return np.array(out[1], dtype=float), np.array(out[-1], dtype=float)
+
+
+def claim_irregular(report, rows):
+    """P12: sticks and slips alternate irregularly (§1, §3): the stick durations and slip sizes of the F(t)
+    traces have the broad, geometric laws of the two-state chain, not a period."""
+    cells, cvs = [], []
+    for point, s, d in rows:
+        alpha = float(value_of(point, "piston.alpha"))
+        p = float(value_of(point, "piston.p"))
+        F = d["traces/F"]
+        sticks = np.concatenate([run_lengths(F[r])[0] for r in range(F.shape[0])])
+        slips = np.concatenate([run_lengths(F[r])[1] for r in range(F.shape[0])])
+        pi = float(s["pi"])
+        for name, runs, mean in (("stick durations (dt)", sticks, 1 / (p * (1 - pi))), ("slip sizes (dF)", slips, 1 / pi)):
+            if runs.size < 10:
+                cells.append([f"{alpha:g}", name, runs.size, "—", "—", "—"])
+                continue
+            cv = float(runs.std() / runs.mean())
+            # a geometric law of mean m has CV sqrt(1 - 1/m); error of the CV by blocks of runs (16 groups)
+            groups = np.array_split(runs, 16)
+            cv_err = float(np.std([g.std() / g.mean() for g in groups if g.size > 1], ddof=1) / 4)
+            cvs.append((alpha, name, cv, cv_err))
+            cells.append([f"{alpha:g}", name, runs.size, pm(runs.mean(), runs.std() / math.sqrt(runs.size)),
+                          f"{mean:.3g}", f"{pm(cv, cv_err)} (geometric: {math.sqrt(max(1 - 1 / mean, 0)):.3f})"])
+    irregular = all(cv - SIGMAS * err > 0.5 for _, _, cv, err in cvs) and cvs
+    word = "holds" if irregular else "contradicted" if cvs and all(cv + SIGMAS * err < 0.5 for _, _, cv, err in cvs) \
+        else "undecided: too few runs, or a coefficient of variation near 1/2"
+    first = cvs[0] if cvs else (np.nan, "", np.nan, np.nan)
+    report.add(Claim(
+        "P12", "The stick-slip motion is irregular: sticks and slips alternate without a period.",
+        "§1 (Introduction), the stick-slip experiments; §3 (Stick-slip motion), the piston's F(t)",
+        "Sticks and slips alternate irregularly", f"coefficient of variation of the {first[1]} at α = {first[0]:g}",
+        first[2], first[3], np.nan, None, word, ["traces"], "P5_phases_b",
+        "As P5: the F(t) traces.",
+        "From the F(t) traces of campaign `traces` (every step kept; the runs cut by a trace's ends left out): the "
+        "lengths of the runs of sticks (F up a step at a time) and of slips (F down), their mean against the "
+        "two-state chain's away from F = 0 (1/(p(1 - π)) and 1/π, from the measured π; in the slipping phase the "
+        "boundary F = 0 cuts the runs, so the means are shorter) and their coefficient of variation, 0 for a "
+        "periodic motion and sqrt(1 - 1/mean) for geometric laws. \"Irregular\" is read as a "
+        f"coefficient of variation above 1/2 by {SIGMAS:g} σ for both, at both α.\n\n"
+        + table(["α", "runs of", "number", "mean", "chain's mean", "CV"], cells)))
+
 
 def scan_cells(rows, key):
     """{(grid value, scan value): per-value record} of a campaign of phase scans;
@@ -1600,9 +1661,6 @@ NOT_JUDGED = """- **Arching is more pronounced in two dimensions than in three**
   three-dimensional silos.
 - **The model is close in spirit to self-organised criticality** (§2, after P4): an analogy, not a
   measurable statement.
-- **The stick-slip motion is irregular: sticks and slips alternate irregularly** (§1 and §3): not yet
-  measured here beyond the F(t) traces of P5; it needs the distributions of stick durations and slip sizes
-  from the traces campaign.
 - **At the critical point F behaves like a random walk** (§3, last paragraph, beside P7): not yet measured
   here; it needs traces at α_c (drift) to show Var F(t) ~ t."""
 
@@ -1741,9 +1799,10 @@ def main(argv=None):
     claim_delta(report, rows["sweep_L"])
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
     claim_critical(report, rows["critical"])
+    claim_irregular(report, rows["traces"])
     claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])
     network(report, rows["silo_rc_L"])
-    order = [f"P{k}" for k in range(1, 12)] + [f"B{k}" for k in range(1, 7)]
+    order = [f"P{k}" for k in range(1, 13)] + [f"B{k}" for k in range(1, 7)]
     report.claims.sort(key=lambda c: order.index(c.id))
     records = write_report(report, out, args.quick, time.perf_counter() - began, computed, api.set_threads(None),
                            list(plans.values()))
