@@ -1134,6 +1134,47 @@ def claim_irregular(report, rows):
         + table(["α", "runs of", "number", "mean", "chain's mean", "CV"], cells)))
 
 
+def claim_random_walk(report, rows):
+    """P13: at the critical point F behaves like a random walk (§3): Var F over runs grows like the number
+    of steps."""
+    plt = report.plt
+    point, s, d = max(rows, key=lambda row: row[2]["traces/F"].shape[0])
+    F = np.asarray(d["traces/F"], dtype=float)
+    runs, n = F.shape
+    ks = np.unique(np.geomspace(10, n - 1, 30).astype(int))
+    late = ks >= ks[-1] / 10  # the last decade of steps
+
+    def exponent(keep):
+        var = F[keep][:, ks].var(axis=0, ddof=1)
+        return float(np.polyfit(np.log(ks[late]), np.log(var[late]), 1)[0])
+
+    group = unit_groups(np.arange(runs))
+    e = exponent(np.ones(runs, bool))
+    err = float(jackknife_groups(exponent, group, e))
+    alpha = float(value_of(point, "piston.alpha"))
+    word = verdict(e, err, 0.0, 1.0, True, (), "")
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    var = F[:, ks].var(axis=0, ddof=1)
+    ax.plot(ks, var, "o", ms=3, label=f"Var F over {runs} runs, α = {alpha:g}")
+    ax.plot(ks, var[-1] * ks / ks[-1], "k--", lw=0.8, label="∝ steps")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("steps")
+    ax.set_ylabel(r"Var $F$ ($dF^2$)")
+    ax.legend(fontsize=7)
+    figure = report.save(fig, "P13_random_walk")
+    report.add(Claim(
+        "P13", "At the critical point the force F on the piston wanders like a random walk.",
+        "§3 (Stick-slip motion), last paragraph", "At α_c, F behaves like a random walk",
+        f"exponent of Var F against steps at α = {alpha:g}", e, err, np.nan, 1.0, word, ["traces"], figure,
+        "The variance of F over the runs against the number of steps at α_c (drift), with the slope of a random walk.",
+        f"Campaign `traces`, its point at α = {alpha:g} (the drift's zero of campaign `critical` for this cell, "
+        f"known to about 0.0007), {runs} runs of {n - 1} steps, F after every step. A random walk, reflected at "
+        "F = 0 or not, has Var F ∝ steps: the exponent of Var F over the last decade of steps (a straight line in "
+        "log-log), its error by jackknife over 16 groups of runs. Steps count sticks and slips; time advances on "
+        "sticks, about half the steps at α_c."))
+
+
 def scan_cells(rows, key):
     """{(grid value, scan value): per-value record} of a campaign of phase scans;
     each record has the scan's per-value datasets (scalars or alpha rows) and `alphas`."""
@@ -1660,9 +1701,7 @@ NOT_JUDGED = """- **Arching is more pronounced in two dimensions than in three**
   testable with this report's campaigns, which are two-dimensional; it needs the same measurements on
   three-dimensional silos.
 - **The model is close in spirit to self-organised criticality** (§2, after P4): an analogy, not a
-  measurable statement.
-- **At the critical point F behaves like a random walk** (§3, last paragraph, beside P7): not yet measured
-  here; it needs traces at α_c (drift) to show Var F(t) ~ t."""
+  measurable statement."""
 
 
 def network(report, rows):
@@ -1800,9 +1839,10 @@ def main(argv=None):
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
     claim_critical(report, rows["critical"])
     claim_irregular(report, rows["traces"])
+    claim_random_walk(report, rows["traces"])
     claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])
     network(report, rows["silo_rc_L"])
-    order = [f"P{k}" for k in range(1, 13)] + [f"B{k}" for k in range(1, 7)]
+    order = [f"P{k}" for k in range(1, 14)] + [f"B{k}" for k in range(1, 7)]
     report.claims.sort(key=lambda c: order.index(c.id))
     records = write_report(report, out, args.quick, time.perf_counter() - began, computed, api.set_threads(None),
                            list(plans.values()))

@@ -14,10 +14,10 @@ from sam_cli import store
 from sam_cli.formatting import with_error
 
 ROOT = Path(__file__).resolve().parents[1]
-IDS = [f"P{k}" for k in range(1, 13)] + [f"B{k}" for k in range(1, 7)]
+IDS = [f"P{k}" for k in range(1, 14)] + [f"B{k}" for k in range(1, 7)]
 FIGURES = ["P1_relstd", "P2_tail", "P3_delta_vs_dRc", "P4_P_delta", "P5_phases_b", "P6_critical_curves", "P7_P_tau",
            "P8_tau_mean", "P9_slope", "B1_janssen", "B2_lambda_arching", "B3_lambda_qmodel", "B4_alpha_c_p",
-           "B5_alpha_c_Rc", "P10_static_avalanche"]
+           "B5_alpha_c_Rc", "P10_static_avalanche", "P13_random_walk"]
 WORDS = ("holds", "holds asymptotically", "holds only where", "contradicted", "undecided")
 KEYS = {"id", "paper_statement", "paper_location", "quantity", "value", "stat_err", "syst_err", "reference_value",
         "verdict", "campaigns"}
