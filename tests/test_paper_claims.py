@@ -14,10 +14,11 @@ from sam_cli import store
 from sam_cli.formatting import with_error
 
 ROOT = Path(__file__).resolve().parents[1]
-IDS = [f"P{k}" for k in range(1, 14)] + [f"B{k}" for k in range(1, 7)]
-FIGURES = ["P1_relstd", "P2_tail", "P3_delta_vs_dRc", "P4_P_delta", "P5_phases_b", "P6_critical_curves", "P7_P_tau",
-           "P8_tau_mean", "P9_slope", "B1_janssen", "B2_lambda_arching", "B3_lambda_qmodel", "B4_alpha_c_p",
-           "B5_alpha_c_Rc", "P10_static_avalanche", "P13_random_walk"]
+sys.path.insert(0, str(ROOT))
+from benchmarks.claims import STATEMENTS  # noqa: E402  (the registry of the report's statements)
+
+IDS = [s.id for s in STATEMENTS]
+FIGURES = sorted({s.figure for s in STATEMENTS} | {"network"})
 WORDS = ("holds", "holds asymptotically", "holds only where", "contradicted", "undecided")
 KEYS = {"id", "paper_statement", "paper_location", "quantity", "value", "stat_err", "syst_err", "reference_value",
         "verdict", "campaigns"}
@@ -63,8 +64,7 @@ def test_quick_report_has_a_verdict_a_figure_and_a_record_for_every_statement(tm
 
 
 def test_readme_summary_is_made_from_the_shipped_records():
-    sys.path.insert(0, str(ROOT))
-    from benchmarks.paper_claims import README_BEGIN, README_END, summary_table
+    from benchmarks.claims.write import README_BEGIN, README_END, summary_table
 
     records = json.loads((ROOT / "docs" / "paper-claims.json").read_text())
     check_records(records)

@@ -1,0 +1,284 @@
+"""The phase statements: P5, P6, B4, B5 (the phase diagram and its critical curves) and P12 (irregular
+stick-slip)."""
+
+import math
+
+import numpy as np
+
+from sam_cli import spec as specs
+from sam_cli.limits import SIGMAS, agrees, total
+from benchmarks.claims.common import Claim, pm, pm2, ranges, table, value_of
+
+
+def run_lengths(F):
+    """Lengths of the runs of sticks (F up) and of slips (F down) of one F(t) trace, the first and last run
+    (cut by the trace's ends) left out, and steps at F = 0 (the boundary) ending a run."""
+    step = np.sign(np.diff(F))
+    out = {1: [], -1: []}
+    k = 0
+    while k < step.size:
+        j = k
+        while j < step.size and step[j] == step[k]:
+            j += 1
+        if k > 0 and j < step.size and step[k] != 0:
+            out[int(step[k])].append(j - k)
+        k = j
+    return np.array(out[1], dtype=float), np.array(out[-1], dtype=float)
+
+
+def claim_irregular(report, rows):
+    """P12: sticks and slips alternate irregularly (§1, §3): the stick durations and slip sizes of the F(t)
+    traces have the broad, geometric laws of the two-state chain, not a period."""
+    cells, cvs = [], []
+    for point, s, d in rows:
+        alpha = float(value_of(point, "piston.alpha"))
+        p = float(value_of(point, "piston.p"))
+        F = d["traces/F"]
+        sticks = np.concatenate([run_lengths(F[r])[0] for r in range(F.shape[0])])
+        slips = np.concatenate([run_lengths(F[r])[1] for r in range(F.shape[0])])
+        pi = float(s["pi"])
+        for name, runs, mean in (("stick durations (dt)", sticks, 1 / (p * (1 - pi))), ("slip sizes (dF)", slips, 1 / pi)):
+            if runs.size < 10:
+                cells.append([f"{alpha:g}", name, runs.size, "—", "—", "—"])
+                continue
+            cv = float(runs.std() / runs.mean())
+            # a geometric law of mean m has CV sqrt(1 - 1/m); error of the CV by blocks of runs (16 groups)
+            groups = np.array_split(runs, 16)
+            cv_err = float(np.std([g.std() / g.mean() for g in groups if g.size > 1], ddof=1) / 4)
+            cvs.append((alpha, name, cv, cv_err))
+            cells.append([f"{alpha:g}", name, runs.size, pm(runs.mean(), runs.std() / math.sqrt(runs.size)),
+                          f"{mean:.3g}", f"{pm(cv, cv_err)} (geometric: {math.sqrt(max(1 - 1 / mean, 0)):.3f})"])
+    irregular = all(cv - SIGMAS * err > 0.5 for _, _, cv, err in cvs) and cvs
+    word = "holds" if irregular else "contradicted" if cvs and all(cv + SIGMAS * err < 0.5 for _, _, cv, err in cvs) \
+        else "undecided: too few runs, or a coefficient of variation near 1/2"
+    first = cvs[0] if cvs else (np.nan, "", np.nan, np.nan)
+    report.add(Claim(
+        "P12", "The stick-slip motion is irregular: sticks and slips alternate without a period.",
+        "§1 (Introduction), the stick-slip experiments; §3 (Stick-slip motion), the piston's F(t)",
+        "Sticks and slips alternate irregularly", f"coefficient of variation of the {first[1]} at α = {first[0]:g}",
+        first[2], first[3], np.nan, None, word, ["traces"], "P5_phases_b",
+        "As P5: the F(t) traces.",
+        "From the F(t) traces of campaign `traces` (every step kept; the runs cut by a trace's ends left out): the "
+        "lengths of the runs of sticks (F up a step at a time) and of slips (F down), their mean against the "
+        "two-state chain's away from F = 0 (1/(p(1 - π)) and 1/π, from the measured π; in the slipping phase the "
+        "boundary F = 0 cuts the runs, so the means are shorter) and their coefficient of variation, 0 for a "
+        "periodic motion and sqrt(1 - 1/mean) for geometric laws. \"Irregular\" is read as a "
+        f"coefficient of variation above 1/2 by {SIGMAS:g} σ for both, at both α.\n\n"
+        + table(["α", "runs of", "number", "mean", "chain's mean", "CV"], cells)))
+
+
+def scan_cells(rows, key):
+    """{(grid value, scan value): per-value record} of a campaign of phase scans;
+    each record has the scan's per-value datasets (scalars or alpha rows) and `alphas`."""
+    out = {}
+    for point, s, d in rows:
+        values = d[f"scan/{s['scan_over']}"]
+        shared = {f"scan/{n}" for n in ("alpha", "window", "tau_min_grid", "tau_hist/edges", s["scan_over"])}
+        per_value = [n for n in d if n.startswith("scan/") and n not in shared and d[n].shape[:1] == values.shape]
+        for i, v in enumerate(values):
+            rec = {n[5:]: d[n][i] for n in per_value} | {n[5:]: d[n] for n in shared if n in d}
+            rec["alphas"] = rec["alpha_points"] if "alpha_points" in rec else d["scan/alpha"]
+            rec["p"] = float(d["scan/p"][i])
+            out[(float(value_of(point, key)), float(v))] = rec
+    return out
+
+
+def alpha_c_of(rec):
+    """(alpha_c from pi, stat, syst) with +inf where pi stays below p/(1+p) on the
+    whole grid (slipping at every alpha), -inf where it stays above (sticking);
+    syst: the difference to the zero of the drift (the other estimator)."""
+    a, err, dyn = float(rec["alpha_c"]), float(rec["alpha_c_err"]), float(rec["alpha_c_dynamics"])
+    if not np.isfinite(a):
+        why = str(rec["reason"]).split(";")[0]
+        a = np.inf if "stays below" in why else -np.inf if "stays above" in why else a
+        return a, np.nan, np.nan
+    return a, err, abs(dyn - a) if np.isfinite(dyn) else np.nan
+
+
+def phase_cell(v, alpha_min):
+    if v[0] == np.inf:
+        return "slipping at every α ≤ 1"
+    if v[0] == -np.inf:
+        return f"sticking at every α ≥ {alpha_min:g}"
+    return pm2(*v)
+
+
+def monotone(values, sign):
+    """Whether the values (alpha_c, stat, syst) never move against `sign`
+    (-1: non-increasing) by more than SIGMAS total errors; infinities order as numbers."""
+    for (a, ea, sa), (b, eb, sb) in zip(values, values[1:]):
+        with np.errstate(invalid="ignore"):
+            step = (b - a) * sign
+        if step < -SIGMAS * math.hypot(total(np.nan_to_num(ea), sa), total(np.nan_to_num(eb), sb)):
+            return False
+    return True
+
+
+def fit_line(x, y, err):
+    """Slope of a weighted straight line and its error (NaN with fewer than 3 points)."""
+    x, y, err = map(np.asarray, (x, y, err))
+    if x.size < 3:
+        return np.nan, np.nan
+    w = 1 / err ** 2
+    sw, sx, sy, sxx, sxy = w.sum(), (w * x).sum(), (w * y).sum(), (w * x * x).sum(), (w * x * y).sum()
+    det = sw * sxx - sx * sx
+    return float((sw * sxy - sx * sy) / det), float(math.sqrt(sw / det))
+
+
+def slope_of(xs, cells):
+    """dalpha_c/dx over the finite cells, stat from the fit, syst: the same slope of the drift's zeros."""
+    pts = [(x, c) for x, c in zip(xs, cells) if np.isfinite(alpha_c_of(c)[0])]
+    if len(pts) < 3:
+        return np.nan, np.nan, np.nan
+    a = [alpha_c_of(c) for _, c in pts]
+    slope, err = fit_line([x for x, _ in pts], [v[0] for v in a], [v[1] for v in a])
+    dyn = [(x, float(c["alpha_c_dynamics"]), float(c["alpha_c_dynamics_err"])) for x, c in pts]
+    other = fit_line(*zip(*dyn))[0] if all(np.isfinite(v) for _, v, _ in dyn) else np.nan
+    return slope, err, abs(other - slope) if np.isfinite(other) else np.nan
+
+
+def draw_alpha_c(ax, xs, curves, alpha_min, xlabel):
+    """alpha_c (o: from pi, open squares: the drift's zero) against xs, one curve per label;
+    triangles where the cell slips (down) or sticks (up) at every alpha of the grid."""
+    for label, cells in curves:
+        a = np.array([alpha_c_of(c)[0] for c in cells])
+        line = ax.errorbar(xs, np.where(np.isfinite(a), a, np.nan), yerr=[np.nan_to_num(alpha_c_of(c)[1]) for c in cells],
+                           fmt="o-", ms=3, capsize=2, label=label)[0]
+        ax.errorbar(xs, [float(c["alpha_c_dynamics"]) for c in cells],
+                    yerr=[np.nan_to_num(float(c["alpha_c_dynamics_err"])) for c in cells], fmt="s", ms=4, mfc="none",
+                    capsize=2, color=line.get_color())
+        for sign, y, marker in ((1, 1.02, "v"), (-1, alpha_min - 0.02, "^")):
+            beyond = [x for x, v in zip(xs, a) if v == sign * np.inf]
+            if beyond:
+                ax.plot(beyond, [y] * len(beyond), marker, color=line.get_color())
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"$\alpha_c$")
+    ax.legend(fontsize=7)
+
+
+PHASE_NOTE = ("α_c: o from the jam probability of fresh configurations, π(α_c) = p/(1+p); □ from the zero of the drift "
+              "of F in the dynamics; ▼ the cell slips at every α ≤ 1, ▲ it sticks at every α of the grid. "
+              "Slipping below the line, sticking above.")
+
+
+def claim_phases(report, brows, rrows, trows):
+    plt = report.plt
+    A = scan_cells(brows, "lattice.b")
+    R = scan_cells(rrows, "piston.p")
+    bs, ps = sorted({b for b, _ in A}), sorted({p for _, p in A})
+    rps, rcs = sorted({p for p, _ in R}), sorted({r for _, r in R})
+    alpha_min = float(next(iter(A.values()))["alphas"][0])
+    spec = specs.spec_dict(brows[0][0].spec)
+    L, Rc0 = spec["lattice"]["L"], spec["arching"]["R_c"]
+    b0 = min(bs, key=lambda b: abs(b - 0.75))
+    p0 = max(ps)
+    # P5: alpha_c falls with b at every p; the smallest b slips
+    by_b = {p: [alpha_c_of(A[(b, p)]) for b in bs] for p in ps}
+    ok_b = {p: monotone(by_b[p], -1) and by_b[p][0][0] > by_b[p][-1][0] for p in ps}
+    slope_b = slope_of(bs, [A[(b, p0)] for b in bs])
+    word = "holds" if all(ok_b.values()) else ("holds only where p = " + ", ".join(f"{p:g}" for p in ps if ok_b[p])
+                                               if any(ok_b.values()) else "contradicted")
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    draw_alpha_c(ax, bs, [(f"p = {p:g}", [A[(b, p)] for b in bs]) for p in ps], alpha_min, "$b = H / 2L$")
+    ax.set_title(f"L = {L:g}, R_c = {Rc0:g}", fontsize=9)
+    for point, s, d in trows:
+        t, F = d["traces/t"], d["traces/F"]
+        ax2.plot(t[0], F[0], lw=0.7, label=f"α = {value_of(point, 'piston.alpha'):g}: {s['phase']}")
+    ax2.set_xlabel("$t$ ($dt$)")
+    ax2.set_ylabel("$F$ ($dF$)")
+    ax2.set_yscale("symlog", linthresh=10)
+    ax2.legend(fontsize=7)
+    tspec = specs.spec_dict(trows[0][0].spec)
+    ax2.set_title(f"F(t), b = {tspec['lattice']['b']:g}, p = {tspec['piston']['p']:g}", fontsize=9)
+    figure = report.save(fig, "P5_phases_b")
+    cells = [[f"{b:g}"] + [phase_cell(alpha_c_of(A[(b, p)]), alpha_min) for p in ps] for b in bs]
+    report.add(Claim(
+        "P5", "For small aspect ratio b or small jamming ability α of the walls the piston keeps slipping "
+        "(F keeps returning to zero); for large b and α it sticks (F grows).",
+        "§3 (Stick-slip motion), paragraph on the two phases", "Slipping for small b or α, sticking for large",
+        f"dα_c/db at p = {p0:g}", *slope_b, None, word, ["scan_b_p", "traces"], figure,
+        f"Left: the critical jamming ability α_c against b at each p ({PHASE_NOTE}) Right: one run's F(t) at "
+        "α below and above α_c (symmetric-log axis): F returns to 0 again and again in the slipping phase and "
+        "grows in the sticking one.",
+        f"Campaign `scan_b_p` (L = {L:g}, R_c = {Rc0:g}, α on [{alpha_min:g}, 1]). Cells below α_c slip and cells "
+        "above stick by the definition of α_c, so the statement is that α_c falls as b grows and that small b "
+        f"slips at every α: checked at each p (no rise beyond {SIGMAS:g} total errors; systematic error of α_c: "
+        "the difference between its two estimators). The decisive value is the slope of α_c against b at "
+        f"p = {p0:g} (weighted line; systematic: the same slope of the drift's zeros).\n\n"
+        + table(["b"] + [f"p = {p:g}" for p in ps], cells)))
+    # P6: the critical curves alpha_c(p) and alpha_c(R_c) at fixed b
+    two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
+           for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))]
+    # a cell whose pi never crosses p/(1+p) on the grid has its alpha_c outside the measured range
+    # (beyond alpha = 1, or below alpha_min): not a failure of the statement, which is about the curves
+    cells_p = {p: alpha_c_of(A[(b0, p)])[0] for p in ps}
+    cells_r = {(p, r): alpha_c_of(R[(p, r)])[0] for p in rps for r in rcs}
+    every = list(cells_p.values()) + list(cells_r.values())
+    unknown = [v for v in every if np.isnan(v)]
+    outside = [k for k, v in list(cells_p.items()) + list(cells_r.items()) if np.isinf(v)]
+    beyond = (f"; at {len(outside)} of {len(every)} cells α_c lies outside the measured α range (the cell slips at "
+              "every α ≤ 1 or sticks at every α of the grid): not a failure, the curve is beyond the scan" if outside else "")
+    if not unknown and all(two):
+        word = "holds" + (f" (within the measured α range{beyond})" if outside else "")
+    elif not unknown:
+        word = (f"holds only where the two estimators of α_c agree ({sum(two)} of {len(two)} cells with a "
+                f"crossing){beyond}")
+    else:
+        word = f"undecided: {len(unknown)} cells without an α_c for another reason{beyond}"
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    draw_alpha_c(ax, ps, [(f"b = {b0:g}", [A[(b0, p)] for p in ps])], alpha_min, "$p$")
+    draw_alpha_c(ax2, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
+    ax.set_title(f"b = {b0:g}, R_c = {Rc0:g}", fontsize=9)
+    ax2.set_title(f"b = {b0:g}", fontsize=9)
+    figure = report.save(fig, "P6_critical_curves")
+    c0 = A[(b0, p0)]
+    rcells = [[f"{r:g}"] + [phase_cell(alpha_c_of(R[(p, r)]), alpha_min) for p in rps] for r in rcs]
+    report.add(Claim(
+        "P6", "At fixed b, critical curves α_c(p) and α_c(R_c) separate the slipping phase from the sticking one.",
+        "§3 (Stick-slip motion), paragraph on the two phases", "Critical curves α_c(p), α_c(R_c) at fixed b",
+        f"α_c at b = {b0:g}, p = {p0:g}, R_c = {Rc0:g}", *alpha_c_of(c0), None, word, ["scan_b_p", "scan_rc"], figure,
+        f"The critical curves at b = {b0:g}: α_c against p (left) and against R_c at three p (right). {PHASE_NOTE}",
+        f"Campaigns `scan_b_p` and `scan_rc` (L = {L:g}). A critical curve exists where π crosses p/(1+p) inside "
+        f"α ≤ 1; that it separates the phases is checked by the second estimator, the zero of the drift of F in the "
+        f"dynamics: the two agree within {SIGMAS:g} total errors at {sum(two)} of {len(two)} cells. The decisive "
+        "value is α_c of the shipped cell from π (systematic error: the distance to the drift's zero).\n\n"
+        f"α_c against R_c (b = {b0:g}):\n\n" + table(["R_c"] + [f"p = {p:g}" for p in rps], rcells)))
+    # B4: alpha_c rises with p
+    ok_p = {b: monotone([alpha_c_of(A[(b, p)]) for p in ps], +1) for b in bs}
+    slope_p = slope_of(ps, [A[(b0, p)] for p in ps])
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    draw_alpha_c(ax, ps, [(f"b = {b:g}", [A[(b, p)] for p in ps]) for b in bs], alpha_min, "$p$")
+    figure = report.save(fig, "B4_alpha_c_p")
+    report.add(Claim(
+        "B4", None, "none: §3 names the curves α_c(p), not their direction", "α_c rises with p",
+        f"dα_c/dp at b = {b0:g}", *slope_p, None,
+        "holds" if all(ok_p.values()) else "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b]),
+        ["scan_b_p"], figure, f"α_c against p at every b. {PHASE_NOTE}",
+        f"α_c non-decreasing in p within {SIGMAS:g} total errors at each b (cells that slip or stick everywhere "
+        f"order as ±∞); the decisive value is the slope at b = {b0:g} (systematic: the same slope of the drift's "
+        "zeros)."))
+    # B5: alpha_c rises with R_c, and a critical point at every R_c?
+    ok_r = {p: monotone([alpha_c_of(R[(p, r)]) for r in rcs], +1) for p in rps}
+    slopes = {p: slope_of(rcs, [R[(p, r)] for r in rcs]) for p in rps}
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    draw_alpha_c(ax, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
+    for p in rps:
+        pts = [(r, alpha_c_of(R[(p, r)])[0]) for r in rcs if np.isfinite(alpha_c_of(R[(p, r)])[0])]
+        if len(pts) >= 3 and np.isfinite(slopes[p][0]):
+            x = np.array([r for r, _ in pts])
+            y = np.array([a for _, a in pts])
+            w = np.array([1 / alpha_c_of(R[(p, r)])[1] ** 2 for r in x])
+            c = np.sum(w * (y - slopes[p][0] * x)) / w.sum()
+            ax.plot(x, c + slopes[p][0] * x, ":", color="0.4", lw=0.8)
+    figure = report.save(fig, "B5_alpha_c_Rc")
+    report.add(Claim(
+        "B5", None, "none: §3 names the curves α_c(R_c), not their direction or extent",
+        "α_c rises with R_c", f"dα_c/dR_c at p = {max(rps):g}, b = {b0:g}", *slopes[max(rps)], None,
+        "holds" if all(ok_r.values()) else "holds only where p = " + ", ".join(f"{p:g}" for p in rps if ok_r[p]),
+        ["scan_rc"], figure, f"α_c against R_c at b = {b0:g} for each p, with the weighted straight lines "
+        f"(dotted) whose slopes are quoted. {PHASE_NOTE}",
+        "Slopes (where at least three R_c have a critical point): " + "; ".join(
+            f"p = {p:g}: {pm2(*slopes[p])}" for p in rps) + ". Where the cell slips at every α ≤ 1 (P6: "
+        + ("; ".join(f"p = {p:g}, R_c = {ranges(rcs, [alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs])}"
+                     for p in rps if any(alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs)) or "nowhere")
+        + ") the critical line has left the range α ≤ 1."))

@@ -1,0 +1,495 @@
+"""The silo statements: P1 (the spread of W), P2 (the tail of P(w)), P10 (the static avalanche), B1-B3 and
+B6 (saturation, lambda's scaling, Janssen's form)."""
+
+import math
+
+import numpy as np
+
+from sam_cli.estimators import compare_tails, fit_janssen
+from sam_cli.finite_size import local_exponents, scale
+from sam_cli.lattice import mean_field_profile, q_model_screening_length
+from sam_cli.limits import SIGMAS, total
+from benchmarks.claims.common import BAND, Claim, asymptotic_verdict, extrapolate, grid_of, local_text, pm, pm2, ranges, scaling_by, table, value_of
+
+
+def claim_relstd(report, rows, plan, qrows, qplan):
+    plt = report.plt
+    Rcs, Ls = grid_of(rows, "arching.R_c"), grid_of(rows, "lattice.L")
+    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): (s, d) for p, s, d in rows}
+    arching = [r for r in Rcs if r < 1]
+    big, half = Ls[-1], Ls[-2] if len(Ls) > 1 else Ls[-1]
+    rel = {k: (s["W_relstd"], s["W_relstd_err"]) for k, (s, _) in at.items()}
+    drift = {r: abs(rel[(r, big)][0] - rel[(r, half)][0]) for r in Rcs}  # the finite-size drift: syst
+    sigma = {r: total(rel[(r, big)][1], drift[r]) for r in Rcs}
+    inside = {r: BAND[0] - SIGMAS * sigma[r] <= rel[(r, big)][0] <= BAND[1] + SIGMAS * sigma[r] for r in arching}
+    scaled = scaling_by(plan, "W_relstd", "arching.R_c")
+    where = ranges(arching, [inside[r] for r in arching])
+    # "as large as 20 %, as found experimentally": the spread reaches the experiments' range somewhere in the
+    # arching regime; a larger spread at other R_c does not contradict "as large as"
+    reaches = {r: rel[(r, big)][0] + SIGMAS * sigma[r] >= 0.2 for r in arching}
+    word = (f"holds (in the experiments' range at R_c = {where}, L = {big:g}; larger elsewhere)"
+            if any(inside[r] and reaches[r] for r in arching) else
+            "contradicted" if not any(reaches.values()) else
+            f"undecided: the spread passes 20 % but never lies in {100 * BAND[0]:g}–{100 * BAND[1]:g} % at L = {big:g}")
+    ref = min(arching, key=lambda r: abs(r - 0.5))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    ax.axhspan(*BAND, color="0.88", label=f"experiments, {100 * BAND[0]:g}–{100 * BAND[1]:g} %")
+    ax.axhline(0.2, color="0.5", ls="--", lw=0.8, label="the paper's 20 %")
+    for r in Rcs:
+        ax.errorbar(Ls, [rel[(r, L)][0] for L in Ls], yerr=[rel[(r, L)][1] for L in Ls], fmt="o-" if r < 1 else "s-k",
+                    ms=3, capsize=2, label=f"R_c = {r:g}" + (" (no arching)" if r >= 1 else ""))
+    q = [rel[(Rcs[-1], L)][0] for L in Ls] if Rcs[-1] >= 1 else None
+    if q:
+        ax.plot(Ls, q[0] * (np.array(Ls) / Ls[0]) ** -1.0, ":", color="k", lw=0.8, label=r"$\propto 1/L$ (guide)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xticks(Ls, [f"{L:g}" for L in Ls])
+    ax.minorticks_off()
+    ax.set_xlabel("$L$ (b = 5)")
+    ax.set_ylabel(r"std$(W)$ / $\langle W \rangle$")
+    ax.legend(fontsize=6, ncol=2)
+    lo_hi = []
+    for r in sorted({arching[0], ref, Rcs[-1]}):
+        s, d = at[(r, big)]
+        edges, counts = d["hist/W/edges"], d["hist/W/counts"]
+        nz = np.nonzero(counts)[0]
+        lo_hi += [edges[nz[0]], edges[nz[-1] + 1]]
+        ax2.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {s['W_relstd']:.3f}")
+    ax2.set_xlim(min(lo_hi), max(lo_hi))
+    ax2.set_xlabel(r"$W / \langle W \rangle$")
+    ax2.set_ylabel("$P(W)$")
+    ax2.set_title(f"L = {big:g}", fontsize=9)
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "P1_relstd")
+    limit_rows = [[f"{r:g}", pm(rel[(r, big)][0], rel[(r, big)][1]), f"{drift[r]:.2g}",
+                   local_text(scaled[r]), pm2(*scaled[r][3:6]), "in the band" if inside.get(r) else
+                   ("outside" if r < 1 else "no arching")] for r in Rcs]
+    qm = scaled.get(Rcs[-1]) if Rcs[-1] >= 1 else None
+    # the baseline without arching compared at saturation: the pure q-model of janssen_qmodel, H = 15 L^2
+    qsat = sorted((float(value_of(p, "lattice.L")), s["W_relstd"], s["W_relstd_err"], depth(d) / s["lambda"])
+                  for p, s, d in qrows)
+    qscaled = scaling_by(qplan, "W_relstd", None)[0.0]
+    saturated_text = (
+        " At saturation (campaign `janssen_qmodel`, the same walls and q law without arching, H = 15 L², "
+        + ", ".join(f"L = {L:g}: {pm(v, e)} ({h:.3g} λ deep)" for L, v, e, h in qsat)
+        + f"; e_∞ = {pm2(*qscaled[3:6]) if np.isfinite(qscaled[3]) else 'none (not converged)'}) the spread without "
+        "arching is what the comparison needs: the silo_rc_L baseline at R_c = 1 is only "
+        + ", ".join(f"{depth(at[(Rcs[-1], L)][1]) / at[(Rcs[-1], L)][0]['lambda']:.2g}" for L in Ls
+                    if Rcs[-1] >= 1 and np.isfinite(at[(Rcs[-1], L)][0]["lambda"]))
+        + " λ deep (H = 10 L while λ ~ L²), not saturated.")
+    details = (
+        f"std(W)/<W> over {int(at[(ref, big)][0]['n_silos'])} silos per point (campaign `silo_rc_L`, b = 5: H = 10 L, "
+        f"uniform q law, L = {Ls[0]:g}–{big:g}). The decisive value is R_c = {ref:g} at L = {big:g}; the systematic "
+        f"error of each value at L = {big:g} is its change since L = {half:g}, the finite-size drift that remains. "
+        f"`sam scaling` of W_relstd against L gives the local exponents of std/mean ~ L^e and their limit e_∞: "
+        f"with arching from {min(scaled[r][3] for r in arching):+.2g} to {max(scaled[r][3] for r in arching):+.2g} "
+        "(e_∞ = 0: a spread that stays finite as L grows; errors in the table), without arching "
+        + (f"e_∞ = {pm2(*qm[3:6])}" + (": the spread of W vanishes as L grows, so the model reaches the paper's "
+                                       "20 % only with arches" if qm[3] + SIGMAS * total(*qm[4:6]) < 0 else "")
+           if qm else "not measured") + "." + saturated_text + "\n\n"
+        + table(["R_c", f"value at L = {big:g}", "syst", "local e of std/mean vs L (at L)", "e_∞ ± stat ± syst",
+                 f"{100 * BAND[0]:g}–{100 * BAND[1]:g} %"], limit_rows))
+    cells = [[f"{r:g}"] + [pm(*rel[(r, L)]) for L in Ls] for r in Rcs]
+    report.add(Claim(
+        "P1", "Over an ensemble of silos filled alike, the relative spread std(W)/<W> of the apparent weight "
+        "can be as large as about 20 %, the size seen in experiments (which the introduction puts at 10–25 %). "
+        "Read here as: somewhere in the arching regime the spread lies in the experiments' range and reaches "
+        "20 %; a larger spread at other R_c does not contradict \"as large as\".",
+        "§2 (The SAM), paragraph on the walls and the p.d.f. of W; experiments: §1 (Introduction), first paragraph",
+        "std(W)/<W> is about 20 %, as in experiments", f"std(W)/<W>, arching silo, R_c = {ref:g}, L = {big:g}",
+        rel[(ref, big)][0], rel[(ref, big)][1], drift[ref], None, word, ["silo_rc_L"], figure,
+        f"Left: std(W)/<W> against L at each R_c (b = 5), the experiments' band and the paper's 20 %; R_c = 1 "
+        f"(black) has no arching; dotted: a 1/L guide. Right: P(W) at L = {big:g} for three R_c.", details,
+        "#### P1: std(W)/<W> at every point\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells)))
+    return at, Rcs, Ls
+
+
+def crossover(Rcs, R):
+    """R_c* where Vuong's R (power law against exponential) peaks on the R_c grid: the vertex of the
+    parabola through the largest value and its neighbours (the grid's end where it peaks there), with
+    a third of the grid step as its error."""
+    k = int(np.nanargmax(R))
+    step = Rcs[1] - Rcs[0] if len(Rcs) > 1 else np.nan
+    if 0 < k < len(Rcs) - 1 and np.all(np.isfinite(R[k - 1:k + 2])):
+        a, b, c = R[k - 1], R[k], R[k + 1]
+        curvature = a - 2 * b + c
+        shift = 0.5 * (a - c) / curvature if curvature < 0 else 0.0
+        return Rcs[k] + shift * step, step / 3
+    return Rcs[k], step / 3
+
+
+def claim_tail(report, at, Rcs, Ls):
+    plt = report.plt
+    tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=report.tail_bootstrap, seed=i)
+             for i, (k, (_, d)) in enumerate(sorted(at.items()))}
+    # favoured over an exponential, and plausible in itself (the bootstrap goodness of fit)
+    power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS and t["plausible"] for k, t in tails.items()}
+    big = Ls[-1]
+    favoured = [r for r in Rcs if power[(r, big)]]
+    where = ranges(Rcs, [power[(r, big)] for r in Rcs])
+    best = max(favoured, key=lambda r: sum(power[(r, L)] for L in Ls)) if favoured else None
+    if best is not None:
+        series = [(L, tails[(best, L)]) for L in Ls if power[(best, L)]]
+        e_inf, stat, syst, chi2, c = extrapolate([L for L, _ in series], [t["gamma"] for _, t in series],
+                                                 [t["gamma_err"] for _, t in series])
+        word = ("holds" if all(power.values()) else
+                f"holds only where R_c = {where} (power law favoured at L = {big:g}; exponential elsewhere)")
+    else:
+        series, e_inf, stat, syst, chi2, c = [], np.nan, np.nan, np.nan, np.nan, np.nan
+        word = "contradicted" if all(tails[(r, big)]["lr_normalised"] < -SIGMAS for r in Rcs) else (
+            "undecided: neither law favoured at the largest L (larger L would decide)")
+    # the tail at fixed R_c as L grows, and the crossover R_c*(L) where it is most power-law-like
+    arching = [r for r in Rcs if r < 1]
+    lost = [r for r in arching if any(power[(r, L)] for L in Ls) and not power[(r, big)]]
+    star = {L: crossover(np.array(arching), np.array([tails[(r, L)]["lr_normalised"] for r in arching])) for L in Ls}
+    move = extrapolate(Ls, [star[L][0] for L in Ls], [star[L][1] for L in Ls])
+    lnL = np.log(np.array(Ls))
+    w = np.array([1 / star[L][1] ** 2 for L in Ls])
+    slope = float(np.sum(w * (lnL - np.average(lnL, weights=w)) * [star[L][0] for L in Ls])
+                  / np.sum(w * (lnL - np.average(lnL, weights=w)) ** 2)) * math.log(2)
+    crossover_text = (
+        f"At fixed R_c the tail goes away as L grows: it is favoured and plausible at some L but not at L = {big:g} "
+        f"for R_c = {', '.join(f'{r:g}' for r in lost) or 'none'}. The R_c where the tail is most power-law-like "
+        "(R_c*(L), the peak of R over R_c, error a third of the grid step) moves with L: "
+        + ", ".join(f"L = {L:g}: {pm(*star[L])}" for L in Ls)
+        + f", by {slope:+.3f} per doubling of L (weighted line in ln L); its limit by the rules of the extrapolations: "
+        + (pm2(*move[:3]) if np.isfinite(move[0]) else "none (the sequence has not converged)") + ". ")
+    if best is not None:
+        word += f"; a crossover that moves with L (R_c* = {star[Ls[0]][0]:.2f} at L = {Ls[0]:g}, {star[big][0]:.2f} at L = {big:g})"
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for L in Ls:
+        if best is None:
+            break
+        edges, counts = at[(best, L)][1]["hist/w_bottom/edges"], at[(best, L)][1]["hist/w_bottom/counts"]
+        p = counts / (counts.sum() * np.diff(edges))
+        centre = np.sqrt(edges[:-1] * edges[1:])
+        t = tails[(best, L)]
+        line = ax.plot(centre[p > 0], p[p > 0], "o", ms=2.5, mfc="none",
+                       label=f"L = {L:g}: R = {t['lr_normalised']:+.0f}")[0]
+        if t["status"] == "ok":
+            v = np.geomspace(t["v_min"], t["v_max"], 40)
+            sel = (centre >= t["v_min"]) & (centre <= t["v_max"]) & (p > 0)
+            amp = np.exp(np.mean(np.log(p[sel]) + t["gamma"] * np.log(centre[sel])))
+            ax.plot(v, amp * v ** -t["gamma"], "-", color=line.get_color(), lw=1)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
+    ax.set_ylabel("$P(v)$")
+    ax.set_title(f"R_c = {best:g}; lines: the power law $v^{{-\\gamma}}$ on its KS window" if best is not None else "",
+                 fontsize=9)
+    ax.legend(fontsize=7)
+    if series:
+        x = np.array([1 / L for L, _ in series])
+        ax2.errorbar(x, [t["gamma"] for _, t in series], yerr=[t["gamma_err"] for _, t in series], fmt="o", ms=4,
+                     capsize=2, label=f"γ(L), R_c = {best:g}")
+        if np.isfinite(e_inf):
+            g = np.linspace(0, x.max() * 1.05, 20)
+            ax2.plot(g, e_inf + c * g, "--", color="0.4", label=f"γ∞ + c/L: γ∞ = {pm2(e_inf, stat, syst)}")
+            ax2.errorbar([0], [e_inf], yerr=[total(stat, syst)], fmt="s", color="k", capsize=3)
+    ax2.set_xlabel("1 / L")
+    ax2.set_ylabel("tail exponent γ")
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "P2_tail")
+    cells = []
+    for (r, L), t in sorted(tails.items()):
+        law = ("power law" if power[(r, L)] else "favoured, not plausible" if t["lr_normalised"] > SIGMAS
+               else "exponential" if t["lr_normalised"] < -SIGMAS
+               else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)")
+        cells.append([f"{r:g}", f"{L:g}", f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—",
+                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['lr_normalised']:+.1f}",
+                      f"{t['lr_lognormal_normalised']:+.1f}", f"{t['gof_p']:.2f}", law])
+    details = (
+        "Tail of v = w(i, H)/<w> (<w>: the mean of the same silo's bottom row) from each point's histogram (10 log "
+        "bins per decade): the window [v_min, v_max] of at least a decade whose power-law fit is closest in KS "
+        "distance (its v_min above the mean), and on it Vuong's normalised likelihood ratios R of that power law "
+        "against an exponential and R_ln against a lognormal, and the power law's own goodness of fit p (the "
+        "Clauset-Shalizi-Newman bootstrap on the binned histogram, v_min chosen again in each synthetic one). "
+        "The power law counts as favoured where R > 4 and it is plausible (p >= 0.1). It is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
+                                                    for L in Ls) + ". The verdict is read at the largest L. "
+        "The decisive value is the tail exponent "
+        f"γ at R_c = {best if best is not None else float('nan'):g} extrapolated in L (γ(L) = γ∞ + c/L over the L where "
+        f"the power law is favoured; χ²/dof {chi2:.2g}): " + ", ".join(f"L = {L:g}: {pm(t['gamma'], t['gamma_err'])}"
+                                                                      for L, t in series)
+        + (f". Where the power law is favoured its deviance per degree of freedom on the binned counts is "
+           f"{min(t['deviance_per_dof'] for _, t in series):.3g}–{max(t['deviance_per_dof'] for _, t in series):.3g} "
+           "(1 for counts drawn from that power law): γ is the slope of the tail over its window. " if series else ". ")
+        + "The limit and its errors follow docs/accuracy.md section 7 (several correction forms; none where the "
+          "sequence has not converged). " + crossover_text)
+    report.add(Claim(
+        "P2", "The distribution of the local weight on the bottom, P(w(i,H)), has a power-law tail, so very large "
+        "local loads occur.", "§2 (The SAM), paragraph on the walls and the p.d.f. of W (its last sentence)",
+        "P(w(i,H)) has a power-law tail", f"tail exponent γ of P(w(i,H)/<w>) at R_c = {best}, L → ∞",
+        e_inf, stat, syst, None, word, ["silo_rc_L"], figure,
+        f"Left: P(v) of v = w(i,H)/<w> at R_c = {best} for every L, with the power law fitted on its window; R > "
+        f"{SIGMAS:g} favours the power law over an exponential. Right: γ against 1/L and its extrapolation.",
+        details, "#### P2: the tail at every point\n\n" + table(
+            ["R_c", "L", "window", "γ", "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells)))
+
+
+def overshoot(d, s):
+    """Peak of the profile over its plateau, less 1, with rows paired (n, n+1)
+    so that the odd rows' one grain less does not count; its depth n and its
+    statistical error (that of the paired mean at the peak)."""
+    W, var = d["silo/profile_mean"], d["silo/profile_var"]
+    pairs = 0.5 * (W[:-1] + W[1:])
+    k = int(np.argmax(pairs))
+    err = math.sqrt(max(var[k] + var[k + 1], 0.0) / 2 / s["n_silos"]) / s["W_sat"]  # upper bound: rows correlated
+    return float(pairs[k] / s["W_sat"] - 1), k, err
+
+
+def depth(data):
+    """H of a silo point, from its profile (rows 0 .. H)."""
+    return data["silo/profile_mean"].size - 1
+
+
+def crossing_length(d, s):
+    """The depth where the paired profile first reaches (1 - 1/e) W_sat, plus
+    one row (the Janssen form's lambda if the profile were that form)."""
+    W = d["silo/profile_mean"]
+    pairs = 0.5 * (W[:-1] + W[1:])
+    level = (1 - math.exp(-1)) * s["W_sat"]
+    k = int(np.argmax(pairs >= level))
+    if pairs[k] < level or k == 0:
+        return np.nan
+    return float(k - 1 + (level - pairs[k - 1]) / (pairs[k] - pairs[k - 1]) + 0.5 + 1)
+
+
+def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
+    plt = report.plt
+    arching = [r for r in Rcs if r < 1]
+    big = Ls[-1]
+    ref = min(arching, key=lambda r: abs(r - 0.5))
+    peaks = {k: overshoot(d, s) for k, (s, d) in at.items() if k[0] < 1 and np.isfinite(s["lambda"])}
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for L in Ls:
+        s, d = at[(ref, L)]
+        W = d["silo/profile_mean"]
+        n = np.arange(W.size - 1) + 0.5
+        ax.plot(n / L, 0.5 * (W[:-1] + W[1:]) / s["W_sat"], lw=1, label=f"L = {L:g}")
+    s = at[(ref, big)][0]
+    n = np.linspace(0, depth(at[(ref, big)][1]), 400)
+    ax.plot(n / big, 1 - np.exp(-(n + 1) / s["lambda"]), "k--", lw=0.8, label=f"Janssen form, λ fitted (L = {big:g})")
+    ax.set_xlabel("depth $n / L$")
+    ax.set_ylabel(r"$W(n) / W_{sat}$")
+    ax.set_xlim(0, 6)
+    ax.legend(fontsize=7)
+    figure = report.save(fig, "B1_janssen")
+    top = max(peaks, key=lambda k: peaks[k][0])
+    cells = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
+                           f"({depth(at[(r, L)][1]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
+                           f"{100 * peaks[(r, L)][0]:+.2g} %)" if (r, L) in peaks else
+                           pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err']) for L in Ls] for r in Rcs]
+    # B1: saturation, judged with the larger of two definitions of lambda (the Janssen fit, the 1 - 1/e depth)
+    deep = {k: (depth(d) / s["lambda"], depth(d) / crossing_length(d, s)) for k, (s, d) in at.items()
+            if np.isfinite(s["lambda"])}
+    saturated = {k: k in deep and min(deep[k]) >= 3 for k in at}
+    n_sat = sum(saturated[(r, L)] for r in arching for L in Ls)
+    word = "holds" if n_sat == len(arching) * len(Ls) else "holds only where " + "; ".join(
+        f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching]) or 'none'}" for L in Ls)
+    h_lam, h_cross = deep[(ref, big)]
+    report.add(Claim(
+        "B1", None, "none: §1 recalls Janssen's effect as the known background",
+        "W(n) of the arching silo saturates", f"depth H/λ of the silo, R_c = {ref:g}, L = {big:g}", h_lam, 0.0,
+        abs(h_lam - h_cross), None, word, ["silo_rc_L"], figure,
+        f"The mean profile W(n)/W_sat of the arching silo (R_c = {ref:g}) against depth n/L for each L, rows n and n+1 "
+        "paired; dashed: the Janssen form with the fitted λ, which rises monotonically to its plateau.",
+        "A silo saturates where it is at least 3 λ deep (W within e^-3 = 5 % of its plateau), λ taken as the larger "
+        "of the Janssen fit's and the depth where the paired profile reaches (1 - 1/e) W_sat (the profile is not "
+        f"exactly Janssen's, B6): {n_sat} of {len(arching) * len(Ls)} arching points. The decisive value is H/λ at "
+        f"R_c = {ref:g}, L = {big:g}, its systematic error the difference between the two definitions of λ.",
+        "#### B1, B2, B6: λ at every point (depth in λ; overshoot)\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells)))
+    # B6: Janssen's form rises monotonically to its plateau; an overshoot of the mean profile departs from it
+    def plateau_overshoot(k):
+        s, d = at[k]
+        W = d["silo/profile_mean"]
+        pairs = 0.5 * (W[:-1] + W[1:])
+        tail = pairs[int(0.8 * pairs.size):].mean()  # the plateau as the last fifth of the profile
+        return float(pairs.max() / tail - 1)
+
+    syst6 = {k: abs(plateau_overshoot(k) - v[0]) for k, v in peaks.items()}
+    significant = {k: v[0] - SIGMAS * total(v[2], syst6[k]) > 0 for k, v in peaks.items() if saturated[k]}
+    flat = [k for k, sig in significant.items() if not sig]
+    word6 = ("holds" if not any(significant.values()) else "contradicted" if not flat else
+             "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [(r, L) in flat for r in arching])}"
+                                              for L in Ls if any((r, L) in flat for r in arching)))
+    value, err = peaks[(ref, big)][0], peaks[(ref, big)][2]
+    report.add(Claim(
+        "B6", None, "none: §1 recalls Janssen's effect as the known background",
+        "W(n) has Janssen's monotone form", f"overshoot of the mean profile over W_sat, R_c = {ref:g}, L = {big:g}",
+        value, err, syst6[(ref, big)], 0.0, word6, ["silo_rc_L"], figure,
+        "As B1: the paired mean profiles and the Janssen form, which has no overshoot.",
+        f"Janssen's form W_sat (1 - exp(-(n+1)/λ)) rises monotonically; the decisive value is the overshoot of the "
+        f"paired mean profile above its plateau, {100 * value:+.3g} % at R_c = {ref:g}, L = {big:g}, from "
+        f"{100 * min(v for v, *_ in peaks.values()):+.2g} % to {100 * peaks[top][0]:+.2g} % over the arching points "
+        f"(largest at R_c = {top[0]:g}, L = {top[1]:g}), at depths of "
+        f"{min(k / L for (_, L), (_, k, _) in peaks.items()):.2g}–{max(k / L for (_, L), (_, k, _) in peaks.items()):.2g} L. "
+        "Its statistical error is that of the paired mean at the peak (rows taken as perfectly correlated: an upper "
+        "bound); its systematic error the change when the plateau is the mean of the profile's last fifth instead "
+        f"of W_sat. Significant (beyond {SIGMAS:g} total errors) at {sum(significant.values())} of {len(significant)} "
+        "saturated arching points. The Janssen form's miss is the systematic error of λ that B2 takes into account.",
+        shown=f"{100 * value:+.3g} %"))
+    # B2: lambda ~ L with arching, by sam scaling; syst adds the (1 - 1/e) crossing's exponent
+    fitted = scaling_by(splan, "lambda", "arching.R_c")
+    cross = {}
+    for r in arching:
+        lam = [crossing_length(at[(r, L)][1], at[(r, L)][0]) for L in Ls]
+        rel = [at[(r, L)][0]["lambda_err"] / at[(r, L)][0]["lambda"] for L in Ls]
+        cross[r] = scale(Ls, lam, [v * e for v, e in zip(lam, rel)])["exponent_asymptotic"]
+    limits = {r: (fitted[r][3], fitted[r][4], math.hypot(np.nan_to_num(fitted[r][5]), np.nan_to_num(cross[r] - fitted[r][3])))
+              for r in arching}
+    verdicts = {r: asymptotic_verdict(list(zip(fitted[r][1], fitted[r][2])), limits[r], 1.0, f"L beyond {big:g}")
+                for r in arching}
+    good = [r for r in arching if verdicts[r].startswith("holds")]
+    word = (verdicts[ref] if len(good) == len(arching) else
+            f"holds only where R_c = {ranges(arching, [r in good for r in arching])} (asymptotically)" if good
+            else "contradicted")
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for r in arching:
+        ax.errorbar(Ls, [at[(r, L)][0]["lambda"] for L in Ls], yerr=[at[(r, L)][0]["lambda_err"] for L in Ls],
+                    fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")
+    Lg = np.array([Ls[0], Ls[-1]])
+    lam0 = at[(ref, Ls[0])][0]["lambda"]
+    ax.plot(Lg, lam0 * Lg / Ls[0], "k--", lw=0.8, label=r"$\propto L$")
+    ax.plot(Lg, lam0 * (Lg / Ls[0]) ** 2, "k:", lw=0.8, label=r"$\propto L^2$")
+    for scale_ax in (ax.set_xscale, ax.set_yscale):
+        scale_ax("log")
+    ax.set_xlabel("$L$")
+    ax.set_ylabel(r"$\lambda$ (rows)")
+    ax.legend(fontsize=7)
+    for r in arching:
+        f = fitted[r]
+        line = ax2.errorbar(1 / f[0], f[1], yerr=f[2], fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")[0]
+        ax2.errorbar([0], [f[3]], yerr=[total(*limits[r][1:])], fmt="s", color=line.get_color(), capsize=3)
+    ax2.axhline(1.0, color="k", ls="--", lw=0.8, label="Janssen: e = 1")
+    ax2.set_xlabel("1 / L (local exponent between consecutive L)")
+    ax2.set_ylabel(r"local $e$ of $\lambda \sim L^e$")
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "B2_lambda_arching")
+    rows = [[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}", f"{cross[r]:.3f}", verdicts[r]]
+            for r in arching]
+    report.add(Claim(
+        "B2", None, "none: §1 recalls Janssen's effect as background only", "With arching, λ grows like L",
+        f"e_∞ of λ ~ L^e, R_c = {ref:g}", *limits[ref], 1.0, word, ["silo_rc_L"], figure,
+        "Left: the Janssen length λ against L at several R_c, with L and L² guides. Right: the local exponents "
+        "between consecutive L against 1/L, and (squares at 1/L = 0) the extrapolation e_∞ ± total error.",
+        "`sam scaling` of lambda against lattice.L per R_c (campaign `silo_rc_L`): local exponents, e_∞ of "
+        "e_∞ + c/L, statistical error and chi²/dof of that fit. The systematic error adds in quadrature the "
+        "correction form (c₂/L²) and the definition of λ: the profile is not the Janssen form (B1), so λ is also "
+        "measured as the depth where the paired profile reaches (1 - 1/e) W_sat, and the difference of its e_∞ "
+        "counts.\n\n" + table(["R_c", "local e (at L)", "e_∞ ± stat ± syst", "χ²/dof", "e_∞ of the 1 - 1/e depth",
+                               "verdict"], rows)))
+    # B3: the pure q-model, lambda ~ L^2, and the exact lambda_L
+    q = sorted(((float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows), key=lambda t: t[0])
+    qfit = scaling_by(qplan, "lambda", None)[0.0]
+    word = asymptotic_verdict(list(zip(qfit[1], qfit[2])), qfit[3:6], 2.0, f"L beyond {q[-1][0]:g}")
+    exact = [q_model_screening_length(L) for L, _, _ in q]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    qL = np.array([L for L, _, _ in q])
+    ax.errorbar(qL, [s["lambda"] for _, s, _ in q], yerr=[s["lambda_err"] for _, s, _ in q], fmt="o", ms=4, capsize=2,
+                label="measured")
+    Lg = np.geomspace(qL[0], qL[-1], 50)
+    ax.plot(Lg, [q_model_screening_length(L) for L in Lg], "k-", lw=0.8, label=r"exact $-1/\ln\cos(\pi/(2L+2))$")
+    ax.plot(Lg, exact[0] * (Lg / qL[0]) ** 2, "k:", lw=0.8, label=r"$\propto L^2$")
+    ax.plot(Lg, exact[0] * Lg / qL[0], "k--", lw=0.8, label=r"$\propto L$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("$L$")
+    ax.set_ylabel(r"$\lambda$ (rows)")
+    ax.legend(fontsize=7)
+    ax2.errorbar(1 / qfit[0], qfit[1], yerr=qfit[2], fmt="o-", ms=4, capsize=2, label="measured local e")
+    xe, ee, _ = local_exponents(list(qL), exact, [1e-9 * v for v in exact])
+    ax2.plot(1 / np.array(xe), ee, "k^", mfc="none", label="exact λ_L's local e")
+    ax2.errorbar([0], [qfit[3]], yerr=[total(*qfit[4:6])], fmt="s", color="C0", capsize=3, label="e_∞")
+    ax2.axhline(2.0, color="k", ls=":", lw=0.8, label="e = 2")
+    ax2.set_xlabel("1 / L")
+    ax2.set_ylabel(r"local $e$ of $\lambda \sim L^e$")
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "B3_lambda_qmodel")
+    ratio = [s["lambda"] / x for (_, s, _), x in zip(q, exact)]
+    # the estimator's own exact value: the same Janssen fit of the exact mean profile (docs/model.md section 7.1)
+    own = [fit_janssen(mean_field_profile(int(L), depth(d), False).sum(axis=1))[1] for L, _, d in q]
+    rows = [[f"{L:g}", f"{depth(d):g}", int(s["n_silos"]), pm(s["lambda"], s["lambda_err"]), f"{x:.4g}",
+             f"{j:.4g}", f"{(s['lambda'] - j) / s['lambda_err']:+.1f}"] for (L, s, d), x, j in zip(q, exact, own)]
+    report.add(Claim(
+        "B3", None, "none: the q-model of Liu, Coppersmith et al. that §2 extends, without the slip rule",
+        "Without arching, λ grows like L²", "e_∞ of λ ~ L^e, pure q-model", *qfit[3:6], 2.0, word,
+        ["janssen_qmodel"], figure,
+        "Left: λ of the pure q-model with absorbing walls against L, the exact slowest decay length and L, L² guides. "
+        "Right: the local exponents against 1/L (measured, and those of the exact λ_L) and e_∞.",
+        f"Campaign `janssen_qmodel`, H = 15 L² (about 18 λ deep). `sam scaling`: local exponents {local_text(qfit)}, "
+        f"e_∞ = {pm2(*qfit[3:6])} (χ²/dof {qfit[6]:.2g}). The exact λ_L = -1/ln cos(π/(2L+2)) (docs/model.md "
+        f"section 7.1) is the slowest mode: measured / λ_L = {min(ratio):.4f}–{max(ratio):.4f}, because a single "
+        "exponential fitted to the whole profile also absorbs its faster modes; the estimator's own exact value is "
+        "the same Janssen fit of the exact mean profile (λ_J, "
+        f"{min(j / x for j, x in zip(own, exact)):.4f}–{max(j / x for j, x in zip(own, exact)):.4f} λ_L), and the "
+        "pulls (λ - λ_J) / err are taken against it. A ratio that does not change with L leaves the exponent as it "
+        "is.\n\n" + table(["L", "H", "silos", "λ measured", "λ_L exact", "λ_J (fit of the exact profile)", "pull"], rows)))
+
+
+def chained_removals(d):
+    """The static avalanche in the first silo's fields: a grain whose left link is cut (q- = 0, so q+ = 1)
+    sends all its load to (i+1, n+1), whose left link is then likely cut too; mirrored for right links
+    (q+ = 0, next grain (i-1, n+1)). Wall columns left out (their q is the walls' share). Returns
+    (chained, cut with a next grain, cut, links) counts: P(cut next | cut) = chained / cut with a next
+    grain, against P(cut) = cut / links."""
+    q, w = d["fields/q"][0], d["fields/w"][0]
+    on = w > 0
+    on[:, 0] = on[:, -1] = False
+    left, right = on & (q == 1.0), on & (q == 0.0)
+    down_right = on[:-1, :-1] & on[1:, 1:]
+    down_left = on[:-1, 1:] & on[1:, :-1]
+    chained = int((left[:-1, :-1] & left[1:, 1:] & down_right).sum() + (right[:-1, 1:] & right[1:, :-1] & down_left).sum())
+    cut_next = int((left[:-1, :-1] & down_right).sum() + (right[:-1, 1:] & down_left).sum())
+    return chained, cut_next, int(left.sum() + right.sum()), int(2 * on.sum())
+
+
+def claim_avalanche(report, rows):
+    """P10: once a link is cut, the next along the same diagonal is very likely cut too (§2)."""
+    plt = report.plt
+    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows if "fields/q" in d}
+    Rcs = sorted({r for r, _ in at if r < 1})
+    Ls = sorted({L for _, L in at})
+    per = {k: chained_removals(d) for k, d in at.items()}
+    found, cells = {}, []
+    for r in Rcs:
+        counts = [per[(r, L)] for L in Ls if (r, L) in per]
+        each = [c / n for c, n, _, _ in counts if n > 0]
+        chained, cut_next, cut, links = (sum(c[k] for c in counts) for k in range(4))
+        cond = chained / cut_next if cut_next else np.nan
+        base = cut / links if links else np.nan
+        binomial = math.sqrt(cond * (1 - cond) / cut_next) if cut_next else np.nan
+        scatter = float(np.std(each, ddof=1) / math.sqrt(len(each))) if len(each) > 1 else np.nan
+        stat = float(np.nanmax([binomial, scatter]))
+        state = ("holds" if cond - SIGMAS * stat > max(0.5, base) else
+                 "contradicted" if cond + SIGMAS * stat < 0.5 or cond + SIGMAS * stat < base else "undecided")
+        found[r] = (cond, stat, base, state)
+        cells.append([f"{r:g}", f"{cut_next}", pm(cond, stat), f"{base:.3f}", f"{cond / base:.3g}" if base else "—",
+                      ", ".join(f"{v:.3f}" for v in each), state])
+    ref = min(Rcs, key=lambda r: abs(r - 0.5))
+    held = [r for r in Rcs if found[r][3] == "holds"]
+    word = ("holds" if len(held) == len(Rcs) else "contradicted" if all(found[r][3] == "contradicted" for r in Rcs)
+            else f"holds only where R_c = {ranges(Rcs, [r in held for r in Rcs])}" if held and
+            all(found[r][3] == "contradicted" for r in Rcs if r not in held) else
+            "undecided: " + "; ".join(f"R_c = {r:g}: {found[r][3]}" for r in Rcs if found[r][3] == "undecided"))
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.errorbar(Rcs, [found[r][0] for r in Rcs], yerr=[found[r][1] for r in Rcs], fmt="o-", capsize=2,
+                label="P(next link cut, given a cut link)")
+    ax.plot(Rcs, [found[r][2] for r in Rcs], "s--", label="P(link cut)")
+    ax.axhline(0.5, color="k", lw=0.8, ls=":", label="1/2")
+    ax.set_xlabel("$R_c$")
+    ax.set_ylabel("probability")
+    ax.legend(fontsize=7)
+    figure = report.save(fig, "P10_static_avalanche")
+    report.add(Claim(
+        "P10", "Once the slip rule cuts a link, the grain below along the same diagonal receives a much larger force "
+        "from that side and very likely has its corresponding link cut too: a static avalanche, the formation of "
+        "an arch.", "§2 (The SAM), paragraph after the slip rule", "A cut link is very likely followed by the next",
+        f"P(next link along the diagonal cut, given a cut link), R_c = {ref:g}", found[ref][0], found[ref][1], np.nan, None,
+        word, ["silo_rc_L"], figure,
+        "The conditional probability that the next link along the same diagonal is cut, given a cut link, against "
+        "R_c (pooled over the L of the campaign), beside the unconditional probability of a cut link and 1/2.",
+        "From the kept fields q+(i, n) of each point's first silo (campaign `silo_rc_L`, wall columns left out): a "
+        "cut left link (q+ = 1) followed by a cut left link of grain (i+1, n+1), and the mirror image. \"Very "
+        f"likely\" is read as above 1/2 and above the unconditional probability, each by {SIGMAS:g} σ; the error is "
+        "the larger of the binomial one and the scatter over the L (one silo each, independent).\n\n"
+        + table(["R_c", "cut links with a next", "P(next cut, given a cut)", "P(cut)", "ratio", "by L", "verdict"], cells)))

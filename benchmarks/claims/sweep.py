@@ -1,0 +1,282 @@
+"""The R_c-sweep statements: P3 (Delta against dR_c), P4 (P(Delta) ~ 1/Delta), P11 (a very small change
+sometimes rearranges)."""
+
+import math
+
+import numpy as np
+
+from sam_cli.estimators import jackknife_groups, rank_correlation, truncated_power_law_mle, unit_groups
+from sam_cli.limits import SIGMAS, total
+from benchmarks.claims.common import Claim, NEGLIGIBLE, SINGLE, asymptotic_verdict, extrapolate, pm, pm2, table, value_of
+
+
+WINDOWS_DELTA = ((1e-6, 1e-1), (1e-9, 1e-4))  # P4: the declared fit window, and the one for the systematic error
+
+
+def jumps(d):
+    """Delta of every resolved rearrangement and the jackknife group of its silo."""
+    keep = d["sweep/resolved"].astype(bool)
+    return d["sweep/delta"][keep], unit_groups(d["sweep/silo"][keep])
+
+
+def window_exponent(delta, group, lo, hi):
+    full = truncated_power_law_mle(delta, lo, hi)[0]
+    return full, float(jackknife_groups(lambda keep: truncated_power_law_mle(delta[keep], lo, hi)[0], group, full))
+
+
+def flat_decades(decades, x, err):
+    """The longest run (at least two) of consecutive decades whose local exponents are one constant: the
+    chi^2 of their weighted mean has p >= 0.01 (sam_cli.limits.P_MIN); ties to the larger p. Returns
+    (decades, p, from, to, exponent, its error, chi^2/dof), or None."""
+    from sam_cli.limits import P_MIN, chi2_sf
+
+    ok = np.isfinite(x) & np.isfinite(err) & (err > 0)
+    best = None
+    for i in range(len(x)):
+        for j in range(i + 2, len(x) + 1):
+            if not ok[i:j].all():
+                break
+            w = 1 / err[i:j] ** 2
+            mean = float(np.sum(w * x[i:j]) / w.sum())
+            chi2 = float(np.sum(w * (x[i:j] - mean) ** 2))
+            p = chi2_sf(chi2, j - i - 1)
+            if p >= P_MIN and (best is None or (j - i, p) > best[:2]):
+                best = (j - i, p, float(decades[i]), float(decades[j]), mean, float(1 / np.sqrt(w.sum())), chi2 / (j - i - 1))
+    return best
+
+
+def claim_delta(report, rows):
+    plt = report.plt
+    Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
+    fits = {w: [window_exponent(*jumps(d), *w) for _, _, d in rows] for w in WINDOWS_DELTA}
+    limits = {w: extrapolate(Ls, [v for v, _ in fits[w]], [e for _, e in fits[w]]) for w in WINDOWS_DELTA}
+    main, other = WINDOWS_DELTA
+    # the law judged per L on the decades where the local exponent is flat, and in the limit of those exponents
+    flat = [flat_decades(d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"])
+            for _, _, d in rows]
+    have = [k for k, f in enumerate(flat) if f is not None]
+    flat_limit = extrapolate([Ls[k] for k in have], [flat[k][4] for k in have], [flat[k][5] for k in have])
+    e_inf, stat, syst, chi2, _ = flat_limit
+    word = asymptotic_verdict([(flat[k][4], flat[k][5]) for k in have], (e_inf, stat, syst), 1.0,
+                              f"L beyond {Ls[-1]:g}, and a flat range that holds its place")
+    steps = [fits[w][-1][0] - fits[w][-2][0] if len(Ls) > 1 else np.nan for w in WINDOWS_DELTA]
+    one_law = [abs(a[0] - b[0]) <= SIGMAS * math.hypot(a[1], b[1]) for a, b in zip(fits[main], fits[other])]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for (point, s, d), L, f in zip(rows, Ls, flat):
+        delta = jumps(d)[0]
+        delta = delta[delta > 0]
+        edges = np.logspace(np.floor(np.log10(delta.min())), np.ceil(np.log10(delta.max())),
+                            int(2 * (np.ceil(np.log10(delta.max())) - np.floor(np.log10(delta.min())))) + 1)
+        counts = np.histogram(delta, edges)[0]
+        centre = np.sqrt(edges[:-1] * edges[1:])
+        compensated = centre * counts / (delta.size * np.diff(edges))  # Delta P(Delta): flat for 1/Delta
+        line = ax.plot(centre[counts > 0], compensated[counts > 0], "o-", ms=2.5, lw=0.6, label=f"L = {L:g}")[0]
+        if f is not None:
+            ax.axvspan(f[2], f[3], color=line.get_color(), alpha=0.08, zorder=0)
+    for lo, hi in WINDOWS_DELTA[:1]:
+        ax.axvline(lo, color="0.6", lw=0.6, ls=":")
+        ax.axvline(hi, color="0.6", lw=0.6, ls=":")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\Delta = |\delta W| / W$ (every rearrangement)")
+    ax.set_ylabel(r"$\Delta\, P(\Delta)$ (flat for $1/\Delta$; shaded: each L's flat decades)")
+    ax.legend(fontsize=7)
+    x = 1 / np.array(Ls)
+    ax2.errorbar(x[have], [flat[k][4] for k in have], yerr=[flat[k][5] for k in have], fmt="D", ms=4, capsize=2,
+                 color="k", label="exponent on each L's flat decades")
+    if np.isfinite(e_inf):
+        ax2.errorbar([0], [e_inf], yerr=[total(stat, syst)], fmt="D", color="k", mfc="none", capsize=3)
+    for w, marker in zip(WINDOWS_DELTA, "os"):
+        ax2.errorbar(x, [v for v, _ in fits[w]], yerr=[e for _, e in fits[w]], fmt=marker, ms=4, capsize=2,
+                     label=f"exponent on [{w[0]:g}, {w[1]:g})")
+        ax2.errorbar([0], [limits[w][0]], yerr=[total(*limits[w][1:3])], fmt=marker, color="0.4", mfc="none", capsize=3)
+    ax2.axhline(1.0, color="k", ls="--", lw=0.8, label=r"$P(\Delta) \sim 1/\Delta$")
+    ax2.set_xlabel("1 / L")
+    ax2.set_ylabel(r"exponent of $P(\Delta)$")
+    ax2.legend(fontsize=7)
+    figure = report.save(fig, "P4_P_delta")
+    cells, local = [], []
+    for (point, s, d), L, a, b, f in zip(rows, Ls, fits[main], fits[other], flat):
+        span = (f"{f[2]:.0e}–{f[3]:.0e} ({f[0]} decades, χ²/dof {f[6]:.2g})", pm(f[4], f[5])) if f else ("none", "—")
+        cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), f"{jumps(d)[0].min():.1e}", *span,
+                      pm(*a), pm(*b)])
+        dec, xx, xe = d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"]
+        ok = np.isfinite(xx) & np.isfinite(xe)
+        local.append([f"{L:g}", "; ".join(f"{dec[k]:.0e}: {pm(xx[k], xe[k])}" for k in range(xx.size) if ok[k])])
+    report.add(Claim(
+        "P4", "The relative jumps Δ of W at the rearrangements are distributed as P(Δ) ~ 1/Δ: large rearrangements "
+        "are as likely as small ones (per decade).", "§2 (The SAM), paragraph on perturbing R_c",
+        "P(Δ) ~ 1/Δ", "exponent of P(Δ) on each L's flat decades, L → ∞", e_inf, stat, syst, 1.0, word,
+        ["sweep_L"], figure,
+        "Left: Δ P(Δ) (compensated: flat for 1/Δ) of every rearrangement of W(R_c) on R_c = 0.3–0.6 (b = 5) over "
+        "the whole observed range, each L's flat decades shaded, the declared window dotted. Right: the exponent on "
+        "each L's flat decades (diamonds) and on the two fixed windows against 1/L, with their limits (open symbols "
+        "at 1/L = 0) where the sequences converged.",
+        "Every breakpoint of W(R_c) on [0.3, 0.6] found exactly (campaign `sweep_L`, b = 5). The distribution's "
+        "features move with L, so the law is judged per L where it can hold: on the longest run of decades whose "
+        "local exponents (maximum likelihood per decade, jackknife errors) are one constant (χ² p ≥ 0.01 of their "
+        "weighted mean), that constant; then the limit of those exponents in L (docs/accuracy.md section 7: "
+        f"{pm2(e_inf, stat, syst)}; NaN where the sequence has not converged). The fixed windows, for comparison: "
+        "the maximum-likelihood exponent of a power law truncated to each (errors by jackknife over 16 groups of "
+        f"silos); their limits {pm2(*limits[main][:3])} on [{main[0]:g}, {main[1]:g}) and "
+        f"{pm2(*limits[other][:3])} on [{other[0]:g}, {other[1]:g}). Between the last two L the exponents still move by "
+        f"{steps[0]:+.3f} and {steps[1]:+.3f}; the two windows' exponents agree within {SIGMAS:g} σ (one power law "
+        f"over both) at L = {', '.join(f'{L:g}' for L, same in zip(Ls, one_law) if same) or 'none'}. The local "
+        "exponent per decade is in the appendix.\n\n"
+        + table(["L", "silos", "rearrangements", "smallest Δ", "flat decades", "exponent there",
+                 f"on [{main[0]:g}, {main[1]:g})", f"on [{other[0]:g}, {other[1]:g})"], cells),
+        "#### P4: the local exponent of P(Δ) per decade (decade from)\n\n" + table(["L", "local exponents"], local)))
+
+
+def claim_sometimes(report, rows):
+    """P11: a very small change of R_c sometimes rearranges the network and sometimes does not (§2)."""
+    Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
+    states, cells = {}, []
+    for (point, s, d), L in zip(rows, Ls):
+        prob, err, edges = d["perturb/probability"], d["perturb/probability_err"], d["perturb/decade_edges"]
+        inside = (prob - SIGMAS * err > 0) & (prob + SIGMAS * err < 1)
+        small = prob <= SINGLE  # P3's "very small changes": decades where at most SINGLE of them rearrange
+        k = int(np.flatnonzero(small & inside)[0]) if (small & inside).any() else 0
+        states[L] = (float(prob[k]), float(err[k]), bool((small & inside).any()), k)
+        cells.append([f"{L:g}"] + [pm(a, b) + (" ✓" if ok else "") for a, b, ok in zip(prob, err, inside)])
+    big = Ls[-1]
+    good = [L for L in Ls if states[L][2]]
+    word = ("holds" if len(good) == len(Ls) else
+            f"holds only where L = {', '.join(f'{L:g}' for L in good)}" if good else "contradicted")
+    edges = rows[-1][2]["perturb/decade_edges"]
+    k = states[big][3]
+    report.add(Claim(
+        "P11", "A very small change of R_c sometimes rearranges the stress-path network and sometimes does not.",
+        "§2 (The SAM), paragraph on perturbing R_c", "A very small change sometimes rearranges, sometimes not",
+        f"P(rearrangement) for dR_c in [{edges[k]:.0e}, {edges[k + 1]:.0e}), L = {big:g}", states[big][0], states[big][1],
+        np.nan, None, word, ["sweep_L"], "P3_delta_vs_dRc",
+        "As P3: the perturbation experiment.",
+        "The perturbation experiment of campaign `sweep_L` (R_c uniform in the window, dR_c log-uniform over six "
+        "decades from 1e-8): the probability that the change rearranges the network, per decade of dR_c (jackknife "
+        f"errors over groups of silos). \"Sometimes ... sometimes not\" holds in a decade where it lies strictly "
+        f"between 0 and 1 by {SIGMAS:g} σ (✓); the statement is about very small changes, read as in P3: the decades "
+        f"where at most {100 * SINGLE:g} % of the perturbations rearrange. It holds at an L where such a decade has "
+        "a ✓; the decisive value is the smallest such decade at the largest L.\n\n" + table(["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], cells)))
+
+
+def small_changes(d, share):
+    """Mask of the rearranging perturbations whose dR_c lies in a decade where
+    at most `share` of the perturbations rearrange (and that has some)."""
+    edges, prob = d["perturb/decade_edges"], d["perturb/probability"]
+    small = (prob <= share) & (d["perturb/n_rearranged"] > 0)
+    k = np.clip(np.searchsorted(edges, d["perturb/dRc"], side="right") - 1, 0, prob.size - 1)
+    return d["perturb/rearranged"].astype(bool) & small[k], edges[:-1][small], edges[1:][small]
+
+
+def correlation(d, mask):
+    dRc, delta, group = d["perturb/dRc"][mask], d["perturb/delta"][mask], unit_groups(d["perturb/silo"][mask])
+    if dRc.size < 10:
+        return np.nan, np.nan, np.nan, np.nan, dRc.size
+    rho = rank_correlation(dRc, delta)
+    rho_err = float(jackknife_groups(lambda k: rank_correlation(dRc[k], delta[k]), group, rho))
+    moved = delta > 0  # Delta = 0: the network rearranged and came back (no log)
+    x, y = np.log10(dRc[moved]), np.log10(delta[moved])
+
+    def slope(k):
+        return float(np.polyfit(x[k], y[k], 1)[0])
+
+    full = slope(np.ones(x.size, bool))
+    return rho, rho_err, full, float(jackknife_groups(slope, group[moved], full)), dRc.size
+
+
+def claim_perturb(report, rows):
+    plt = report.plt
+    Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
+    per_L, cells, decades = [], [], []
+    for (point, s, d), L in zip(rows, Ls):
+        mask, lo, hi = small_changes(d, SINGLE)
+        rho, rho_err, slope, slope_err, n = correlation(d, mask)
+        rho2, rho2_err = correlation(d, small_changes(d, SINGLE / 3)[0])[:2]
+        syst = abs(rho2 - rho) if np.isfinite(rho2) else np.nan
+        sigma = total(rho_err, syst)
+        state = ("holds" if abs(rho) + SIGMAS * sigma < NEGLIGIBLE else
+                 "contradicted" if abs(rho) - SIGMAS * sigma >= NEGLIGIBLE else "undecided") if np.isfinite(rho) else "undecided"
+        per_L.append((L, rho, rho_err, syst, slope, slope_err, n, state, d))
+        span = f"[{lo.min():.0e}, {hi.max():.0e})" if lo.size else "none"
+        ks = d["perturb/ks_pvalue"]
+        cells.append([f"{L:g}", int(s["perturb_n"]), span, n, pm2(rho, rho_err, syst), pm(rho2, rho2_err),
+                      pm(slope, slope_err),
+                      ", ".join(f"{v:.2g}" for v in ks if np.isfinite(v)) or "—", state])
+        pr, pe, edges = d["perturb/probability"], d["perturb/probability_err"], d["perturb/decade_edges"]
+        decades.append([f"{L:g}"] + [pm(a, b) for a, b in zip(pr, pe)])
+    states = [t[7] for t in per_L]
+    if all(s == "holds" for s in states):
+        word = "holds"
+    elif all(s == "contradicted" for s in states):
+        word = "contradicted"
+    elif "holds" in states and "contradicted" in states:
+        word = "holds only where L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds")
+    else:
+        word = "undecided: no correlation at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds") + \
+            "; ρ's size cannot be told from 0.1 at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "undecided") + \
+            " (more silos there would decide)"
+    last = per_L[-1]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for (point, s, d), L in zip(rows, Ls):
+        edges = d["perturb/decade_edges"]
+        mids = np.sqrt(edges[:-1] * edges[1:])
+        ok = d["perturb/n_rearranged"] > 0
+        prob, err = d["perturb/probability"][ok], d["perturb/probability_err"][ok]
+        ax.errorbar(mids[ok], prob, yerr=[np.minimum(err, 0.9 * prob), err], fmt="o-", ms=3, capsize=2,
+                    label=f"L = {L:g}")
+    if ok.any():  # through the largest L's first populated decade
+        k = int(np.argmax(ok))
+        g = np.geomspace(edges[0], edges[-1], 10)
+        ax.plot(g, d["perturb/probability"][k] * g / mids[k], "k--", lw=0.8, label=r"$\propto \delta R_c$")
+    ax.axhline(SINGLE, color="0.5", ls=":", lw=0.8, label=f"'very small': at most {SINGLE:g}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\delta R_c$ (decade centre)")
+    ax.set_ylabel("probability of a rearrangement")
+    ax.legend(fontsize=7)
+    d = last[8]
+    mask, _, _ = small_changes(d, SINGLE)
+    rest = d["perturb/rearranged"].astype(bool) & ~mask
+    ax2.loglog(d["perturb/dRc"][rest], d["perturb/delta"][rest], ".", ms=1.5, color="0.75", label="larger δR_c")
+    ax2.loglog(d["perturb/dRc"][mask], d["perturb/delta"][mask], ".", ms=2, color="C0", label="very small δR_c")
+    edges = d["perturb/decade_edges"]
+    q = d["perturb/delta_quartiles"]
+    mids = np.sqrt(edges[:-1] * edges[1:])
+    okq = np.isfinite(q[:, 1])
+    ax2.errorbar(mids[okq], q[okq, 1], yerr=[q[okq, 1] - q[okq, 0], q[okq, 2] - q[okq, 1]], fmt="s", color="k",
+                 capsize=3, label="median and quartiles per decade")
+    if mask.any():
+        ax2.axhline(float(np.median(d["perturb/delta"][mask])), color="k", ls="--", lw=0.8,
+                    label="no correlation (flat at the median)")
+    ax2.set_xlabel(r"$\delta R_c$")
+    ax2.set_ylabel(r"$\Delta$ given a rearrangement")
+    ax2.set_title(f"L = {last[0]:g}: ρ = {pm2(*last[1:4])}", fontsize=9)
+    ax2.legend(fontsize=6)
+    figure = report.save(fig, "P3_delta_vs_dRc")
+    report.add(Claim(
+        "P3", "A very small change of R_c sometimes rearranges the stress paths and sometimes does not; when it "
+        "does, the relative jump Δ of W can be small or large whatever the size of the change: Δ is not correlated "
+        "with it.", "§2 (The SAM), paragraph on perturbing R_c",
+        "Δ is not correlated with the change of R_c", f"rank correlation ρ of Δ and δR_c (very small δR_c), L = {last[0]:g}",
+        last[1], last[2], last[3], None, word, ["sweep_L"], figure,
+        "Left: the probability that a perturbation R_c → R_c + δR_c rearranges the network, per decade of δR_c, "
+        "for each L (dashed: a line ∝ δR_c). Right: Δ against δR_c at the largest L for every rearranging "
+        "perturbation (blue: the 'very small' decades the verdict uses), with the median and quartiles per decade; "
+        "no correlation means a flat median.",
+        "The perturbation experiment (campaign `sweep_L`: " + ", ".join(
+            f"{int(s['perturb_n'] / s['n_silos'])}" for _, s, _ in rows) + " perturbations per silo at L = "
+        + ", ".join(f"{L:g}" for L in Ls) + "; δR_c log-uniform on [1e-8, 1e-2], R_c uniform on [0.3, 0.6]): Δ is read exactly "
+        f"off each silo's W(R_c). 'Very small' changes are the decades of δR_c where at most {100 * SINGLE:g} % "
+        "of the perturbations rearrange (fewer than one breakpoint crossed on average). On them: Spearman's ρ of δR_c "
+        "and Δ over the rearranging perturbations (error by jackknife over 16 groups of silos; systematic error: the "
+        f"change of ρ when the cut is {100 * SINGLE / 3:.3g} % instead), and the effect size, the slope of log Δ on "
+        "log δR_c (decades of Δ per decade of δR_c; the few perturbations with Δ = 0, where the network rearranged "
+        "and came back to the same W, count in ρ but have no logarithm). Per L the rule reads: no correlation when |ρ| + 4 σ < "
+        f"{NEGLIGIBLE:g}, a correlation when |ρ| - 4 σ ≥ {NEGLIGIBLE:g}, undecided between. The KS p-values "
+        "between consecutive decades (Δ's distribution, given a rearrangement) are the test beside the effect size.\n\n"
+        + table(["L", "perturbations", "very small δR_c", "rearrangements there", "ρ ± stat ± syst",
+                 f"ρ with the {100 * SINGLE / 3:.3g} % cut", "slope of log Δ on log δR_c", "KS p between decades",
+                 "verdict"], cells),
+        "#### P3: probability of a rearrangement per decade of δR_c\n\n" + table(
+            ["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(rows[0][2]["perturb/decade_edges"][:-1],
+                                                            rows[0][2]["perturb/decade_edges"][1:])], decades)))
