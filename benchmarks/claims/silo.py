@@ -120,8 +120,11 @@ def crossover(Rcs, R):
 
 def claim_tail(report, at, Rcs, Ls):
     plt = report.plt
-    tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=report.tail_bootstrap, seed=i)
-             for i, (k, (_, d)) in enumerate(sorted(at.items()))}
+    tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
+    for i, (k, (_, d)) in enumerate(sorted(at.items())):  # the bootstrap where the power law is favoured (elsewhere moot)
+        if tails[k]["status"] == "ok" and tails[k]["lr_normalised"] > SIGMAS:
+            tails[k] = compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=report.tail_bootstrap,
+                                     seed=i)
     # favoured over an exponential, and plausible in itself (the bootstrap goodness of fit)
     power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS and t["plausible"] for k, t in tails.items()}
     big = Ls[-1]
@@ -197,13 +200,14 @@ def claim_tail(report, at, Rcs, Ls):
                else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)")
         cells.append([f"{r:g}", f"{L:g}", f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—",
                       pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['lr_normalised']:+.1f}",
-                      f"{t['lr_lognormal_normalised']:+.1f}", f"{t['gof_p']:.2f}", law])
+                      f"{t['lr_lognormal_normalised']:+.1f}", f"{t['gof_p']:.2f}" if np.isfinite(t["gof_p"]) else "—", law])
     details = (
         "Tail of v = w(i, H)/<w> (<w>: the mean of the same silo's bottom row) from each point's histogram (10 log "
         "bins per decade): the window [v_min, v_max] of at least a decade whose power-law fit is closest in KS "
         "distance (its v_min above the mean), and on it Vuong's normalised likelihood ratios R of that power law "
         "against an exponential and R_ln against a lognormal, and the power law's own goodness of fit p (the "
-        "Clauset-Shalizi-Newman bootstrap on the binned histogram, v_min chosen again in each synthetic one). "
+        "Clauset-Shalizi-Newman bootstrap on the binned histogram, v_min chosen again in each synthetic one; "
+        "computed where R > 4, elsewhere the power law is not favoured anyway). "
         "The power law counts as favoured where R > 4 and it is plausible (p >= 0.1). It is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
                                                     for L in Ls) + ". The verdict is read at the largest L. "
         "The decisive value is the tail exponent "
