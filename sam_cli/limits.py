@@ -23,8 +23,9 @@ the claims report alike:
 - A sequence has converged only where some form is acceptable and the last
   three values approach monotonically: their two steps do not both differ
   from zero (by `STEP_SIGMAS` sigma) with opposite signs (the sequence
-  turns round), and the last step, where it differs from zero, is smaller
-  than the one before (the sequence still drifts); and at least two forms
+  turns round), and the last step, where it differs from zero, is not
+  larger than the one before by more than STEP_SIGMAS sigma of their
+  difference (the sequence still drifts); and at least two forms
   could be tested (four values), so that the systematic error is measured.
   Otherwise the result says why and carries no limit.
 
@@ -281,18 +282,24 @@ class Limit:
 
 
 def monotone_approach(e, cov):
-    """'' when the last three values approach monotonically, else why not."""
+    """'' when the last three values approach monotonically, else why not: their two steps both differ
+    from zero (STEP_SIGMAS sigma) with opposite signs (the sequence turns round), or the last step
+    differs from zero and exceeds the one before by more than STEP_SIGMAS sigma of that difference
+    (the sequence still drifts, as fast or faster)."""
     if len(e) < 3:
         return f"{len(e)} values: need 3 to see an approach"
     i = len(e) - 3
     d1, d2 = e[i + 1] - e[i], e[i + 2] - e[i + 1]
     s1 = math.sqrt(max(cov[i + 1][i + 1] + cov[i][i] - 2 * cov[i][i + 1], 0.0))
     s2 = math.sqrt(max(cov[i + 2][i + 2] + cov[i + 1][i + 1] - 2 * cov[i + 1][i + 2], 0.0))
+    c = [[cov[i + a][i + b] for b in range(3)] for a in range(3)]  # of d2 - d1 = e0 - 2 e1 + e2
+    s21 = math.sqrt(max(c[0][0] + 4 * c[1][1] + c[2][2] - 4 * c[0][1] - 4 * c[1][2] + 2 * c[0][2], 0.0))
     big1, big2 = abs(d1) > STEP_SIGMAS * s1, abs(d2) > STEP_SIGMAS * s2
     if big1 and big2 and d1 * d2 < 0:
         return f"the last three values turn round (steps {d1:+.3g} ± {s1:.2g}, {d2:+.3g} ± {s2:.2g})"
-    if big2 and abs(d2) >= abs(d1):
-        return f"still drifting: the last step {d2:+.3g} ± {s2:.2g} is no smaller than the one before ({d1:+.3g})"
+    if big2 and abs(d2) - abs(d1) > STEP_SIGMAS * s21:
+        return (f"still drifting: the last step {d2:+.3g} ± {s2:.2g} exceeds the one before ({d1:+.3g}) by "
+                f"{abs(d2) - abs(d1):.2g} ± {s21:.2g}")
     return ""
 
 

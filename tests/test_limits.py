@@ -48,9 +48,9 @@ NOISES = (0.001, 0.003, 0.01)
 def test_coverage_of_the_total_error_on_synthetic_sequences_with_known_limits():
     """e(x) = 1 + correction + Gaussian noise at the local exponents of L = 10..320, 100 seeds
     for each correction and noise level: the stated total error covers the limit at 2 sigma in
-    90 to 99 % of the converged sequences pooled (measured: 746 of 777, 96.0 %), and in each case
+    90 to 99 % of the converged sequences pooled (measured: 863 of 898, 96.1 %), and in each case
     no less than 90 % by more than 4 binomial sigmas (measured: 1/x 100 %; x^-1/2, at the edge of
-    the free exponent's range, 88-94 %; 1/ln x 88-100 %)."""
+    the free exponent's range, 88-94 %; 1/ln x 89-100 %)."""
     rng = np.random.default_rng(7)
     pooled = [0, 0]
     for name, correction, log in CORRECTIONS:
