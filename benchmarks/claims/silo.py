@@ -139,8 +139,15 @@ def claim_tail(report, at, Rcs, Ls):
                 f"holds only where R_c = {where} (power law favoured at L = {big:g}; exponential elsewhere)")
     else:
         series, e_inf, stat, syst, chi2, c = [], np.nan, np.nan, np.nan, np.nan, np.nan
-        word = "contradicted" if all(tails[(r, big)]["lr_normalised"] < -SIGMAS for r in Rcs) else (
-            "undecided: neither law favoured at the largest L (larger L would decide)")
+        refused = {r: tails[(r, big)]["lr_normalised"] < -SIGMAS or
+                   (tails[(r, big)]["lr_normalised"] > SIGMAS and not tails[(r, big)]["plausible"]) for r in Rcs}
+        implausible = [r for r in Rcs if tails[(r, big)]["lr_normalised"] > SIGMAS and not tails[(r, big)]["plausible"]]
+        word = (("contradicted" + (f" (at L = {big:g} the power law is favoured over an exponential at R_c = "
+                                   f"{ranges(Rcs, [r in implausible for r in Rcs])} but fails its goodness of fit, "
+                                   "p < 0.1; the exponential is favoured elsewhere)" if implausible else ""))
+                if all(refused.values()) else
+                "undecided: neither law favoured at the largest L at R_c = "
+                + ranges(Rcs, [not refused[r] for r in Rcs]) + " (larger L would decide)")
     # the tail at fixed R_c as L grows, and the crossover R_c*(L) where it is most power-law-like
     arching = [r for r in Rcs if r < 1]
     lost = [r for r in arching if any(power[(r, L)] for L in Ls) and not power[(r, big)]]
