@@ -229,9 +229,11 @@ def claim_tail(report, at, Rcs, Ls):
     report.add(Claim(
         "P2", "The distribution of the local weight on the bottom, P(w(i,H)), has a power-law tail, so very large "
         "local loads occur.", "§2 (The SAM), paragraph on the walls and the p.d.f. of W (its last sentence)",
-        "P(w(i,H)) has a power-law tail", f"tail exponent γ of P(w(i,H)/<w>) at R_c = {best}, L → ∞",
+        "P(w(i,H)) has a power-law tail", (f"tail exponent γ of P(w(i,H)/<w>) at R_c = {best:g}, L → ∞" if best is not None else
+         f"tail exponent γ of P(w(i,H)/<w>), L → ∞: no R_c with a plausible power law at L = {big:g}"),
         e_inf, stat, syst, None, word, ["silo_rc_L"], figure,
-        f"Left: P(v) of v = w(i,H)/<w> at R_c = {best} for every L, with the power law fitted on its window; R > "
+        f"Left: P(v) of v = w(i,H)/<w> at R_c = {best if best is not None else 'none'} for every L (none: no R_c "
+        "with a plausible power law), with the power law fitted on its window; R > "
         f"{SIGMAS:g} favours the power law over an exponential. Right: γ against 1/L and its extrapolation.",
         details, "#### P2: the tail at every point\n\n" + table(
             ["R_c", "L", "window", "γ", "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells)))
