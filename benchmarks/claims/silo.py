@@ -167,13 +167,13 @@ def claim_tail(report, at, Rcs, Ls):
     if best is not None:
         word += f"; a crossover that moves with L (R_c* = {star[Ls[0]][0]:.2f} at L = {Ls[0]:g}, {star[big][0]:.2f} at L = {big:g})"
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    # drawn: the R_c of the verdict, or where none has a plausible power law the most power-law-like at the largest L
+    drawn = best if best is not None else max(arching, key=lambda r: tails[(r, big)]["lr_normalised"])
     for L in Ls:
-        if best is None:
-            break
-        edges, counts = at[(best, L)][1]["hist/w_bottom/edges"], at[(best, L)][1]["hist/w_bottom/counts"]
+        edges, counts = at[(drawn, L)][1]["hist/w_bottom/edges"], at[(drawn, L)][1]["hist/w_bottom/counts"]
         p = counts / (counts.sum() * np.diff(edges))
         centre = np.sqrt(edges[:-1] * edges[1:])
-        t = tails[(best, L)]
+        t = tails[(drawn, L)]
         line = ax.plot(centre[p > 0], p[p > 0], "o", ms=2.5, mfc="none",
                        label=f"L = {L:g}: R = {t['lr_normalised']:+.0f}")[0]
         if t["status"] == "ok":
@@ -185,9 +185,13 @@ def claim_tail(report, at, Rcs, Ls):
     ax.set_yscale("log")
     ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
     ax.set_ylabel("$P(v)$")
-    ax.set_title(f"R_c = {best:g}; lines: the power law $v^{{-\\gamma}}$ on its KS window" if best is not None else "",
-                 fontsize=9)
+    ax.set_title(f"R_c = {drawn:g}" + ("" if best is not None else " (largest R at the largest L; no plausible power law)")
+                 + "; lines: the power law $v^{-\\gamma}$ on its KS window", fontsize=9)
     ax.legend(fontsize=7)
+    if not series:  # gamma(L) of the drawn R_c wherever it was fitted, plausible or not
+        shown = [(L, tails[(drawn, L)]) for L in Ls if np.isfinite(tails[(drawn, L)]["gamma"])]
+        ax2.errorbar([1 / L for L, _ in shown], [t["gamma"] for _, t in shown], yerr=[t["gamma_err"] for _, t in shown],
+                     fmt="o", mfc="none", ms=4, capsize=2, label=f"γ(L), R_c = {drawn:g} (not plausible at L = {big:g})")
     if series:
         x = np.array([1 / L for L, _ in series])
         ax2.errorbar(x, [t["gamma"] for _, t in series], yerr=[t["gamma_err"] for _, t in series], fmt="o", ms=4,
@@ -232,8 +236,9 @@ def claim_tail(report, at, Rcs, Ls):
         "P(w(i,H)) has a power-law tail", (f"tail exponent γ of P(w(i,H)/<w>) at R_c = {best:g}, L → ∞" if best is not None else
          f"tail exponent γ of P(w(i,H)/<w>), L → ∞: no R_c with a plausible power law at L = {big:g}"),
         e_inf, stat, syst, None, word, ["silo_rc_L"], figure,
-        f"Left: P(v) of v = w(i,H)/<w> at R_c = {best if best is not None else 'none'} for every L (none: no R_c "
-        "with a plausible power law), with the power law fitted on its window; R > "
+        f"Left: P(v) of v = w(i,H)/<w> at R_c = {drawn:g} for every L"
+        + ("" if best is not None else " (no R_c has a plausible power law at the largest L: the one with the largest R)")
+        + ", with the power law fitted on its window; R > "
         f"{SIGMAS:g} favours the power law over an exponential. Right: γ against 1/L and its extrapolation.",
         details, "#### P2: the tail at every point\n\n" + table(
             ["R_c", "L", "window", "γ", "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells)))
