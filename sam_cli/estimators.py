@@ -625,9 +625,10 @@ def _select_tail(counts, edges, v_from, min_decades, min_counts):
     if nonzero.size == 0:
         return "no counts"
     last = nonzero[-1] + 1
-    lowest = max(v_from, histogram_mean(counts, edges))
+    mean = histogram_mean(counts, edges)
+    lowest = max(v_from, mean)
     start = int(np.searchsorted(edges[:-1], lowest * (1 - 1e-12)))
-    start += int(start < edges.size - 1 and edges[start] <= histogram_mean(counts, edges))  # strictly above the mean
+    start += int(start < edges.size - 1 and edges[start] <= mean)  # strictly above the mean
 
     def power_fit(first):
         k = counts[first:last]
@@ -699,6 +700,8 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
             distance = found[0][0] if not isinstance(found, str) else np.inf
         above += distance >= observed
     return above / n_boot
+
+
 def find_crossing(x, y, y_err, target, curve, level):
     """Where the curve y(x) first crosses `target`, by linear interpolation
     between the two grid points around the crossing; the error propagates
