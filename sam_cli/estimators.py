@@ -665,6 +665,9 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
     from the data's own bins between `low` and v_min; the bins below `low`
     keep the data's counts; and v_min is chosen again in each.
     Without `select`, v_min is fixed and only the tail's counts are drawn.
+    A synthetic histogram whose refit fails (too few counts, no window) is
+    left out of the fraction, not counted as far; NaN where more than half
+    fail (too few counts for the test).
     Uniform draws from NumPy's PCG64 stream of `seed` (integer arithmetic:
     the same bits everywhere), bins by inverse CDF. Loads the compiled
     statistics (sam_cli.kernels.vecmath: the same bits, 50 times faster)."""
@@ -684,7 +687,7 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
     cumulative = np.cumsum(probability)
     cumulative /= cumulative[-1]
     rng = np.random.Generator(np.random.PCG64(seed))
-    above = 0
+    above = fitted = 0
     for _ in range(n_boot):
         drawn = np.searchsorted(cumulative, rng.random(n_all), side="right")
         synthetic = np.where(np.arange(counts.size) < low, counts, 0.0)
@@ -692,14 +695,18 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
         if select is None:  # the fixed window's fit, as fit_power_tail makes it
             gamma, _, lo, hi, state = fit_power_tail(synthetic, edges, edges[first], edges[last])
             end = int(np.searchsorted(edges, hi * (1 - 1e-12))) if state == "ok" else first
-            distance = (_binned_ks(synthetic[first:end], _bin_log_mass(1.0 - gamma, log_array(edges[first:end] / edges[first]),
-                                                                         np.diff(log_array(edges[first:end + 1] / edges[first]))))
-                        if state == "ok" else np.inf)
+            if state != "ok":
+                continue
+            distance = _binned_ks(synthetic[first:end], _bin_log_mass(1.0 - gamma, log_array(edges[first:end] / edges[first]),
+                                                                      np.diff(log_array(edges[first:end + 1] / edges[first]))))
         else:
             found = select(synthetic)
-            distance = found[0][0] if not isinstance(found, str) else np.inf
+            if isinstance(found, str):
+                continue
+            distance = found[0][0]
+        fitted += 1
         above += distance >= observed
-    return above / n_boot
+    return above / fitted if 2 * fitted >= n_boot else np.nan
 
 
 def find_crossing(x, y, y_err, target, curve, level):

@@ -164,3 +164,58 @@ def test_the_two_state_mean_return_time_is_the_chains():
         assert two_state_tau(pi, p, 1.0) == pytest.approx(exact, rel=1e-9)
         assert two_state_tau(pi, p, 2.5) == pytest.approx(2.5 * exact, rel=1e-9)
     assert math.isinf(two_state_tau(0.2, 0.1, 1.0))
+
+
+def test_the_silo_summarys_tail_goodness_of_fit_is_the_parametric_bootstrap_of_its_own_fit():
+    """w_bottom_tail_gof_p recomputed by a plain bootstrap written here: the fitted law's bin
+    probabilities on the fit's window, the tail's count drawn by inverse CDF from PCG64(seed) uniforms,
+    each synthetic histogram refitted by fit_power_tail and its binned KS distance compared."""
+    from sam_cli.estimators import fit_power_tail
+    from sam_cli.experiments.silo import TAIL_BOOTSTRAP
+
+    r = sam.run(sam.load_spec("configs/silo.toml", {"ensemble.n_silos": 1000}, seed=3))  # p = 0.37: far from 0 and 1
+    s, counts, edges = r.summary, r.data["hist/w_bottom/counts"], r.data["hist/w_bottom/edges"]
+    first = int(np.argmin(np.abs(edges - s["w_bottom_tail_fit_min"])))
+    last = int(np.argmin(np.abs(edges - s["w_bottom_tail_fit_max"])))
+
+    def law(gamma, lo, hi):  # bin probabilities of v^-gamma on the bins [lo, hi), truncated there
+        a = edges[lo:hi + 1] ** (1 - gamma)
+        p = np.abs(np.diff(a))
+        return p / p.sum()
+
+    def ks(k, p):
+        return np.max(np.abs(np.cumsum(k) / k.sum() - np.cumsum(p)))
+
+    observed = ks(counts[first:last], law(s["w_bottom_tail_exponent"], first, last))
+    rng = np.random.Generator(np.random.PCG64(s.get("seed", 3)))
+    n = int(counts[first:last].sum())
+    cumulative = np.cumsum(law(s["w_bottom_tail_exponent"], first, last))
+    above = fitted = 0
+    for _ in range(TAIL_BOOTSTRAP):
+        drawn = np.minimum(np.searchsorted(cumulative / cumulative[-1], rng.random(n), side="right"), last - first - 1)
+        synthetic = np.zeros(counts.size)
+        synthetic[first:last] = np.bincount(drawn, minlength=last - first)
+        gamma, _, lo, hi, state = fit_power_tail(synthetic, edges, edges[first], edges[last])
+        end = int(np.argmin(np.abs(edges - hi)))
+        if state == "ok":  # a failed refit is left out
+            fitted += 1
+            above += ks(synthetic[first:end], law(gamma, first, end)) >= observed - 1e-12
+    assert 0.05 < s["w_bottom_tail_gof_p"] < 0.95 and fitted >= TAIL_BOOTSTRAP / 2
+    assert abs(s["w_bottom_tail_gof_p"] - above / fitted) <= 1 / fitted  # a tie at rounding at most
+
+
+def test_chained_removals_count_the_static_avalanche_of_a_hand_made_field():
+    """P10's counts on a 4-row field written by hand: a chain of cut left links down-right, one cut right
+    link, walls left out."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from benchmarks.claims.silo import chained_removals
+
+    w = np.ones((4, 7))
+    q = np.full((4, 7), 0.5)
+    q[0, 1], q[1, 2], q[2, 3] = 1.0, 1.0, 1.0  # left links cut along a diagonal: two chained pairs
+    q[1, 5] = 0.0  # a right link cut, its next (2, 4) not cut
+    chained, cut_next, cut, links = chained_removals({"fields/q": q[None], "fields/w": w[None]})
+    assert (chained, cut_next, cut, links) == (2, 4, 4, 2 * 4 * 5)
