@@ -44,7 +44,7 @@ def measure(report, rows, plans):
     claim_avalanche(report, rows["silo_rc_L"])
     claim_delta(report, rows["sweep_L"])
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
-    claim_critical(report, rows["critical"])
+    claim_critical(report, rows["critical"], rows["critical_deep"])
     claim_irregular(report, rows["traces"])
     claim_random_walk(report, rows["traces"])
     claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])

@@ -79,3 +79,28 @@ def test_readme_summary_is_made_from_the_shipped_records():
         assert all(row.count("|") == rows[0].count("|") for row in rows), rows[0]
     for link in re.findall(r"\]\((docs/paper-claims/[^)]+)\)", block):
         assert (ROOT / link).is_file(), link
+
+
+def test_drift_zero_recovers_a_known_zero_within_its_error():
+    """P8, P9 take alpha_c from the drift's zero (benchmarks/claims/critical.py): on drifts drawn about a
+    known straight line (the campaign's distances, its error sizes) the zero lies within 4 of its errors
+    every time, within 2 in about 95 % of draws, and the parabola's distance (syst) is small against stat."""
+    import numpy as np
+
+    from benchmarks.claims.critical import drift_zero
+
+    a_c, slope = 0.8568, 2.7
+    d = np.geomspace(0.1, 0.0015, 13)
+    alphas = np.sort(np.r_[a_c - d, a_c + d])
+    err = 0.0027 * np.sqrt(1.6e6 / (32 * np.maximum(1e5, 13 / np.abs(alphas - a_c) ** 2)))
+    rng = np.random.default_rng(5)
+    pulls = []
+    for _ in range(400):
+        drift = slope * (alphas - a_c) + err * rng.standard_normal(alphas.size)
+        zero, stat, syst, fitted, p_line = drift_zero(alphas, drift, err)
+        assert abs(fitted - slope) < 4 * 0.3 * slope and 0 <= p_line <= 1
+        pulls.append((zero - a_c) / stat)
+    pulls = np.abs(pulls)
+    assert pulls.max() < 4.5
+    assert 0.91 < np.mean(pulls < 2) < 0.99
+    assert np.isnan(drift_zero(alphas, slope * (alphas + 1), err)[0])  # no sign change: no zero

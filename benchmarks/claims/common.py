@@ -29,7 +29,7 @@ def verdict_word(text):
     return max((w for w in VERDICTS if text.startswith(w)), key=len)
 
 
-CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "critical", "traces")
+CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "critical", "critical_deep", "traces")
 
 # --quick: the same campaigns on fewer points and samples (overrides of the base, replaced grid lists).
 QUICK_PISTON = {"piston.steps": 5000, "piston.n_runs": 4, "piston.n_fresh": 4000, "scan.n_alpha": 21}
@@ -42,6 +42,9 @@ QUICK = {
     "scan_rc": (QUICK_PISTON | {"scan.R_c": [0.3, 0.6]}, {"piston.p": [0.1]}),
     "critical": (QUICK_PISTON | {"scan.p": [0.1], "scan.alpha_min": 0.8, "scan.n_alpha": 11, "scan.refine_points": 6},
                  {"lattice.b": [0.75]}),
+    "critical_deep": ({"piston.n_runs": 4, "piston.n_fresh": 4000},
+                      {"lattice.b": [0.75] * 9, "piston.p": [0.1] * 9, "piston.steps": [5000] * 9,
+                       "piston.alpha": [0.8523, 0.9023, 0.9323, 0.9473, 0.9503, 0.9543, 0.9573, 0.9723, 1.0]}),
     "traces": ({"piston.steps": 4000, "piston.n_fresh": 4000}, {}),
 }
 README_BEGIN = "<!-- paper-claims summary: written by benchmarks/paper_claims.py -->"
