@@ -26,7 +26,7 @@ def run_lengths(F):
     return np.array(out[1], dtype=float), np.array(out[-1], dtype=float)
 
 
-def claim_irregular(report, rows):
+def measure_irregular(rows):
     """P12: sticks and slips alternate irregularly (§1, §3): the stick durations and slip sizes of the F(t)
     traces have the broad, geometric laws of the two-state chain, not a period."""
     cells, cvs = [], []
@@ -51,8 +51,12 @@ def claim_irregular(report, rows):
     irregular = all(cv - SIGMAS * err > 0.5 for _, _, cv, err in cvs) and cvs
     word = "holds" if irregular else "contradicted" if cvs and all(cv + SIGMAS * err < 0.5 for _, _, cv, err in cvs) \
         else "undecided: too few runs, or a coefficient of variation near 1/2"
-    first = cvs[0] if cvs else (np.nan, "", np.nan, np.nan)
-    report.add(Claim(
+    return dict(cells=cells, word=word, first=cvs[0] if cvs else (np.nan, "", np.nan, np.nan))
+
+
+def write_irregular(m):
+    cells, word, first = m["cells"], m["word"], m["first"]
+    return Claim(
         "P12", "The stick-slip motion is irregular: sticks and slips alternate without a period.",
         "§1 (Introduction), the stick-slip experiments; §3 (Stick-slip motion), the piston's F(t)",
         "Sticks and slips alternate irregularly", f"coefficient of variation of the {first[1]} at α = {first[0]:g}",
@@ -64,7 +68,11 @@ def claim_irregular(report, rows):
         "boundary F = 0 cuts the runs, so the means are shorter) and their coefficient of variation, 0 for a "
         "periodic motion and sqrt(1 - 1/mean) for geometric laws. \"Irregular\" is read as a "
         f"coefficient of variation above 1/2 by {SIGMAS:g} σ for both, at both α.\n\n"
-        + table(["α", "runs of", "number", "mean", "chain's mean", "CV"], cells)))
+        + table(["α", "runs of", "number", "mean", "chain's mean", "CV"], cells))
+
+
+def claim_irregular(report, rows):
+    report.add(write_irregular(measure_irregular(rows)))
 
 
 def scan_cells(rows, key):
@@ -161,42 +169,97 @@ PHASE_NOTE = ("α_c: o from the jam probability of fresh configurations, π(α_c
               "Slipping below the line, sticking above.")
 
 
-def claim_phases(report, brows, rrows, trows):
-    plt = report.plt
-    A = scan_cells(brows, "lattice.b")
-    R = scan_cells(rrows, "piston.p")
+def measure_phases(brows, rrows, trows):
+    """The cells of the two scans and what P5, P6, B4 and B5 conclude from them."""
+    A, R = scan_cells(brows, "lattice.b"), scan_cells(rrows, "piston.p")
     bs, ps = sorted({b for b, _ in A}), sorted({p for _, p in A})
     rps, rcs = sorted({p for p, _ in R}), sorted({r for _, r in R})
-    alpha_min = float(next(iter(A.values()))["alphas"][0])
-    spec = specs.spec_dict(brows[0][0].spec)
-    L, Rc0 = spec["lattice"]["L"], spec["arching"]["R_c"]
-    b0 = min(bs, key=lambda b: abs(b - 0.75))
-    p0 = max(ps)
+    spec, tspec = specs.spec_dict(brows[0][0].spec), specs.spec_dict(trows[0][0].spec)
+    m = dict(A=A, R=R, bs=bs, ps=ps, rps=rps, rcs=rcs, alpha_min=float(next(iter(A.values()))["alphas"][0]),
+             L=spec["lattice"]["L"], Rc0=spec["arching"]["R_c"], b0=min(bs, key=lambda b: abs(b - 0.75)), p0=max(ps),
+             traces=[(float(value_of(point, "piston.alpha")), s["phase"], d["traces/t"][0], d["traces/F"][0])
+                     for point, s, d in trows], trace_b=tspec["lattice"]["b"], trace_p=tspec["piston"]["p"])
+    b0, p0 = m["b0"], m["p0"]
     # P5: alpha_c falls with b at every p; the smallest b slips
     by_b = {p: [alpha_c_of(A[(b, p)]) for b in bs] for p in ps}
     ok_b = {p: monotone(by_b[p], -1) and by_b[p][0][0] > by_b[p][-1][0] for p in ps}
-    slope_b = slope_of(bs, [A[(b, p0)] for b in bs])
-    word = "holds" if all(ok_b.values()) else ("holds only where p = " + ", ".join(f"{p:g}" for p in ps if ok_b[p])
-                                               if any(ok_b.values()) else "contradicted")
+    m["P5"] = dict(slope=slope_of(bs, [A[(b, p0)] for b in bs]), word="holds" if all(ok_b.values()) else (
+        "holds only where p = " + ", ".join(f"{p:g}" for p in ps if ok_b[p]) if any(ok_b.values()) else "contradicted"))
+    # P6: the critical curves alpha_c(p) and alpha_c(R_c) at fixed b
+    two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
+           for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))]
+    # a cell whose pi never crosses p/(1+p) on the grid has its alpha_c outside the measured range
+    # (beyond alpha = 1, or below alpha_min): not a failure of the statement, which is about the curves
+    every = [alpha_c_of(A[(b0, p)])[0] for p in ps] + [alpha_c_of(R[(p, r)])[0] for p in rps for r in rcs]
+    unknown, outside = [v for v in every if np.isnan(v)], [v for v in every if np.isinf(v)]
+    beyond = (f"; at {len(outside)} of {len(every)} cells α_c lies outside the measured α range (the cell slips at "
+              "every α ≤ 1 or sticks at every α of the grid): not a failure, the curve is beyond the scan" if outside else "")
+    if not unknown and all(two):
+        word = "holds" + (f" (within the measured α range{beyond})" if outside else "")
+    elif not unknown:
+        word = f"holds only where the two estimators of α_c agree ({sum(two)} of {len(two)} cells with a crossing){beyond}"
+    else:
+        word = f"undecided: {len(unknown)} cells without an α_c for another reason{beyond}"
+    m["P6"] = dict(word=word, agree=sum(two), of=len(two), value=alpha_c_of(A[(b0, p0)]))
+    # B4: alpha_c rises with p
+    ok_p = {b: monotone([alpha_c_of(A[(b, p)]) for p in ps], +1) for b in bs}
+    m["B4"] = dict(slope=slope_of(ps, [A[(b0, p)] for p in ps]), word="holds" if all(ok_p.values()) else
+                   "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b]))
+    # B5: alpha_c rises with R_c, and a critical point at every R_c?
+    ok_r = {p: monotone([alpha_c_of(R[(p, r)]) for r in rcs], +1) for p in rps}
+    m["B5"] = dict(slopes={p: slope_of(rcs, [R[(p, r)] for r in rcs]) for p in rps}, word="holds" if all(ok_r.values())
+                   else "holds only where p = " + ", ".join(f"{p:g}" for p in rps if ok_r[p]))
+    return m
+
+
+def draw_phases(plt, m):
+    """{figure name: figure} of P5, P6, B4 and B5."""
+    A, R, bs, ps, rps, rcs, alpha_min, b0 = (m[k] for k in ("A", "R", "bs", "ps", "rps", "rcs", "alpha_min", "b0"))
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     draw_alpha_c(ax, bs, [(f"p = {p:g}", [A[(b, p)] for b in bs]) for p in ps], alpha_min, "$b = H / 2L$")
-    ax.set_title(f"L = {L:g}, R_c = {Rc0:g}", fontsize=9)
-    for point, s, d in trows:
-        t, F = d["traces/t"], d["traces/F"]
-        ax2.plot(t[0], F[0], lw=0.7, label=f"α = {value_of(point, 'piston.alpha'):g}: {s['phase']}")
+    ax.set_title(f"L = {m['L']:g}, R_c = {m['Rc0']:g}", fontsize=9)
+    for alpha, phase, t, F in m["traces"]:
+        ax2.plot(t, F, lw=0.7, label=f"α = {alpha:g}: {phase}")
     ax2.set_xlabel("$t$ ($dt$)")
     ax2.set_ylabel("$F$ ($dF$)")
     ax2.set_yscale("symlog", linthresh=10)
     ax2.legend(fontsize=7)
-    tspec = specs.spec_dict(trows[0][0].spec)
-    ax2.set_title(f"F(t), b = {tspec['lattice']['b']:g}, p = {tspec['piston']['p']:g}", fontsize=9)
-    figure = report.save(fig, "P5_phases_b")
+    ax2.set_title(f"F(t), b = {m['trace_b']:g}, p = {m['trace_p']:g}", fontsize=9)
+    figures = {"P5_phases_b": fig}
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    draw_alpha_c(ax, ps, [(f"b = {b0:g}", [A[(b0, p)] for p in ps])], alpha_min, "$p$")
+    draw_alpha_c(ax2, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
+    ax.set_title(f"b = {b0:g}, R_c = {m['Rc0']:g}", fontsize=9)
+    ax2.set_title(f"b = {b0:g}", fontsize=9)
+    figures["P6_critical_curves"] = fig
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    draw_alpha_c(ax, ps, [(f"b = {b:g}", [A[(b, p)] for p in ps]) for b in bs], alpha_min, "$p$")
+    figures["B4_alpha_c_p"] = fig
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    draw_alpha_c(ax, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
+    for p in rps:
+        slope = m["B5"]["slopes"][p][0]
+        pts = [(r, *alpha_c_of(R[(p, r)])[:2]) for r in rcs if np.isfinite(alpha_c_of(R[(p, r)])[0])]
+        if len(pts) >= 3 and np.isfinite(slope):
+            x, y, e = (np.array(v) for v in zip(*pts))
+            w = 1 / e ** 2
+            ax.plot(x, np.sum(w * (y - slope * x)) / w.sum() + slope * x, ":", color="0.4", lw=0.8)
+    figures["B5_alpha_c_Rc"] = fig
+    return figures
+
+
+def write_phases(m, figures):
+    """The Claims P5, P6, B4 and B5."""
+    A, R, bs, ps, rps, rcs, alpha_min, b0, p0 = (m[k] for k in ("A", "R", "bs", "ps", "rps", "rcs", "alpha_min", "b0", "p0"))
+    L, Rc0 = m["L"], m["Rc0"]
     cells = [[f"{b:g}"] + [phase_cell(alpha_c_of(A[(b, p)]), alpha_min) for p in ps] for b in bs]
-    report.add(Claim(
+    rcells = [[f"{r:g}"] + [phase_cell(alpha_c_of(R[(p, r)]), alpha_min) for p in rps] for r in rcs]
+    slopes = m["B5"]["slopes"]
+    return [Claim(
         "P5", "For small aspect ratio b or small jamming ability α of the walls the piston keeps slipping "
         "(F keeps returning to zero); for large b and α it sticks (F grows).",
         "§3 (Stick-slip motion), paragraph on the two phases", "Slipping for small b or α, sticking for large",
-        f"dα_c/db at p = {p0:g}", *slope_b, None, word, ["scan_b_p", "traces"], figure,
+        f"dα_c/db at p = {p0:g}", *m["P5"]["slope"], None, m["P5"]["word"], ["scan_b_p", "traces"], figures["P5_phases_b"],
         f"Left: the critical jamming ability α_c against b at each p ({PHASE_NOTE}) Right: one run's F(t) at "
         "α below and above α_c (symmetric-log axis): F returns to 0 again and again in the slipping phase and "
         "grows in the sticking one.",
@@ -205,80 +268,36 @@ def claim_phases(report, brows, rrows, trows):
         f"slips at every α: checked at each p (no rise beyond {SIGMAS:g} total errors; systematic error of α_c: "
         "the difference between its two estimators). The decisive value is the slope of α_c against b at "
         f"p = {p0:g} (weighted line; systematic: the same slope of the drift's zeros).\n\n"
-        + table(["b"] + [f"p = {p:g}" for p in ps], cells)))
-    # P6: the critical curves alpha_c(p) and alpha_c(R_c) at fixed b
-    two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
-           for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))]
-    # a cell whose pi never crosses p/(1+p) on the grid has its alpha_c outside the measured range
-    # (beyond alpha = 1, or below alpha_min): not a failure of the statement, which is about the curves
-    cells_p = {p: alpha_c_of(A[(b0, p)])[0] for p in ps}
-    cells_r = {(p, r): alpha_c_of(R[(p, r)])[0] for p in rps for r in rcs}
-    every = list(cells_p.values()) + list(cells_r.values())
-    unknown = [v for v in every if np.isnan(v)]
-    outside = [k for k, v in list(cells_p.items()) + list(cells_r.items()) if np.isinf(v)]
-    beyond = (f"; at {len(outside)} of {len(every)} cells α_c lies outside the measured α range (the cell slips at "
-              "every α ≤ 1 or sticks at every α of the grid): not a failure, the curve is beyond the scan" if outside else "")
-    if not unknown and all(two):
-        word = "holds" + (f" (within the measured α range{beyond})" if outside else "")
-    elif not unknown:
-        word = (f"holds only where the two estimators of α_c agree ({sum(two)} of {len(two)} cells with a "
-                f"crossing){beyond}")
-    else:
-        word = f"undecided: {len(unknown)} cells without an α_c for another reason{beyond}"
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    draw_alpha_c(ax, ps, [(f"b = {b0:g}", [A[(b0, p)] for p in ps])], alpha_min, "$p$")
-    draw_alpha_c(ax2, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
-    ax.set_title(f"b = {b0:g}, R_c = {Rc0:g}", fontsize=9)
-    ax2.set_title(f"b = {b0:g}", fontsize=9)
-    figure = report.save(fig, "P6_critical_curves")
-    c0 = A[(b0, p0)]
-    rcells = [[f"{r:g}"] + [phase_cell(alpha_c_of(R[(p, r)]), alpha_min) for p in rps] for r in rcs]
-    report.add(Claim(
+        + table(["b"] + [f"p = {p:g}" for p in ps], cells)), Claim(
         "P6", "At fixed b, critical curves α_c(p) and α_c(R_c) separate the slipping phase from the sticking one.",
         "§3 (Stick-slip motion), paragraph on the two phases", "Critical curves α_c(p), α_c(R_c) at fixed b",
-        f"α_c at b = {b0:g}, p = {p0:g}, R_c = {Rc0:g}", *alpha_c_of(c0), None, word, ["scan_b_p", "scan_rc"], figure,
+        f"α_c at b = {b0:g}, p = {p0:g}, R_c = {Rc0:g}", *m["P6"]["value"], None, m["P6"]["word"],
+        ["scan_b_p", "scan_rc"], figures["P6_critical_curves"],
         f"The critical curves at b = {b0:g}: α_c against p (left) and against R_c at three p (right). {PHASE_NOTE}",
         f"Campaigns `scan_b_p` and `scan_rc` (L = {L:g}). A critical curve exists where π crosses p/(1+p) inside "
         f"α ≤ 1; that it separates the phases is checked by the second estimator, the zero of the drift of F in the "
-        f"dynamics: the two agree within {SIGMAS:g} total errors at {sum(two)} of {len(two)} cells. The decisive "
-        "value is α_c of the shipped cell from π (systematic error: the distance to the drift's zero).\n\n"
-        f"α_c against R_c (b = {b0:g}):\n\n" + table(["R_c"] + [f"p = {p:g}" for p in rps], rcells)))
-    # B4: alpha_c rises with p
-    ok_p = {b: monotone([alpha_c_of(A[(b, p)]) for p in ps], +1) for b in bs}
-    slope_p = slope_of(ps, [A[(b0, p)] for p in ps])
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    draw_alpha_c(ax, ps, [(f"b = {b:g}", [A[(b, p)] for p in ps]) for b in bs], alpha_min, "$p$")
-    figure = report.save(fig, "B4_alpha_c_p")
-    report.add(Claim(
+        f"dynamics: the two agree within {SIGMAS:g} total errors at {m['P6']['agree']} of {m['P6']['of']} cells. The "
+        "decisive value is α_c of the shipped cell from π (systematic error: the distance to the drift's zero).\n\n"
+        f"α_c against R_c (b = {b0:g}):\n\n" + table(["R_c"] + [f"p = {p:g}" for p in rps], rcells)), Claim(
         "B4", None, "none: §3 names the curves α_c(p), not their direction", "α_c rises with p",
-        f"dα_c/dp at b = {b0:g}", *slope_p, None,
-        "holds" if all(ok_p.values()) else "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b]),
-        ["scan_b_p"], figure, f"α_c against p at every b. {PHASE_NOTE}",
+        f"dα_c/dp at b = {b0:g}", *m["B4"]["slope"], None, m["B4"]["word"], ["scan_b_p"], figures["B4_alpha_c_p"],
+        f"α_c against p at every b. {PHASE_NOTE}",
         f"α_c non-decreasing in p within {SIGMAS:g} total errors at each b (cells that slip or stick everywhere "
         f"order as ±∞); the decisive value is the slope at b = {b0:g} (systematic: the same slope of the drift's "
-        "zeros)."))
-    # B5: alpha_c rises with R_c, and a critical point at every R_c?
-    ok_r = {p: monotone([alpha_c_of(R[(p, r)]) for r in rcs], +1) for p in rps}
-    slopes = {p: slope_of(rcs, [R[(p, r)] for r in rcs]) for p in rps}
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    draw_alpha_c(ax, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
-    for p in rps:
-        pts = [(r, alpha_c_of(R[(p, r)])[0]) for r in rcs if np.isfinite(alpha_c_of(R[(p, r)])[0])]
-        if len(pts) >= 3 and np.isfinite(slopes[p][0]):
-            x = np.array([r for r, _ in pts])
-            y = np.array([a for _, a in pts])
-            w = np.array([1 / alpha_c_of(R[(p, r)])[1] ** 2 for r in x])
-            c = np.sum(w * (y - slopes[p][0] * x)) / w.sum()
-            ax.plot(x, c + slopes[p][0] * x, ":", color="0.4", lw=0.8)
-    figure = report.save(fig, "B5_alpha_c_Rc")
-    report.add(Claim(
+        "zeros)."), Claim(
         "B5", None, "none: §3 names the curves α_c(R_c), not their direction or extent",
-        "α_c rises with R_c", f"dα_c/dR_c at p = {max(rps):g}, b = {b0:g}", *slopes[max(rps)], None,
-        "holds" if all(ok_r.values()) else "holds only where p = " + ", ".join(f"{p:g}" for p in rps if ok_r[p]),
-        ["scan_rc"], figure, f"α_c against R_c at b = {b0:g} for each p, with the weighted straight lines "
-        f"(dotted) whose slopes are quoted. {PHASE_NOTE}",
+        "α_c rises with R_c", f"dα_c/dR_c at p = {max(rps):g}, b = {b0:g}", *slopes[max(rps)], None, m["B5"]["word"],
+        ["scan_rc"], figures["B5_alpha_c_Rc"], f"α_c against R_c at b = {b0:g} for each p, with the weighted straight "
+        f"lines (dotted) whose slopes are quoted. {PHASE_NOTE}",
         "Slopes (where at least three R_c have a critical point): " + "; ".join(
             f"p = {p:g}: {pm2(*slopes[p])}" for p in rps) + ". Where the cell slips at every α ≤ 1 (P6: "
         + ("; ".join(f"p = {p:g}, R_c = {ranges(rcs, [alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs])}"
                      for p in rps if any(alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs)) or "nowhere")
-        + ") the critical line has left the range α ≤ 1."))
+        + ") the critical line has left the range α ≤ 1.")]
+
+
+def claim_phases(report, brows, rrows, trows):
+    m = measure_phases(brows, rrows, trows)
+    figures = {name: report.save(fig, name) for name, fig in draw_phases(report.plt, m).items()}
+    for claim in write_phases(m, figures):
+        report.add(claim)

@@ -45,8 +45,9 @@ def flat_decades(decades, x, err):
     return best
 
 
-def claim_delta(report, rows):
-    plt = report.plt
+def measure_delta(rows):
+    """P4: the exponent of P(Delta) per L on its flat decades and its limit in L; the fixed windows beside it;
+    Delta P(Delta) of every L over its whole range."""
     Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
     fits = {w: [window_exponent(*jumps(d), *w) for _, _, d in rows] for w in WINDOWS_DELTA}
     limits = {w: extrapolate(Ls, [v for v, _ in fits[w]], [e for _, e in fits[w]]) for w in WINDOWS_DELTA}
@@ -61,8 +62,8 @@ def claim_delta(report, rows):
                               f"L beyond {Ls[-1]:g}, and a flat range that holds its place")
     steps = [fits[w][-1][0] - fits[w][-2][0] if len(Ls) > 1 else np.nan for w in WINDOWS_DELTA]
     one_law = [abs(a[0] - b[0]) <= SIGMAS * math.hypot(a[1], b[1]) for a, b in zip(fits[main], fits[other])]
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for (point, s, d), L, f in zip(rows, Ls, flat):
+    curves = []
+    for _, _, d in rows:
         delta = jumps(d)[0]
         delta = delta[delta > 0]
         edges = np.logspace(np.floor(np.log10(delta.min())), np.ceil(np.log10(delta.max())),
@@ -70,7 +71,25 @@ def claim_delta(report, rows):
         counts = np.histogram(delta, edges)[0]
         centre = np.sqrt(edges[:-1] * edges[1:])
         compensated = centre * counts / (delta.size * np.diff(edges))  # Delta P(Delta): flat for 1/Delta
-        line = ax.plot(centre[counts > 0], compensated[counts > 0], "o-", ms=2.5, lw=0.6, label=f"L = {L:g}")[0]
+        curves.append((centre[counts > 0], compensated[counts > 0]))
+    cells, local = [], []
+    for (point, s, d), L, a, b, f in zip(rows, Ls, fits[main], fits[other], flat):
+        span = (f"{f[2]:.0e}–{f[3]:.0e} ({f[0]} decades, χ²/dof {f[6]:.2g})", pm(f[4], f[5])) if f else ("none", "—")
+        cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), f"{jumps(d)[0].min():.1e}", *span,
+                      pm(*a), pm(*b)])
+        dec, xx, xe = d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"]
+        ok = np.isfinite(xx) & np.isfinite(xe)
+        local.append([f"{L:g}", "; ".join(f"{dec[k]:.0e}: {pm(xx[k], xe[k])}" for k in range(xx.size) if ok[k])])
+    return dict(Ls=Ls, fits=fits, limits=limits, flat=flat, have=have, limit=(e_inf, stat, syst), word=word,
+                steps=steps, one_law=one_law, curves=curves, cells=cells, local=local)
+
+
+def draw_delta(plt, m):
+    Ls, fits, limits, flat, have = m["Ls"], m["fits"], m["limits"], m["flat"], m["have"]
+    e_inf, stat, syst = m["limit"]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for (centre, compensated), L, f in zip(m["curves"], Ls, flat):
+        line = ax.plot(centre, compensated, "o-", ms=2.5, lw=0.6, label=f"L = {L:g}")[0]
         if f is not None:
             ax.axvspan(f[2], f[3], color=line.get_color(), alpha=0.08, zorder=0)
     for lo, hi in WINDOWS_DELTA[:1]:
@@ -94,16 +113,15 @@ def claim_delta(report, rows):
     ax2.set_xlabel("1 / L")
     ax2.set_ylabel(r"exponent of $P(\Delta)$")
     ax2.legend(fontsize=7)
-    figure = report.save(fig, "P4_P_delta")
-    cells, local = [], []
-    for (point, s, d), L, a, b, f in zip(rows, Ls, fits[main], fits[other], flat):
-        span = (f"{f[2]:.0e}–{f[3]:.0e} ({f[0]} decades, χ²/dof {f[6]:.2g})", pm(f[4], f[5])) if f else ("none", "—")
-        cells.append([f"{L:g}", int(s["n_silos"]), int(s["n_rearrangements"]), f"{jumps(d)[0].min():.1e}", *span,
-                      pm(*a), pm(*b)])
-        dec, xx, xe = d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"]
-        ok = np.isfinite(xx) & np.isfinite(xe)
-        local.append([f"{L:g}", "; ".join(f"{dec[k]:.0e}: {pm(xx[k], xe[k])}" for k in range(xx.size) if ok[k])])
-    report.add(Claim(
+    return fig
+
+
+def write_delta(m, figure):
+    Ls, limits, steps, one_law, cells, local, word = (m[k] for k in ("Ls", "limits", "steps", "one_law", "cells",
+                                                                    "local", "word"))
+    e_inf, stat, syst = m["limit"]
+    main, other = WINDOWS_DELTA
+    return Claim(
         "P4", "The relative jumps Δ of W at the rearrangements are distributed as P(Δ) ~ 1/Δ: large rearrangements "
         "are as likely as small ones (per decade).", "§2 (The SAM), paragraph on perturbing R_c",
         "P(Δ) ~ 1/Δ", "exponent of P(Δ) on each L's flat decades, L → ∞", e_inf, stat, syst, 1.0, word,
@@ -125,15 +143,20 @@ def claim_delta(report, rows):
         "exponent per decade is in the appendix.\n\n"
         + table(["L", "silos", "rearrangements", "smallest Δ", "flat decades", "exponent there",
                  f"on [{main[0]:g}, {main[1]:g})", f"on [{other[0]:g}, {other[1]:g})"], cells),
-        "#### P4: the local exponent of P(Δ) per decade (decade from)\n\n" + table(["L", "local exponents"], local)))
+        "#### P4: the local exponent of P(Δ) per decade (decade from)\n\n" + table(["L", "local exponents"], local))
 
 
-def claim_sometimes(report, rows):
+def claim_delta(report, rows):
+    m = measure_delta(rows)
+    report.add(write_delta(m, report.save(draw_delta(report.plt, m), "P4_P_delta")))
+
+
+def measure_sometimes(rows):
     """P11: a very small change of R_c sometimes rearranges the network and sometimes does not (§2)."""
     Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
     states, cells = {}, []
     for (point, s, d), L in zip(rows, Ls):
-        prob, err, edges = d["perturb/probability"], d["perturb/probability_err"], d["perturb/decade_edges"]
+        prob, err = d["perturb/probability"], d["perturb/probability_err"]
         inside = (prob - SIGMAS * err > 0) & (prob + SIGMAS * err < 1)
         small = prob <= SINGLE  # P3's "very small changes": decades where at most SINGLE of them rearrange
         k = int(np.flatnonzero(small & inside)[0]) if (small & inside).any() else 0
@@ -143,9 +166,13 @@ def claim_sometimes(report, rows):
     good = [L for L in Ls if states[L][2]]
     word = ("holds" if len(good) == len(Ls) else
             f"holds only where L = {', '.join(f'{L:g}' for L in good)}" if good else "contradicted")
-    edges = rows[-1][2]["perturb/decade_edges"]
+    return dict(states=states, cells=cells, word=word, big=big, edges=rows[-1][2]["perturb/decade_edges"])
+
+
+def write_sometimes(m):
+    states, cells, word, big, edges = (m[k] for k in ("states", "cells", "word", "big", "edges"))
     k = states[big][3]
-    report.add(Claim(
+    return Claim(
         "P11", "A very small change of R_c sometimes rearranges the stress-path network and sometimes does not.",
         "§2 (The SAM), paragraph on perturbing R_c", "A very small change sometimes rearranges, sometimes not",
         f"P(rearrangement) for dR_c in [{edges[k]:.0e}, {edges[k + 1]:.0e}), L = {big:g}", states[big][0], states[big][1],
@@ -156,7 +183,11 @@ def claim_sometimes(report, rows):
         f"errors over groups of silos). \"Sometimes ... sometimes not\" holds in a decade where it lies strictly "
         f"between 0 and 1 by {SIGMAS:g} σ (✓); the statement is about very small changes, read as in P3: the decades "
         f"where at most {100 * SINGLE:g} % of the perturbations rearrange. It holds at an L where such a decade has "
-        "a ✓; the decisive value is the smallest such decade at the largest L.\n\n" + table(["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], cells)))
+        "a ✓; the decisive value is the smallest such decade at the largest L.\n\n" + table(["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], cells))
+
+
+def claim_sometimes(report, rows):
+    report.add(write_sometimes(measure_sometimes(rows)))
 
 
 def small_changes(d, share):
@@ -184,8 +215,8 @@ def correlation(d, mask):
     return rho, rho_err, full, float(jackknife_groups(slope, group[moved], full)), dRc.size
 
 
-def claim_perturb(report, rows):
-    plt = report.plt
+def measure_perturb(rows):
+    """P3: per L, the rank correlation of Delta and dR_c over the very small changes that rearrange."""
     Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
     per_L, cells, decades = [], [], []
     for (point, s, d), L in zip(rows, Ls):
@@ -202,7 +233,7 @@ def claim_perturb(report, rows):
         cells.append([f"{L:g}", int(s["perturb_n"]), span, n, pm2(rho, rho_err, syst), pm(rho2, rho2_err),
                       pm(slope, slope_err),
                       ", ".join(f"{v:.2g}" for v in ks if np.isfinite(v)) or "—", state])
-        pr, pe, edges = d["perturb/probability"], d["perturb/probability_err"], d["perturb/decade_edges"]
+        pr, pe = d["perturb/probability"], d["perturb/probability_err"]
         decades.append([f"{L:g}"] + [pm(a, b) for a, b in zip(pr, pe)])
     states = [t[7] for t in per_L]
     if all(s == "holds" for s in states):
@@ -215,9 +246,14 @@ def claim_perturb(report, rows):
         word = "undecided: no correlation at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds") + \
             "; ρ's size cannot be told from 0.1 at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "undecided") + \
             " (more silos there would decide)"
-    last = per_L[-1]
+    return dict(Ls=Ls, per_L=per_L, cells=cells, decades=decades, word=word, data=[d for _, _, d in rows],
+                per_silo=[int(s["perturb_n"] / s["n_silos"]) for _, s, _ in rows])
+
+
+def draw_perturb(plt, m):
+    last = m["per_L"][-1]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for (point, s, d), L in zip(rows, Ls):
+    for d, L in zip(m["data"], m["Ls"]):
         edges = d["perturb/decade_edges"]
         mids = np.sqrt(edges[:-1] * edges[1:])
         ok = d["perturb/n_rearranged"] > 0
@@ -252,8 +288,13 @@ def claim_perturb(report, rows):
     ax2.set_ylabel(r"$\Delta$ given a rearrangement")
     ax2.set_title(f"L = {last[0]:g}: ρ = {pm2(*last[1:4])}", fontsize=9)
     ax2.legend(fontsize=6)
-    figure = report.save(fig, "P3_delta_vs_dRc")
-    report.add(Claim(
+    return fig
+
+
+def write_perturb(m, figure):
+    Ls, last, cells, decades, word = m["Ls"], m["per_L"][-1], m["cells"], m["decades"], m["word"]
+    edges = m["data"][0]["perturb/decade_edges"]
+    return Claim(
         "P3", "A very small change of R_c sometimes rearranges the stress paths and sometimes does not; when it "
         "does, the relative jump Δ of W can be small or large whatever the size of the change: Δ is not correlated "
         "with it.", "§2 (The SAM), paragraph on perturbing R_c",
@@ -264,7 +305,7 @@ def claim_perturb(report, rows):
         "perturbation (blue: the 'very small' decades the verdict uses), with the median and quartiles per decade; "
         "no correlation means a flat median.",
         "The perturbation experiment (campaign `sweep_L`: " + ", ".join(
-            f"{int(s['perturb_n'] / s['n_silos'])}" for _, s, _ in rows) + " perturbations per silo at L = "
+            f"{n}" for n in m["per_silo"]) + " perturbations per silo at L = "
         + ", ".join(f"{L:g}" for L in Ls) + "; δR_c log-uniform on [1e-8, 1e-2], R_c uniform on [0.3, 0.6]): Δ is read exactly "
         f"off each silo's W(R_c). 'Very small' changes are the decades of δR_c where at most {100 * SINGLE:g} % "
         "of the perturbations rearrange (fewer than one breakpoint crossed on average). On them: Spearman's ρ of δR_c "
@@ -278,5 +319,9 @@ def claim_perturb(report, rows):
                  f"ρ with the {100 * SINGLE / 3:.3g} % cut", "slope of log Δ on log δR_c", "KS p between decades",
                  "verdict"], cells),
         "#### P3: probability of a rearrangement per decade of δR_c\n\n" + table(
-            ["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(rows[0][2]["perturb/decade_edges"][:-1],
-                                                            rows[0][2]["perturb/decade_edges"][1:])], decades)))
+            ["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], decades))
+
+
+def claim_perturb(report, rows):
+    m = measure_perturb(rows)
+    report.add(write_perturb(m, report.save(draw_perturb(report.plt, m), "P3_delta_vs_dRc")))
