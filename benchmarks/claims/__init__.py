@@ -1,7 +1,10 @@
 """The claims report (benchmarks/paper_claims.py runs it), as a package: one module per group of
 statements that share measurements -- `silo` (P1, P2, P10, B1-B3, B6), `sweep` (P3, P4, P11), `phases`
 (P5, P6, P12, B4, B5), `critical` (P7-P9, P13) -- with `common` (rules, campaigns, numbers, the Claim
-and Report records) and `write` (the report's files). STATEMENTS is the registry: the report's
+and Report records) and `write` (the report's files). In each group module a statement is measured,
+drawn and written apart: `measure_*` returns its numbers (a dict), `draw_*` its figure from those numbers
+alone, `write_*` its Claim (text, tables, verdict) from them and the figure's name; `claim_*` chains the
+three. STATEMENTS is the registry: the report's
 statements in their order, each with where the paper makes it (or "none: ..." for a check beyond the
 paper), the campaigns that measure it and its figure; the report checks that it made exactly these,
 and the tests take their ids and figure names from it."""

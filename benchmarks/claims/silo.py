@@ -12,8 +12,9 @@ from sam_cli.limits import SIGMAS, total
 from benchmarks.claims.common import BAND, Claim, asymptotic_verdict, extrapolate, grid_of, local_text, pm, pm2, ranges, scaling_by, table, value_of
 
 
-def claim_relstd(report, rows, plan, qrows, qplan):
-    plt = report.plt
+def measure_relstd(rows, plan, qrows, qplan):
+    """P1: std(W)/<W> at every point, against the experiments' band at the largest L, its scaling in L, and
+    the baseline without arching at saturation."""
     Rcs, Ls = grid_of(rows, "arching.R_c"), grid_of(rows, "lattice.L")
     at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): (s, d) for p, s, d in rows}
     arching = [r for r in Rcs if r < 1]
@@ -32,35 +33,6 @@ def claim_relstd(report, rows, plan, qrows, qplan):
             "contradicted" if not any(reaches.values()) else
             f"undecided: the spread passes 20 % but never lies in {100 * BAND[0]:g}–{100 * BAND[1]:g} % at L = {big:g}")
     ref = min(arching, key=lambda r: abs(r - 0.5))
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    ax.axhspan(*BAND, color="0.88", label=f"experiments, {100 * BAND[0]:g}–{100 * BAND[1]:g} %")
-    ax.axhline(0.2, color="0.5", ls="--", lw=0.8, label="the paper's 20 %")
-    for r in Rcs:
-        ax.errorbar(Ls, [rel[(r, L)][0] for L in Ls], yerr=[rel[(r, L)][1] for L in Ls], fmt="o-" if r < 1 else "s-k",
-                    ms=3, capsize=2, label=f"R_c = {r:g}" + (" (no arching)" if r >= 1 else ""))
-    q = [rel[(Rcs[-1], L)][0] for L in Ls] if Rcs[-1] >= 1 else None
-    if q:
-        ax.plot(Ls, q[0] * (np.array(Ls) / Ls[0]) ** -1.0, ":", color="k", lw=0.8, label=r"$\propto 1/L$ (guide)")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xticks(Ls, [f"{L:g}" for L in Ls])
-    ax.minorticks_off()
-    ax.set_xlabel("$L$ (b = 5)")
-    ax.set_ylabel(r"std$(W)$ / $\langle W \rangle$")
-    ax.legend(fontsize=6, ncol=2)
-    lo_hi = []
-    for r in sorted({arching[0], ref, Rcs[-1]}):
-        s, d = at[(r, big)]
-        edges, counts = d["hist/W/edges"], d["hist/W/counts"]
-        nz = np.nonzero(counts)[0]
-        lo_hi += [edges[nz[0]], edges[nz[-1] + 1]]
-        ax2.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {s['W_relstd']:.3f}")
-    ax2.set_xlim(min(lo_hi), max(lo_hi))
-    ax2.set_xlabel(r"$W / \langle W \rangle$")
-    ax2.set_ylabel("$P(W)$")
-    ax2.set_title(f"L = {big:g}", fontsize=9)
-    ax2.legend(fontsize=7)
-    figure = report.save(fig, "P1_relstd")
     limit_rows = [[f"{r:g}", pm(rel[(r, big)][0], rel[(r, big)][1]), f"{drift[r]:.2g}",
                    local_text(scaled[r]), pm2(*scaled[r][3:6]), "in the band" if inside.get(r) else
                    ("outside" if r < 1 else "no arching")] for r in Rcs]
@@ -90,7 +62,47 @@ def claim_relstd(report, rows, plan, qrows, qplan):
         + table(["R_c", f"value at L = {big:g}", "syst", "local e of std/mean vs L (at L)", "e_∞ ± stat ± syst",
                  f"{100 * BAND[0]:g}–{100 * BAND[1]:g} %"], limit_rows))
     cells = [[f"{r:g}"] + [pm(*rel[(r, L)]) for L in Ls] for r in Rcs]
-    report.add(Claim(
+    return dict(at=at, Rcs=Rcs, Ls=Ls, arching=arching, big=big, ref=ref, rel=rel, drift=drift, word=word,
+                details=details, cells=cells)
+
+
+def draw_relstd(plt, m):
+    at, Rcs, Ls, arching, big, ref, rel = (m[k] for k in ("at", "Rcs", "Ls", "arching", "big", "ref", "rel"))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    ax.axhspan(*BAND, color="0.88", label=f"experiments, {100 * BAND[0]:g}–{100 * BAND[1]:g} %")
+    ax.axhline(0.2, color="0.5", ls="--", lw=0.8, label="the paper's 20 %")
+    for r in Rcs:
+        ax.errorbar(Ls, [rel[(r, L)][0] for L in Ls], yerr=[rel[(r, L)][1] for L in Ls], fmt="o-" if r < 1 else "s-k",
+                    ms=3, capsize=2, label=f"R_c = {r:g}" + (" (no arching)" if r >= 1 else ""))
+    q = [rel[(Rcs[-1], L)][0] for L in Ls] if Rcs[-1] >= 1 else None
+    if q:
+        ax.plot(Ls, q[0] * (np.array(Ls) / Ls[0]) ** -1.0, ":", color="k", lw=0.8, label=r"$\propto 1/L$ (guide)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xticks(Ls, [f"{L:g}" for L in Ls])
+    ax.minorticks_off()
+    ax.set_xlabel("$L$ (b = 5)")
+    ax.set_ylabel(r"std$(W)$ / $\langle W \rangle$")
+    ax.legend(fontsize=6, ncol=2)
+    lo_hi = []
+    for r in sorted({arching[0], ref, Rcs[-1]}):
+        s, d = at[(r, big)]
+        edges, counts = d["hist/W/edges"], d["hist/W/counts"]
+        nz = np.nonzero(counts)[0]
+        lo_hi += [edges[nz[0]], edges[nz[-1] + 1]]
+        ax2.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {s['W_relstd']:.3f}")
+    ax2.set_xlim(min(lo_hi), max(lo_hi))
+    ax2.set_xlabel(r"$W / \langle W \rangle$")
+    ax2.set_ylabel("$P(W)$")
+    ax2.set_title(f"L = {big:g}", fontsize=9)
+    ax2.legend(fontsize=7)
+    return fig
+
+
+def write_relstd(m, figure):
+    Rcs, Ls, big, ref, rel, drift, word, details, cells = (m[k] for k in ("Rcs", "Ls", "big", "ref", "rel", "drift",
+                                                                         "word", "details", "cells"))
+    return Claim(
         "P1", "Over an ensemble of silos filled alike, the relative spread std(W)/<W> of the apparent weight "
         "can be as large as about 20 %, the size seen in experiments (which the introduction puts at 10–25 %). "
         "Read here as: somewhere in the arching regime the spread lies in the experiments' range and reaches "
@@ -100,8 +112,14 @@ def claim_relstd(report, rows, plan, qrows, qplan):
         rel[(ref, big)][0], rel[(ref, big)][1], drift[ref], None, word, ["silo_rc_L"], figure,
         f"Left: std(W)/<W> against L at each R_c (b = 5), the experiments' band and the paper's 20 %; R_c = 1 "
         f"(black) has no arching; dotted: a 1/L guide. Right: P(W) at L = {big:g} for three R_c.", details,
-        "#### P1: std(W)/<W> at every point\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells)))
-    return at, Rcs, Ls
+        "#### P1: std(W)/<W> at every point\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells))
+
+
+def claim_relstd(report, rows, plan, qrows, qplan):
+    """P1; returns the silo points {(R_c, L): (summary, data)}, the R_c and the L for the other silo statements."""
+    m = measure_relstd(rows, plan, qrows, qplan)
+    report.add(write_relstd(m, report.save(draw_relstd(report.plt, m), "P1_relstd")))
+    return m["at"], m["Rcs"], m["Ls"]
 
 
 def crossover(Rcs, R):
@@ -118,12 +136,13 @@ def crossover(Rcs, R):
     return Rcs[k], step / 3
 
 
-def claim_tail(report, at, Rcs, Ls):
-    plt = report.plt
+def measure_tail(at, Rcs, Ls, n_boot):
+    """P2: the tail of P(w(i,H)) at every point (likelihood ratios; the bootstrap goodness of fit where the
+    power law is favoured), its exponent's limit in L where it is plausible, and the crossover R_c*(L)."""
     tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
     for i, (k, (_, d)) in enumerate(sorted(at.items())):  # the bootstrap where the power law is favoured (elsewhere moot)
         if tails[k]["status"] == "ok" and tails[k]["lr_normalised"] > SIGMAS:
-            tails[k] = compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=report.tail_bootstrap,
+            tails[k] = compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=n_boot,
                                      seed=i)
     # favoured over an exponential, and plausible in itself (the bootstrap goodness of fit)
     power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS and t["plausible"] for k, t in tails.items()}
@@ -166,9 +185,42 @@ def claim_tail(report, at, Rcs, Ls):
         + (pm2(*move[:3]) if np.isfinite(move[0]) else "none (the sequence has not converged)") + ". ")
     if best is not None:
         word += f"; a crossover that moves with L (R_c* = {star[Ls[0]][0]:.2f} at L = {Ls[0]:g}, {star[big][0]:.2f} at L = {big:g})"
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     # drawn: the R_c of the verdict, or where none has a plausible power law the most power-law-like at the largest L
     drawn = best if best is not None else max(arching, key=lambda r: tails[(r, big)]["lr_normalised"])
+    cells = []
+    for (r, L), t in sorted(tails.items()):
+        law = ("power law" if power[(r, L)] else "favoured, not plausible" if t["lr_normalised"] > SIGMAS
+               else "exponential" if t["lr_normalised"] < -SIGMAS
+               else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)")
+        cells.append([f"{r:g}", f"{L:g}", f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—",
+                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['lr_normalised']:+.1f}",
+                      f"{t['lr_lognormal_normalised']:+.1f}", f"{t['gof_p']:.2f}" if np.isfinite(t["gof_p"]) else "—", law])
+    details = (
+        "Tail of v = w(i, H)/<w> (<w>: the mean of the same silo's bottom row) from each point's histogram (10 log "
+        "bins per decade): the window [v_min, v_max] of at least a decade whose power-law fit is closest in KS "
+        "distance (its v_min above the mean), and on it Vuong's normalised likelihood ratios R of that power law "
+        "against an exponential and R_ln against a lognormal, and the power law's own goodness of fit p (the "
+        "Clauset-Shalizi-Newman bootstrap on the binned histogram, v_min chosen again in each synthetic one; "
+        "computed where R > 4, elsewhere the power law is not favoured anyway). "
+        "The power law counts as favoured where R > 4 and it is plausible (p >= 0.1). It is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
+                                                    for L in Ls) + ". The verdict is read at the largest L. "
+        "The decisive value is the tail exponent "
+        f"γ at R_c = {best if best is not None else float('nan'):g} extrapolated in L (γ(L) = γ∞ + c/L over the L where "
+        f"the power law is favoured; χ²/dof {chi2:.2g}): " + ", ".join(f"L = {L:g}: {pm(t['gamma'], t['gamma_err'])}"
+                                                                      for L, t in series)
+        + (f". Where the power law is favoured its deviance per degree of freedom on the binned counts is "
+           f"{min(t['deviance_per_dof'] for _, t in series):.3g}–{max(t['deviance_per_dof'] for _, t in series):.3g} "
+           "(1 for counts drawn from that power law): γ is the slope of the tail over its window. " if series else ". ")
+        + "The limit and its errors follow docs/accuracy.md section 7 (several correction forms; none where the "
+          "sequence has not converged). " + crossover_text)
+    return dict(at=at, Ls=Ls, big=big, tails=tails, best=best, drawn=drawn, series=series, e_inf=e_inf, stat=stat,
+                syst=syst, c=c, word=word, details=details, cells=cells)
+
+
+def draw_tail(plt, m):
+    at, Ls, big, tails, best, drawn, series, e_inf, stat, syst, c = (
+        m[k] for k in ("at", "Ls", "big", "tails", "best", "drawn", "series", "e_inf", "stat", "syst", "c"))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     for L in Ls:
         edges, counts = at[(drawn, L)][1]["hist/w_bottom/edges"], at[(drawn, L)][1]["hist/w_bottom/counts"]
         p = counts / (counts.sum() * np.diff(edges))
@@ -203,34 +255,13 @@ def claim_tail(report, at, Rcs, Ls):
     ax2.set_xlabel("1 / L")
     ax2.set_ylabel("tail exponent γ")
     ax2.legend(fontsize=7)
-    figure = report.save(fig, "P2_tail")
-    cells = []
-    for (r, L), t in sorted(tails.items()):
-        law = ("power law" if power[(r, L)] else "favoured, not plausible" if t["lr_normalised"] > SIGMAS
-               else "exponential" if t["lr_normalised"] < -SIGMAS
-               else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)")
-        cells.append([f"{r:g}", f"{L:g}", f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—",
-                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['lr_normalised']:+.1f}",
-                      f"{t['lr_lognormal_normalised']:+.1f}", f"{t['gof_p']:.2f}" if np.isfinite(t["gof_p"]) else "—", law])
-    details = (
-        "Tail of v = w(i, H)/<w> (<w>: the mean of the same silo's bottom row) from each point's histogram (10 log "
-        "bins per decade): the window [v_min, v_max] of at least a decade whose power-law fit is closest in KS "
-        "distance (its v_min above the mean), and on it Vuong's normalised likelihood ratios R of that power law "
-        "against an exponential and R_ln against a lognormal, and the power law's own goodness of fit p (the "
-        "Clauset-Shalizi-Newman bootstrap on the binned histogram, v_min chosen again in each synthetic one; "
-        "computed where R > 4, elsewhere the power law is not favoured anyway). "
-        "The power law counts as favoured where R > 4 and it is plausible (p >= 0.1). It is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
-                                                    for L in Ls) + ". The verdict is read at the largest L. "
-        "The decisive value is the tail exponent "
-        f"γ at R_c = {best if best is not None else float('nan'):g} extrapolated in L (γ(L) = γ∞ + c/L over the L where "
-        f"the power law is favoured; χ²/dof {chi2:.2g}): " + ", ".join(f"L = {L:g}: {pm(t['gamma'], t['gamma_err'])}"
-                                                                      for L, t in series)
-        + (f". Where the power law is favoured its deviance per degree of freedom on the binned counts is "
-           f"{min(t['deviance_per_dof'] for _, t in series):.3g}–{max(t['deviance_per_dof'] for _, t in series):.3g} "
-           "(1 for counts drawn from that power law): γ is the slope of the tail over its window. " if series else ". ")
-        + "The limit and its errors follow docs/accuracy.md section 7 (several correction forms; none where the "
-          "sequence has not converged). " + crossover_text)
-    report.add(Claim(
+    return fig
+
+
+def write_tail(m, figure):
+    big, best, drawn, e_inf, stat, syst, word, details, cells = (
+        m[k] for k in ("big", "best", "drawn", "e_inf", "stat", "syst", "word", "details", "cells"))
+    return Claim(
         "P2", "The distribution of the local weight on the bottom, P(w(i,H)), has a power-law tail, so very large "
         "local loads occur.", "§2 (The SAM), paragraph on the walls and the p.d.f. of W (its last sentence)",
         "P(w(i,H)) has a power-law tail", (f"tail exponent γ of P(w(i,H)/<w>) at R_c = {best:g}, L → ∞" if best is not None else
@@ -241,7 +272,12 @@ def claim_tail(report, at, Rcs, Ls):
         + ", with the power law fitted on its window; R > "
         f"{SIGMAS:g} favours the power law over an exponential. Right: γ against 1/L and its extrapolation.",
         details, "#### P2: the tail at every point\n\n" + table(
-            ["R_c", "L", "window", "γ", "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells)))
+            ["R_c", "L", "window", "γ", "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells))
+
+
+def claim_tail(report, at, Rcs, Ls):
+    m = measure_tail(at, Rcs, Ls, report.tail_bootstrap)
+    report.add(write_tail(m, report.save(draw_tail(report.plt, m), "P2_tail")))
 
 
 def overshoot(d, s):
@@ -272,12 +308,76 @@ def crossing_length(d, s):
     return float(k - 1 + (level - pairs[k - 1]) / (pairs[k] - pairs[k - 1]) + 0.5 + 1)
 
 
-def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
-    plt = report.plt
+def measure_janssen(at, Rcs, Ls, qrows, qplan, splan):
+    """B1 (saturation), B6 (Janssen's monotone form), B2 (lambda ~ L with arching) and B3 (lambda ~ L^2
+    without)."""
     arching = [r for r in Rcs if r < 1]
     big = Ls[-1]
     ref = min(arching, key=lambda r: abs(r - 0.5))
     peaks = {k: overshoot(d, s) for k, (s, d) in at.items() if k[0] < 1 and np.isfinite(s["lambda"])}
+    m = dict(at=at, Rcs=Rcs, Ls=Ls, arching=arching, big=big, ref=ref, peaks=peaks)
+    m["cells"] = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
+                                f"({depth(at[(r, L)][1]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
+                                f"{100 * peaks[(r, L)][0]:+.2g} %)" if (r, L) in peaks else
+                                pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err']) for L in Ls] for r in Rcs]
+    # B1: saturation, judged with the larger of two definitions of lambda (the Janssen fit, the 1 - 1/e depth)
+    deep = {k: (depth(d) / s["lambda"], depth(d) / crossing_length(d, s)) for k, (s, d) in at.items()
+            if np.isfinite(s["lambda"])}
+    saturated = {k: k in deep and min(deep[k]) >= 3 for k in at}
+    n_sat = sum(saturated[(r, L)] for r in arching for L in Ls)
+    m["B1"] = dict(n_sat=n_sat, deep=deep[(ref, big)], word="holds" if n_sat == len(arching) * len(Ls) else
+                   "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching]) or 'none'}"
+                                                   for L in Ls))
+
+    # B6: Janssen's form rises monotonically to its plateau; an overshoot of the mean profile departs from it
+    def plateau_overshoot(k):
+        s, d = at[k]
+        W = d["silo/profile_mean"]
+        pairs = 0.5 * (W[:-1] + W[1:])
+        tail = pairs[int(0.8 * pairs.size):].mean()  # the plateau as the last fifth of the profile
+        return float(pairs.max() / tail - 1)
+
+    syst6 = {k: abs(plateau_overshoot(k) - v[0]) for k, v in peaks.items()}
+    significant = {k: v[0] - SIGMAS * total(v[2], syst6[k]) > 0 for k, v in peaks.items() if saturated[k]}
+    flat = [k for k, sig in significant.items() if not sig]
+    m["B6"] = dict(syst=syst6[(ref, big)], significant=sum(significant.values()), of=len(significant),
+                   top=max(peaks, key=lambda k: peaks[k][0]),
+                   word="holds" if not any(significant.values()) else "contradicted" if not flat else
+                   "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [(r, L) in flat for r in arching])}"
+                                                   for L in Ls if any((r, L) in flat for r in arching)))
+    # B2: lambda ~ L with arching, by sam scaling; syst adds the (1 - 1/e) crossing's exponent
+    fitted = scaling_by(splan, "lambda", "arching.R_c")
+    cross = {}
+    for r in arching:
+        lam = [crossing_length(at[(r, L)][1], at[(r, L)][0]) for L in Ls]
+        rel = [at[(r, L)][0]["lambda_err"] / at[(r, L)][0]["lambda"] for L in Ls]
+        cross[r] = scale(Ls, lam, [v * e for v, e in zip(lam, rel)])["exponent_asymptotic"]
+    limits = {r: (fitted[r][3], fitted[r][4], math.hypot(np.nan_to_num(fitted[r][5]), np.nan_to_num(cross[r] - fitted[r][3])))
+              for r in arching}
+    verdicts = {r: asymptotic_verdict(list(zip(fitted[r][1], fitted[r][2])), limits[r], 1.0, f"L beyond {big:g}")
+                for r in arching}
+    good = [r for r in arching if verdicts[r].startswith("holds")]
+    m["B2"] = dict(fitted=fitted, limits=limits, word=(
+        verdicts[ref] if len(good) == len(arching) else
+        f"holds only where R_c = {ranges(arching, [r in good for r in arching])} (asymptotically)" if good else "contradicted"),
+        rows=[[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}", f"{cross[r]:.3f}", verdicts[r]]
+              for r in arching])
+    # B3: the pure q-model, lambda ~ L^2, and the exact lambda_L
+    q = sorted(((float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows), key=lambda t: t[0])
+    qfit = scaling_by(qplan, "lambda", None)[0.0]
+    exact = [q_model_screening_length(L) for L, _, _ in q]
+    # the estimator's own exact value: the same Janssen fit of the exact mean profile (docs/model.md section 7.1)
+    own = [fit_janssen(mean_field_profile(int(L), depth(d), False).sum(axis=1))[1] for L, _, d in q]
+    m["B3"] = dict(q=q, qfit=qfit, exact=exact, own=own, ratio=[s["lambda"] / x for (_, s, _), x in zip(q, exact)],
+                   word=asymptotic_verdict(list(zip(qfit[1], qfit[2])), qfit[3:6], 2.0, f"L beyond {q[-1][0]:g}"),
+                   rows=[[f"{L:g}", f"{depth(d):g}", int(s["n_silos"]), pm(s["lambda"], s["lambda_err"]), f"{x:.4g}",
+                          f"{j:.4g}", f"{(s['lambda'] - j) / s['lambda_err']:+.1f}"] for (L, s, d), x, j in zip(q, exact, own)])
+    return m
+
+
+def draw_janssen(plt, m):
+    """{figure name: figure} of B1 (and B6), B2 and B3."""
+    at, Ls, arching, big, ref = (m[k] for k in ("at", "Ls", "arching", "big", "ref"))
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for L in Ls:
         s, d = at[(ref, L)]
@@ -291,76 +391,8 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
     ax.set_ylabel(r"$W(n) / W_{sat}$")
     ax.set_xlim(0, 6)
     ax.legend(fontsize=7)
-    figure = report.save(fig, "B1_janssen")
-    top = max(peaks, key=lambda k: peaks[k][0])
-    cells = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
-                           f"({depth(at[(r, L)][1]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
-                           f"{100 * peaks[(r, L)][0]:+.2g} %)" if (r, L) in peaks else
-                           pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err']) for L in Ls] for r in Rcs]
-    # B1: saturation, judged with the larger of two definitions of lambda (the Janssen fit, the 1 - 1/e depth)
-    deep = {k: (depth(d) / s["lambda"], depth(d) / crossing_length(d, s)) for k, (s, d) in at.items()
-            if np.isfinite(s["lambda"])}
-    saturated = {k: k in deep and min(deep[k]) >= 3 for k in at}
-    n_sat = sum(saturated[(r, L)] for r in arching for L in Ls)
-    word = "holds" if n_sat == len(arching) * len(Ls) else "holds only where " + "; ".join(
-        f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching]) or 'none'}" for L in Ls)
-    h_lam, h_cross = deep[(ref, big)]
-    report.add(Claim(
-        "B1", None, "none: §1 recalls Janssen's effect as the known background",
-        "W(n) of the arching silo saturates", f"depth H/λ of the silo, R_c = {ref:g}, L = {big:g}", h_lam, 0.0,
-        abs(h_lam - h_cross), None, word, ["silo_rc_L"], figure,
-        f"The mean profile W(n)/W_sat of the arching silo (R_c = {ref:g}) against depth n/L for each L, rows n and n+1 "
-        "paired; dashed: the Janssen form with the fitted λ, which rises monotonically to its plateau.",
-        "A silo saturates where it is at least 3 λ deep (W within e^-3 = 5 % of its plateau), λ taken as the larger "
-        "of the Janssen fit's and the depth where the paired profile reaches (1 - 1/e) W_sat (the profile is not "
-        f"exactly Janssen's, B6): {n_sat} of {len(arching) * len(Ls)} arching points. The decisive value is H/λ at "
-        f"R_c = {ref:g}, L = {big:g}, its systematic error the difference between the two definitions of λ.",
-        "#### B1, B2, B6: λ at every point (depth in λ; overshoot)\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells)))
-    # B6: Janssen's form rises monotonically to its plateau; an overshoot of the mean profile departs from it
-    def plateau_overshoot(k):
-        s, d = at[k]
-        W = d["silo/profile_mean"]
-        pairs = 0.5 * (W[:-1] + W[1:])
-        tail = pairs[int(0.8 * pairs.size):].mean()  # the plateau as the last fifth of the profile
-        return float(pairs.max() / tail - 1)
-
-    syst6 = {k: abs(plateau_overshoot(k) - v[0]) for k, v in peaks.items()}
-    significant = {k: v[0] - SIGMAS * total(v[2], syst6[k]) > 0 for k, v in peaks.items() if saturated[k]}
-    flat = [k for k, sig in significant.items() if not sig]
-    word6 = ("holds" if not any(significant.values()) else "contradicted" if not flat else
-             "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [(r, L) in flat for r in arching])}"
-                                              for L in Ls if any((r, L) in flat for r in arching)))
-    value, err = peaks[(ref, big)][0], peaks[(ref, big)][2]
-    report.add(Claim(
-        "B6", None, "none: §1 recalls Janssen's effect as the known background",
-        "W(n) has Janssen's monotone form", f"overshoot of the mean profile over W_sat, R_c = {ref:g}, L = {big:g}",
-        value, err, syst6[(ref, big)], 0.0, word6, ["silo_rc_L"], figure,
-        "As B1: the paired mean profiles and the Janssen form, which has no overshoot.",
-        f"Janssen's form W_sat (1 - exp(-(n+1)/λ)) rises monotonically; the decisive value is the overshoot of the "
-        f"paired mean profile above its plateau, {100 * value:+.3g} % at R_c = {ref:g}, L = {big:g}, from "
-        f"{100 * min(v for v, *_ in peaks.values()):+.2g} % to {100 * peaks[top][0]:+.2g} % over the arching points "
-        f"(largest at R_c = {top[0]:g}, L = {top[1]:g}), at depths of "
-        f"{min(k / L for (_, L), (_, k, _) in peaks.items()):.2g}–{max(k / L for (_, L), (_, k, _) in peaks.items()):.2g} L. "
-        "Its statistical error is that of the paired mean at the peak (rows taken as perfectly correlated: an upper "
-        "bound); its systematic error the change when the plateau is the mean of the profile's last fifth instead "
-        f"of W_sat. Significant (beyond {SIGMAS:g} total errors) at {sum(significant.values())} of {len(significant)} "
-        "saturated arching points. The Janssen form's miss is the systematic error of λ that B2 takes into account.",
-        shown=f"{100 * value:+.3g} %"))
-    # B2: lambda ~ L with arching, by sam scaling; syst adds the (1 - 1/e) crossing's exponent
-    fitted = scaling_by(splan, "lambda", "arching.R_c")
-    cross = {}
-    for r in arching:
-        lam = [crossing_length(at[(r, L)][1], at[(r, L)][0]) for L in Ls]
-        rel = [at[(r, L)][0]["lambda_err"] / at[(r, L)][0]["lambda"] for L in Ls]
-        cross[r] = scale(Ls, lam, [v * e for v, e in zip(lam, rel)])["exponent_asymptotic"]
-    limits = {r: (fitted[r][3], fitted[r][4], math.hypot(np.nan_to_num(fitted[r][5]), np.nan_to_num(cross[r] - fitted[r][3])))
-              for r in arching}
-    verdicts = {r: asymptotic_verdict(list(zip(fitted[r][1], fitted[r][2])), limits[r], 1.0, f"L beyond {big:g}")
-                for r in arching}
-    good = [r for r in arching if verdicts[r].startswith("holds")]
-    word = (verdicts[ref] if len(good) == len(arching) else
-            f"holds only where R_c = {ranges(arching, [r in good for r in arching])} (asymptotically)" if good
-            else "contradicted")
+    figures = {"B1_janssen": fig}
+    fitted, limits = m["B2"]["fitted"], m["B2"]["limits"]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     for r in arching:
         ax.errorbar(Ls, [at[(r, L)][0]["lambda"] for L in Ls], yerr=[at[(r, L)][0]["lambda_err"] for L in Ls],
@@ -382,25 +414,8 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
     ax2.set_xlabel("1 / L (local exponent between consecutive L)")
     ax2.set_ylabel(r"local $e$ of $\lambda \sim L^e$")
     ax2.legend(fontsize=7)
-    figure = report.save(fig, "B2_lambda_arching")
-    rows = [[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}", f"{cross[r]:.3f}", verdicts[r]]
-            for r in arching]
-    report.add(Claim(
-        "B2", None, "none: §1 recalls Janssen's effect as background only", "With arching, λ grows like L",
-        f"e_∞ of λ ~ L^e, R_c = {ref:g}", *limits[ref], 1.0, word, ["silo_rc_L"], figure,
-        "Left: the Janssen length λ against L at several R_c, with L and L² guides. Right: the local exponents "
-        "between consecutive L against 1/L, and (squares at 1/L = 0) the extrapolation e_∞ ± total error.",
-        "`sam scaling` of lambda against lattice.L per R_c (campaign `silo_rc_L`): local exponents, e_∞ of "
-        "e_∞ + c/L, statistical error and chi²/dof of that fit. The systematic error adds in quadrature the "
-        "correction form (c₂/L²) and the definition of λ: the profile is not the Janssen form (B1), so λ is also "
-        "measured as the depth where the paired profile reaches (1 - 1/e) W_sat, and the difference of its e_∞ "
-        "counts.\n\n" + table(["R_c", "local e (at L)", "e_∞ ± stat ± syst", "χ²/dof", "e_∞ of the 1 - 1/e depth",
-                               "verdict"], rows)))
-    # B3: the pure q-model, lambda ~ L^2, and the exact lambda_L
-    q = sorted(((float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows), key=lambda t: t[0])
-    qfit = scaling_by(qplan, "lambda", None)[0.0]
-    word = asymptotic_verdict(list(zip(qfit[1], qfit[2])), qfit[3:6], 2.0, f"L beyond {q[-1][0]:g}")
-    exact = [q_model_screening_length(L) for L, _, _ in q]
+    figures["B2_lambda_arching"] = fig
+    q, qfit, exact = m["B3"]["q"], m["B3"]["qfit"], m["B3"]["exact"]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     qL = np.array([L for L, _, _ in q])
     ax.errorbar(qL, [s["lambda"] for _, s, _ in q], yerr=[s["lambda_err"] for _, s, _ in q], fmt="o", ms=4, capsize=2,
@@ -422,16 +437,57 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
     ax2.set_xlabel("1 / L")
     ax2.set_ylabel(r"local $e$ of $\lambda \sim L^e$")
     ax2.legend(fontsize=7)
-    figure = report.save(fig, "B3_lambda_qmodel")
-    ratio = [s["lambda"] / x for (_, s, _), x in zip(q, exact)]
-    # the estimator's own exact value: the same Janssen fit of the exact mean profile (docs/model.md section 7.1)
-    own = [fit_janssen(mean_field_profile(int(L), depth(d), False).sum(axis=1))[1] for L, _, d in q]
-    rows = [[f"{L:g}", f"{depth(d):g}", int(s["n_silos"]), pm(s["lambda"], s["lambda_err"]), f"{x:.4g}",
-             f"{j:.4g}", f"{(s['lambda'] - j) / s['lambda_err']:+.1f}"] for (L, s, d), x, j in zip(q, exact, own)]
-    report.add(Claim(
+    figures["B3_lambda_qmodel"] = fig
+    return figures
+
+
+def write_janssen(m, figures):
+    """The Claims B1, B6, B2 and B3."""
+    Ls, arching, big, ref, peaks = (m[k] for k in ("Ls", "arching", "big", "ref", "peaks"))
+    h_lam, h_cross = m["B1"]["deep"]
+    value, err = peaks[(ref, big)][0], peaks[(ref, big)][2]
+    top = m["B6"]["top"]
+    qfit, exact, own, ratio = (m["B3"][k] for k in ("qfit", "exact", "own", "ratio"))
+    return [Claim(
+        "B1", None, "none: §1 recalls Janssen's effect as the known background",
+        "W(n) of the arching silo saturates", f"depth H/λ of the silo, R_c = {ref:g}, L = {big:g}", h_lam, 0.0,
+        abs(h_lam - h_cross), None, m["B1"]["word"], ["silo_rc_L"], figures["B1_janssen"],
+        f"The mean profile W(n)/W_sat of the arching silo (R_c = {ref:g}) against depth n/L for each L, rows n and n+1 "
+        "paired; dashed: the Janssen form with the fitted λ, which rises monotonically to its plateau.",
+        "A silo saturates where it is at least 3 λ deep (W within e^-3 = 5 % of its plateau), λ taken as the larger "
+        "of the Janssen fit's and the depth where the paired profile reaches (1 - 1/e) W_sat (the profile is not "
+        f"exactly Janssen's, B6): {m['B1']['n_sat']} of {len(arching) * len(Ls)} arching points. The decisive value is "
+        f"H/λ at R_c = {ref:g}, L = {big:g}, its systematic error the difference between the two definitions of λ.",
+        "#### B1, B2, B6: λ at every point (depth in λ; overshoot)\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls],
+                                                                               m["cells"])), Claim(
+        "B6", None, "none: §1 recalls Janssen's effect as the known background",
+        "W(n) has Janssen's monotone form", f"overshoot of the mean profile over W_sat, R_c = {ref:g}, L = {big:g}",
+        value, err, m["B6"]["syst"], 0.0, m["B6"]["word"], ["silo_rc_L"], figures["B1_janssen"],
+        "As B1: the paired mean profiles and the Janssen form, which has no overshoot.",
+        f"Janssen's form W_sat (1 - exp(-(n+1)/λ)) rises monotonically; the decisive value is the overshoot of the "
+        f"paired mean profile above its plateau, {100 * value:+.3g} % at R_c = {ref:g}, L = {big:g}, from "
+        f"{100 * min(v for v, *_ in peaks.values()):+.2g} % to {100 * peaks[top][0]:+.2g} % over the arching points "
+        f"(largest at R_c = {top[0]:g}, L = {top[1]:g}), at depths of "
+        f"{min(k / L for (_, L), (_, k, _) in peaks.items()):.2g}–{max(k / L for (_, L), (_, k, _) in peaks.items()):.2g} L. "
+        "Its statistical error is that of the paired mean at the peak (rows taken as perfectly correlated: an upper "
+        "bound); its systematic error the change when the plateau is the mean of the profile's last fifth instead "
+        f"of W_sat. Significant (beyond {SIGMAS:g} total errors) at {m['B6']['significant']} of {m['B6']['of']} "
+        "saturated arching points. The Janssen form's miss is the systematic error of λ that B2 takes into account.",
+        shown=f"{100 * value:+.3g} %"), Claim(
+        "B2", None, "none: §1 recalls Janssen's effect as background only", "With arching, λ grows like L",
+        f"e_∞ of λ ~ L^e, R_c = {ref:g}", *m["B2"]["limits"][ref], 1.0, m["B2"]["word"], ["silo_rc_L"],
+        figures["B2_lambda_arching"],
+        "Left: the Janssen length λ against L at several R_c, with L and L² guides. Right: the local exponents "
+        "between consecutive L against 1/L, and (squares at 1/L = 0) the extrapolation e_∞ ± total error.",
+        "`sam scaling` of lambda against lattice.L per R_c (campaign `silo_rc_L`): local exponents, e_∞ of "
+        "e_∞ + c/L, statistical error and chi²/dof of that fit. The systematic error adds in quadrature the "
+        "correction form (c₂/L²) and the definition of λ: the profile is not the Janssen form (B1), so λ is also "
+        "measured as the depth where the paired profile reaches (1 - 1/e) W_sat, and the difference of its e_∞ "
+        "counts.\n\n" + table(["R_c", "local e (at L)", "e_∞ ± stat ± syst", "χ²/dof", "e_∞ of the 1 - 1/e depth",
+                               "verdict"], m["B2"]["rows"])), Claim(
         "B3", None, "none: the q-model of Liu, Coppersmith et al. that §2 extends, without the slip rule",
-        "Without arching, λ grows like L²", "e_∞ of λ ~ L^e, pure q-model", *qfit[3:6], 2.0, word,
-        ["janssen_qmodel"], figure,
+        "Without arching, λ grows like L²", "e_∞ of λ ~ L^e, pure q-model", *qfit[3:6], 2.0, m["B3"]["word"],
+        ["janssen_qmodel"], figures["B3_lambda_qmodel"],
         "Left: λ of the pure q-model with absorbing walls against L, the exact slowest decay length and L, L² guides. "
         "Right: the local exponents against 1/L (measured, and those of the exact λ_L) and e_∞.",
         f"Campaign `janssen_qmodel`, H = 15 L² (about 18 λ deep). `sam scaling`: local exponents {local_text(qfit)}, "
@@ -441,7 +497,15 @@ def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
         "the same Janssen fit of the exact mean profile (λ_J, "
         f"{min(j / x for j, x in zip(own, exact)):.4f}–{max(j / x for j, x in zip(own, exact)):.4f} λ_L), and the "
         "pulls (λ - λ_J) / err are taken against it. A ratio that does not change with L leaves the exponent as it "
-        "is.\n\n" + table(["L", "H", "silos", "λ measured", "λ_L exact", "λ_J (fit of the exact profile)", "pull"], rows)))
+        "is.\n\n" + table(["L", "H", "silos", "λ measured", "λ_L exact", "λ_J (fit of the exact profile)", "pull"],
+                          m["B3"]["rows"]))]
+
+
+def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
+    m = measure_janssen(at, Rcs, Ls, qrows, qplan, splan)
+    figures = {name: report.save(fig, name) for name, fig in draw_janssen(report.plt, m).items()}
+    for claim in write_janssen(m, figures):
+        report.add(claim)
 
 
 def chained_removals(d):
@@ -461,9 +525,8 @@ def chained_removals(d):
     return chained, cut_next, int(left.sum() + right.sum()), int(2 * on.sum())
 
 
-def claim_avalanche(report, rows):
+def measure_avalanche(rows):
     """P10: once a link is cut, the next along the same diagonal is very likely cut too (§2)."""
-    plt = report.plt
     at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows if "fields/q" in d}
     Rcs = sorted({r for r, _ in at if r < 1})
     Ls = sorted({L for _, L in at})
@@ -489,6 +552,11 @@ def claim_avalanche(report, rows):
             else f"holds only where R_c = {ranges(Rcs, [r in held for r in Rcs])}" if held and
             all(found[r][3] == "contradicted" for r in Rcs if r not in held) else
             "undecided: " + "; ".join(f"R_c = {r:g}: {found[r][3]}" for r in Rcs if found[r][3] == "undecided"))
+    return dict(Rcs=Rcs, found=found, cells=cells, ref=ref, word=word)
+
+
+def draw_avalanche(plt, m):
+    Rcs, found = m["Rcs"], m["found"]
     fig, ax = plt.subplots(figsize=(5.5, 4))
     ax.errorbar(Rcs, [found[r][0] for r in Rcs], yerr=[found[r][1] for r in Rcs], fmt="o-", capsize=2,
                 label="P(next link cut, given a cut link)")
@@ -497,8 +565,12 @@ def claim_avalanche(report, rows):
     ax.set_xlabel("$R_c$")
     ax.set_ylabel("probability")
     ax.legend(fontsize=7)
-    figure = report.save(fig, "P10_static_avalanche")
-    report.add(Claim(
+    return fig
+
+
+def write_avalanche(m, figure):
+    found, cells, ref, word = m["found"], m["cells"], m["ref"], m["word"]
+    return Claim(
         "P10", "Once the slip rule cuts a link, the grain below along the same diagonal receives a much larger force "
         "from that side and very likely has its corresponding link cut too: a static avalanche, the formation of "
         "an arch.", "§2 (The SAM), paragraph after the slip rule", "A cut link is very likely followed by the next",
@@ -510,4 +582,9 @@ def claim_avalanche(report, rows):
         "cut left link (q+ = 1) followed by a cut left link of grain (i+1, n+1), and the mirror image. \"Very "
         f"likely\" is read as above 1/2 and above the unconditional probability, each by {SIGMAS:g} σ; the error is "
         "the larger of the binomial one and the scatter over the L (one silo each, independent).\n\n"
-        + table(["R_c", "cut links with a next", "P(next cut, given a cut)", "P(cut)", "ratio", "by L", "verdict"], cells)))
+        + table(["R_c", "cut links with a next", "P(next cut, given a cut)", "P(cut)", "ratio", "by L", "verdict"], cells))
+
+
+def claim_avalanche(report, rows):
+    m = measure_avalanche(rows)
+    report.add(write_avalanche(m, report.save(draw_avalanche(report.plt, m), "P10_static_avalanche")))
