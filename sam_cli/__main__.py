@@ -1,3 +1,5 @@
+import sys
+
 from sam_cli.cli import main
 
-main()
+sys.exit(main())

@@ -245,43 +245,100 @@ def reproduce(path, threads=None, notify=None):
     from sam_cli import reproduction as rep
     from sam_cli import store
 
+    if not isinstance(path, (str, Path)):
+        raise UserError(COMMAND_LINE, "path", f"{path!r}: expected the path of a results file")
+    if threads is not None:
+        set_threads(threads)
     root, summary, datasets = store.read_results(path, check=False)  # an edited file is what it is there to show
+    spec, shards = _rerun_plan(path, root)
     notes = rep.version_notes(root)
-    if store.checksum_status(path) == "differs":
+    status = store.checksum_status(path)
+    if status == "differs":
         notes.append("the file changed since sam wrote it (its SHA-256 differs); the comparison shows where")
+    elif status == "cleared":
+        notes.append("the file's checksum block was cleared: nothing vouches for it; the comparison shows what differs")
+    elif status == "none":
+        notes.append("the file has no checksum (written before sam 0.2, or not by sam); the comparison shows what differs")
     for line in notes:
         if notify is not None:
             notify(line)
-    result = _rerun(path, root, threads)
-    return rep.compare(path, result, summary, datasets)
+    return rep.compare(path, _rerun(spec, shards, threads), summary, datasets)
 
 
-def _rerun(path, root, threads=None):
-    """The Result that the file's spec, seed and shard(s) give now."""
+def _whole(value):
+    """An attribute as a whole number (int, or the digits of one), else None."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, int):
+        return value
+    if isinstance(value, str) and value.strip().isascii() and value.strip().isdigit():
+        return int(value)
+    return None
+
+
+def _rerun_plan(path, root):
+    """What a results file asks to rerun: (spec, shards), shards None for a whole run, (K, N) for shard K
+    of N, or (present, N) for a merged file; every attribute it takes is checked first (UserError)."""
     import json
     import tomllib
 
     from sam_cli import spec as specs
+    from sam_cli.experiments import KINDS
 
-    if root.get("kind") == "campaign":
+    kind = root.get("kind")
+    if kind == "campaign":
         raise UserError(path, "kind", "a campaign table: reproduce the files of its points instead")
+    if kind == "scaling":
+        raise UserError(path, "kind", "a scaling table (sam scaling): rerun `sam scaling` on its source table, "
+                                      "and reproduce the files of that campaign's points")
     if root.get("checkpoint"):
         raise UserError(path, "checkpoint", "a checkpoint, not a results file: finish its run with --resume")
-    if not root.get("spec_toml"):
+    if kind not in KINDS:
+        raise UserError(path, "kind", f"{kind!r}: not a kind of run sam can rerun ({', '.join(KINDS)})")
+    text = root.get("spec_toml")
+    if not isinstance(text, str):
+        raise UserError(path, "spec_toml", f"expected the spec's TOML text, found {type(text).__name__} {text!r:.40}")
+    if not text.strip():
         raise UserError(path, "spec_toml", "the file holds no spec to rerun")
     try:
-        spec = specs.validate(tomllib.loads(root["spec_toml"]), path)
+        spec = specs.validate(tomllib.loads(text), path)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(path, "spec_toml", f"not valid TOML: {exc}") from None
-    if root.get("shards"):  # a merged file: every shard it names, combined as sam merge does
-        merged = json.loads(root["shards"])
-        count = int(merged[0]["shard"].split("/")[1])
-        present = [int(entry["shard"].split("/")[0]) for entry in merged]
-        return merged_result(spec, (run(spec, threads, shard=(k, count)).work for k in present),
-                                 present, count)
-    if root.get("shard_count"):
-        return run(spec, threads, shard=(int(root["shard_index"]), int(root["shard_count"])))
-    return run(spec, threads)
+    shards = root.get("shards")
+    if shards not in (None, ""):  # a merged file: every shard it names, combined as sam merge does
+        try:
+            records = json.loads(shards) if isinstance(shards, str) else None
+        except json.JSONDecodeError:
+            records = None
+        parsed = [tuple(map(_whole, r["shard"].split("/"))) if isinstance(r, dict) and isinstance(r.get("shard"), str)
+                  and r["shard"].count("/") == 1 else (None, None) for r in records] if isinstance(records, list) else []
+        counts = {n for _, n in parsed}
+        present = [k for k, _ in parsed]
+        if not parsed or None in counts or len(counts) != 1 or None in present:
+            raise UserError(path, "shards", "not the list of shard records sam merge writes "
+                                            '(a JSON list of objects with "shard": "K/N")')
+        count = counts.pop()
+        if not all(1 <= k <= count for k in present) or len(set(present)) != len(present):
+            raise UserError(path, "shards", f"shards {present} of {count}: each must be between 1 and {count}, once")
+        return spec, (sorted(present), count)
+    index, count = root.get("shard_index"), root.get("shard_count")
+    if index in (None, "") and count in (None, ""):
+        return spec, None
+    k, n = _whole(index), _whole(count)
+    if k is None or n is None or not 1 <= k <= n:
+        raise UserError(path, "shard_index", f"shard {index!r} of {count!r}: not a shard K of N with 1 <= K <= N "
+                                             "(a damaged or edited file)")
+    return spec, (k, n)
+
+
+def _rerun(spec, shards, threads=None):
+    """The Result that the spec and shard(s) of _rerun_plan give now."""
+    if shards is None:
+        return run(spec, threads)
+    if isinstance(shards[0], list):
+        present, count = shards
+        return merged_result(spec, (run(spec, threads, shard=(k, count)).work for k in present), present, count)
+    return run(spec, threads, shard=shards)
 
 
 def merged_result(spec, parts, present, count):

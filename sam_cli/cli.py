@@ -503,12 +503,46 @@ def reproduce(
     for d in found.differences:
         count = d.note if d.note and not d.total else f"{d.differing}/{d.total}"
         typer.echo(f"{d.name:40} {count:>12} {d.max_abs:>15.3g} {d.max_rel:>13.3g}" + (f"  {d.note}" if d.note and d.total else ""))
-    typer.echo(f"different: {len(found.differences)} of the {compared} of {file} differ from the rerun")
+    values = sum(d.name.startswith("summary/") for d in found.differences)
+    typer.echo(f"different: {len(found.differences) - values} of the {found.datasets} datasets and {values} of the "
+               f"{found.summary_values} summary values of {file} differ from the rerun")
     raise typer.Exit(1)
 
 
+def _warning_line(message, category, filename, lineno, file=None, line=None):
+    """A warning in one line on stderr (`warning: FILE: reason`), as errors are."""
+    typer.echo(f"warning: {message}", err=True)
+
+
+def usage_line(exc):
+    """The one `error:` line of a mistake Typer (click) found on the command line itself: an unknown
+    option, a value of the wrong type, a missing argument."""
+    param = getattr(exc, "param", None)
+    key = (param.opts[0] if param is not None and getattr(param, "opts", None) else
+           getattr(exc, "option_name", None) or getattr(param, "name", None) or "(arguments)")
+    reason = (param is not None and getattr(exc, "message", "")) or exc.format_message()
+    return UserError(COMMAND_LINE, key, " ".join(str(reason).split()) or type(exc).__name__).line()
+
+
 def main():
-    app()
+    import warnings
+
+    warnings.showwarning = _warning_line
+    try:
+        code = app(standalone_mode=False)
+    except typer.Abort:
+        typer.echo("Aborted.", err=True)
+        code = 1
+    except Exception as exc:  # click's own usage errors (vendored by Typer, or click's): one line, exit 2
+        if not (hasattr(exc, "format_message") and hasattr(exc, "exit_code")):
+            raise
+        ctx = getattr(exc, "ctx", None)
+        if type(exc).__name__ == "NoArgsIsHelpError" and ctx is not None:  # `sam` alone: its help
+            typer.echo(ctx.get_help(), err=True)
+        else:
+            typer.echo(usage_line(exc), err=True)
+        code = 2
+    return code if isinstance(code, int) else 0
 
 
 if __name__ == "__main__":

@@ -7,11 +7,17 @@ option or argument at fault, `(file)` when the file as a whole is.
 """
 
 
+def one_line(name):
+    """A file name as it goes into a one-line message: with a control character (a newline, a tab) in it,
+    quoted with Python's escapes, so that the line stays one line."""
+    return repr(name) if any(ord(c) < 32 or ord(c) == 127 for c in name) else name
+
+
 class UserError(Exception):
     """A problem with what the user asked for: reported in one line, exit 2."""
 
     def __init__(self, source, key, reason):
-        self.source, self.key, self.reason = str(source), key or "(file)", reason
+        self.source, self.key, self.reason = one_line(str(source)), key or "(file)", reason
         super().__init__(self.line())
 
     def line(self):

@@ -14,6 +14,7 @@ import hashlib
 import os
 import platform
 import sys
+import warnings
 from datetime import datetime, timezone
 from importlib.metadata import version
 from pathlib import Path
@@ -26,6 +27,8 @@ from sam_cli.errors import Interrupted, UserError
 FORMAT_VERSION = 1
 USERBLOCK = 512
 CHECKSUM_TAG = b"sam results, SHA-256 of the bytes after the first 512: "
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+CHECKSUM_SINCE = (0, 2)  # every file of sam 0.2 on carries the checksum (0.1 files of late 0.1 commits too)
 PROVENANCE_KEYS = (
     "kind", "sam_format_version", "software_version", "spec_id", "seed", "created",
     "wall_seconds", "threads", "python_version", "numpy_version", "numba_version",
@@ -157,23 +160,67 @@ def stamp_checksum(path):
 
 
 def checksum_status(path):
-    """'ok', 'none' (a file without sam's checksum: written before it, or not by sam) or 'differs'."""
+    """'ok', 'differs', 'cleared' (the file has the user block sam writes its checksum into, without the
+    checksum: zeroed or overwritten) or 'none' (no user block: written before sam's checksum, or not by sam)."""
     with open(path, "rb") as fh:
-        head = fh.read(USERBLOCK)
+        head = fh.read(USERBLOCK + len(HDF5_SIGNATURE))
     if not head.startswith(CHECKSUM_TAG):
-        return "none"
+        return "cleared" if head[USERBLOCK:].startswith(HDF5_SIGNATURE) else "none"
     stored = head[len(CHECKSUM_TAG):].split(b"\n", 1)[0].decode("ascii", "replace")
     return "ok" if stored == file_digest(path) else "differs"
 
 
-def verify(path):
-    """Refuse (UserError) a file whose checksum differs from the one sam wrote."""
+class UncheckedFile(UserWarning):
+    """A results file without sam's checksum (written before it): read, but nothing vouches for it."""
+
+
+warnings.filterwarnings("always", category=UncheckedFile)  # every read says so, not only the first
+
+
+def check_path(path):
+    """Refuse (UserError) what is not a readable file, in one line."""
     path = Path(path)
+    if path.is_dir():
+        raise UserError(path, "", "is a directory, not a results file")
     if not path.is_file():
         raise UserError(path, "", "file not found")
-    if checksum_status(path) == "differs":
+    if not os.access(path, os.R_OK):
+        raise UserError(path, "", "not readable (permission denied)")
+    return path
+
+
+def verify(path):
+    """Refuse (UserError) a file whose checksum differs from the one sam wrote, or whose checksum block
+    was cleared; returns checksum_status (read_info then judges a file with none by its version)."""
+    status = checksum_status(check_path(path))
+    if status == "differs":
         raise UserError(path, "", "damaged or changed since sam wrote it: its SHA-256 differs from the one "
                                   "stored in it (a copy cut short, a disk error, or an edit)")
+    if status == "cleared":
+        raise UserError(path, "", "its checksum block was cleared or overwritten (sam stores the SHA-256 of "
+                                  "every file it writes there): its content cannot be vouched for")
+    return status
+
+
+def version_tuple(text):
+    """(major, minor) of a version string like '0.2.0'; None where it is not one."""
+    parts = str(text).split(".")
+    try:
+        return int(parts[0]), int(parts[1])
+    except (ValueError, IndexError):
+        return None
+
+
+def unchecked(path, root):
+    """A file without a checksum: refused where its own attributes name a version of sam that writes one;
+    else read with a warning (UncheckedFile) naming it, every time."""
+    version = root.get("software_version", "")
+    known = version_tuple(version)
+    if known is None or known >= CHECKSUM_SINCE:
+        raise UserError(path, "", f"claims to be written by sam {version or '(no version)'}, which stores a "
+                                  "checksum in every file, but has none: rewritten or edited outside sam")
+    warnings.warn(UncheckedFile(f"{path}: written by sam {version}, before its files carried a checksum: "
+                                "read without one"), stacklevel=3)
 
 
 def _unreadable(path, exc):
@@ -220,10 +267,7 @@ def read_info(path, check=True):
     import h5py
 
     path = Path(path)
-    if check:
-        verify(path)
-    elif not path.is_file():
-        raise UserError(path, "", "file not found")
+    status = verify(path) if check else checksum_status(check_path(path))
     try:
         f = h5py.File(path, "r")
     except OSError:
@@ -238,6 +282,8 @@ def read_info(path, check=True):
             f.visititems(lambda name, obj: datasets.append((name, obj.shape)) if isinstance(obj, h5py.Dataset) else None)
     except (OSError, RuntimeError, KeyError, ValueError) as exc:
         raise _unreadable(path, exc) from None
+    if check and status == "none":
+        unchecked(path, root)
     return root, summary, datasets
 
 

@@ -16,6 +16,8 @@ def set_threads(threads):
         if "numba" in sys.modules:
             return sys.modules["numba"].get_num_threads()
         return int(os.environ.get("NUMBA_NUM_THREADS") or len(os.sched_getaffinity(0)))
+    if isinstance(threads, bool) or not isinstance(threads, int):
+        raise UserError(COMMAND_LINE, "--threads", f"{threads!r}: expected a whole number of threads")
     import numba
 
     if not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
