@@ -413,11 +413,19 @@ def scaling(table, x, y, by=None, log=False):
     from sam_cli import finite_size as fss
     from sam_cli import store
 
+    from sam_cli.results import Result
+
+    for option, value in (("--x", x), ("--y", y), ("--by", by)):
+        if not (isinstance(value, str) or (option == "--by" and value is None)):
+            raise UserError(COMMAND_LINE, option, f"{value!r}: expected the name of a column of the table")
     if isinstance(table, (str, Path)):
         source = Path(table)
         root, summary, data = store.read_data(source)
-    else:
+    elif isinstance(table, Result):
         source, root, summary, data = table.kind, {**table.provenance, "kind": table.kind}, table.summary, table.data
+    else:
+        raise UserError(COMMAND_LINE, "table", f"{table!r}: expected a campaign table (its path, or the Result of "
+                                               "sam.campaign_gather)")
     result = fss.scaling(root, summary, data, x, y, by, source, log)
     result.provenance = store.provenance("scaling", SimpleNamespace(seed=root.get("seed")), root.get("spec_toml", ""),
                                          root.get("spec_id", ""), 0.0, 1)

@@ -54,6 +54,9 @@ def _main(
     ] = False,
 ):
     """Experiment runner for the Scalar Arching Model (SAM) of granular silos."""
+    import warnings
+
+    warnings.showwarning = _warning_line  # a warning is one line, as an error is
 
 
 def fail(error):
@@ -134,7 +137,7 @@ def run_experiment(kind, config, out, seed, threads, overrides, force, quiet, pl
         from sam_cli.figure_kit import require_matplotlib
 
         require_matplotlib()  # before the run, so that nothing is computed in vain
-    with _Signals(keep_work=not target) as signals:
+    with store.claimed(path), _Signals(keep_work=not target) as signals:
         try:
             result = api.run(spec, threads, progress=not quiet, shard=shard, checkpoint=checkpoint,
                              checkpoint_every=checkpoint_every, resume=resume, stop=None if target else signals.stopped)
@@ -422,7 +425,7 @@ def scaling_cmd(
     d = result.data
     rows = []
     for i, value in enumerate(d[f"scaling/{by or 'group'}"]):
-        head = f"{by} = {value:g}: " if by else ""
+        head = f"{by} = {plain(value)}: " if by else ""
         for at, e, err in zip(d["scaling/local_x"][i], d["scaling/local_exponent"][i], d["scaling/local_exponent_err"][i]):
             if math.isfinite(at):
                 rows.append((f"{head}local exponent at {x} = {at:.4g}", e, err))
@@ -525,9 +528,6 @@ def usage_line(exc):
 
 
 def main():
-    import warnings
-
-    warnings.showwarning = _warning_line
     try:
         code = app(standalone_mode=False)
     except typer.Abort:

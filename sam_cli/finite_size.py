@@ -66,6 +66,14 @@ def scale(x, y, err, log=False):
     )
 
 
+def _numbers(data, key, source, option):
+    """A numeric column of the table as floats; a text column is refused."""
+    column = _column(data, key, source)
+    if column.dtype.kind not in "biuf":
+        raise UserError(source, option, f"{key!r} is text, not a number: the law needs numbers")
+    return column.astype(float)
+
+
 def _column(data, key, source):
     name = f"campaign/{key}"
     if name not in data:
@@ -86,13 +94,23 @@ def scaling(root, summary, data, x, y, by=None, source="table", log=False):
             raise UserError(source, option, f"{key!r} is not a grid parameter of the table; it has {', '.join(keys)}")
     if y in keys or y in ("point", "file", "status", "spec_id", "seed"):
         raise UserError(source, "--y", f"{y!r} is not a statistic of the table")
-    xs = _column(data, x, source).astype(float)
-    ys = _column(data, y, source).astype(float)
+    if by is not None and by == x:
+        raise UserError(source, "--by", f"{by!r} is --x itself: group by another grid parameter, or leave --by out")
+    xs, ys = _numbers(data, x, source, "--x"), _numbers(data, y, source, "--y")
     if f"campaign/{y}_err" not in data:
         raise UserError(source, "--y", f"{y!r} has no error column {y}_err: the exponents need the errors of y")
-    errs = np.asarray(data[f"campaign/{y}_err"], dtype=float)
+    errs = _numbers(data, f"{y}_err", source, "--y")
     groups = _column(data, by, source) if by is not None else np.zeros(xs.size)
     values = sorted(set(groups.tolist()), key=lambda v: (isinstance(v, str), v))
+    for v in values:  # one point per x in a group: two would make a local exponent of 0/0
+        seen = xs[groups == v]
+        twice = sorted({float(a) for a in seen if np.sum(seen == a) > 1})
+        if twice:
+            others = [k for k in keys if k not in (x, by)]
+            where = f" where {by} = {v}" if by is not None else ""
+            raise UserError(source, "--x", f"{x} = {twice[0]:g} is in {int(np.sum(seen == twice[0]))} points{where}: "
+                                           f"one point per {x} in each group"
+                                           + (f" (group the others with --by {others[0]})" if others else ""))
     rows = [scale(xs[groups == v].tolist(), ys[groups == v].tolist(), errs[groups == v].tolist(), log) for v in values]
     width = max([len(r["local_x"]) for r in rows] + [0])
     names = [f.name for f in limits.forms(log)]

@@ -36,20 +36,72 @@ PROVENANCE_KEYS = (
 )
 
 
+def _missing_folders(folder):
+    """The folders above a path that do not exist yet, deepest first, and the nearest one that does."""
+    missing = []
+    while not folder.exists() and folder != folder.parent:
+        missing.append(folder)
+        folder = folder.parent
+    return missing, folder
+
+
 def check_output_path(path, force):
-    """Fail early (before any work) if the results file cannot be written."""
+    """Fail early (before any work, creating nothing) if the results file cannot be written."""
     path = Path(path)
-    if path.exists() and not force:
-        raise UserError(path, "output.path", "file exists (use --force to overwrite)")
     if path.is_dir():
         raise UserError(path, "output.path", "is a directory")
-    folder = path.parent
+    if path.exists() and not force:
+        raise UserError(path, "output.path", "file exists (use --force to overwrite)")
+    _, existing = _missing_folders(path.parent)
+    if not existing.is_dir():
+        raise UserError(path, "output.path", f"cannot create folder: {existing} is a file")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise UserError(path, "output.path", f"folder {existing} is not writable")
+
+
+def make_folder(path):
+    """Create the folders above `path`; returns those it created, deepest first."""
+    missing, _ = _missing_folders(Path(path).parent)
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(path, "output.path", f"cannot create folder: {exc.strerror}") from None
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise UserError(path, "output.path", f"folder {folder} is not writable")
+    return missing
+
+
+def remove_empty(folders):
+    """Remove the folders sam created for a file it did not write (deepest first, only if empty)."""
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+
+
+@contextlib.contextmanager
+def claimed(path):
+    """Hold the results file `path` while a run computes and writes it: a second sam run to the same file
+    is refused at once (an exclusive flock on the hidden .NAME.lock beside it, released however the run
+    ends); folders made for it are removed again where the run leaves nothing in them."""
+    import fcntl
+
+    path = Path(path)
+    made = make_folder(path)
+    lock = path.with_name(f".{path.name}.lock")
+    fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        remove_empty(made)
+        raise UserError(path, "output.path", "another sam run is writing this file now: wait for it to end, "
+                                             "or give another -o") from None
+    try:
+        yield
+    finally:
+        lock.unlink(missing_ok=True)
+        os.close(fd)
+        remove_empty(made)
 
 
 def provenance(kind, spec, spec_toml, spec_id, wall_seconds, threads):
@@ -83,12 +135,17 @@ def replacing(path):
     folder to write, renamed onto `path` when the block ends normally; any
     exception (or interruption) removes it and leaves `path` as it was."""
     path = Path(path)
+    made = make_folder(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    done = False
     try:
         yield tmp
         os.replace(tmp, path)
+        done = True
     finally:
         tmp.unlink(missing_ok=True)
+        if not done:
+            remove_empty(made)
 
 
 def atomic_text(path, text):
