@@ -310,6 +310,9 @@ def finish(spec, work):
     return Result("sweep-rc", datasets, summary)
 
 
+PERTURBATION_BYTES = 12 * F8  # what one perturbation holds at the peak of perturbations() (82 bytes measured)
+
+
 def memory_parts(spec, threads):
     """The arrays a sweep holds at once (sam_cli.memory)."""
     H = spec.lattice.depth
@@ -320,6 +323,8 @@ def memory_parts(spec, threads):
         ("lattice state of the silos being swept (one per thread)", 4 * F8 * threads * (H + 1) * ncols, "lattice.H"),
         ("breakpoint tables of one call", 5 * F8 * SILOS_PER_CALL * rows, "sweep.dR" if sweep.mode == "grid" else "ensemble.n_silos"),
         (f"the table of all silos (at least {rows} rows each)", 20 * F8 * spec.ensemble.n_silos * rows, "ensemble.n_silos"),
+        ("the perturbations' draws, jumps and statistics (12 numbers each, measured: 82 bytes)",
+         PERTURBATION_BYTES * spec.ensemble.n_silos * sweep.perturbations, "sweep.perturbations"),
     ]
 
 

@@ -1,0 +1,64 @@
+"""The memory estimate (sam_cli.memory, every kind's memory_parts) against the peak of real runs: for each
+kind, a run whose arrays dominate and a tiny one of the same kind, each alone in a process; what the large
+one holds beyond the tiny one (its peak resident memory less the tiny one's) must not exceed its estimate,
+and the estimate must not exceed three times it (an estimate that refuses runs that fit is wrong too)."""
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+
+import sam_cli as sam
+
+PEAK = """
+import json, resource, sys
+import sam_cli as sam
+from sam_cli import memory
+spec = sam.load_spec(sys.argv[1], json.loads(sys.argv[2]), seed=1)
+sam.run(spec, threads=2)
+print(json.dumps([resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, memory.total(spec, 2)]))
+"""
+
+SLACK = 16e6  # bytes: what a process's resident set varies by between runs (allocator, imports)
+# (config, overrides of the large run, what the small run changes: the same code paths, the dominant array small)
+CASES = {
+    "silo, kept fields": ("configs/silo.toml", {"ensemble.n_silos": 100, "lattice.L": 50, "lattice.H": 500,
+                                               "observables.fields": 100}, {"observables.fields": 1}),
+    "sweep, perturbations": ("configs/sweep_rc.toml", {"ensemble.n_silos": 40, "lattice.L": 10, "lattice.H": 50,
+                                                      "sweep.perturbations": 100000}, {"sweep.perturbations": 10}),
+    "stickslip, traces": ("configs/stickslip.toml", {"piston.steps": 500000, "piston.n_runs": 8, "piston.trace_every": 1},
+                          {"piston.steps": 1000}),
+    "stickslip scan, fresh configurations": ("configs/stickslip_scan.toml", {
+        "piston.steps": 1000, "piston.n_runs": 4, "scan.n_alpha": 4, "scan.refine": False, "scan.p": [0.1],
+        "lattice.L": 10, "piston.n_fresh": 1000000}, {"piston.n_fresh": 1000}),
+}
+
+
+def peak(config, overrides):
+    done = subprocess.run([sys.executable, "-c", PEAK, config, json.dumps(overrides)], capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", CASES)
+def test_the_estimate_bounds_a_real_runs_peak(case):
+    config, overrides, small = CASES[case]
+    base, base_estimate = peak(config, overrides | small)
+    used, estimate = peak(config, overrides)
+    held = used - base
+    assert estimate - base_estimate > 4 * SLACK  # the case is large enough to tell
+    assert held <= estimate + SLACK, (case, held / 1e6, estimate / 1e6)
+    assert estimate <= 3 * held + SLACK, (case, held / 1e6, estimate / 1e6)
+
+
+def test_a_sweep_with_the_most_perturbations_is_refused_before_it_runs(tmp_path):
+    spec = sam.load_spec("configs/sweep_rc.toml", {"ensemble.n_silos": 2000, "sweep.perturbations": 10**6,
+                                                  "output.path": str(tmp_path / "s.h5")}, seed=1)
+    began = time.perf_counter()
+    with pytest.raises(sam.UserError, match=r": sweep.perturbations: the run needs about 192 GB"):
+        sam.run(spec)
+    assert time.perf_counter() - began < 30  # refused at once, not after the sweep
