@@ -104,6 +104,10 @@ def load_campaign(path):
     for key, values in grid.items():
         if not isinstance(values, list) or not values:
             raise SpecError(path, f"grid.{key}", "must be a non-empty list of values")
+    for key in grid:
+        if key == "output" or key.startswith("output."):
+            raise SpecError(path, f"grid.{key}", "the campaign names each point's file itself (DIR/point-KKK.h5, "
+                                                 "DIR its output.dir): not a grid key")
     if seeds == "independent" and "seed" in grid:
         raise SpecError(path, "grid.seed", "seeds = \"independent\" derives each point's seed: no seed grid key")
     lengths = {len(v) for v in grid.values()}
@@ -120,7 +124,7 @@ def load_campaign(path):
     folder = Path(output.get("dir") or Path("results") / path.stem)
     keys = list(grid)
     combos = zip(*grid.values()) if pair else itertools.product(*grid.values())
-    points = []
+    points, seen = [], {}
     for k, values in enumerate(combos):
         overrides = dict(zip(keys, values))
         label = ", ".join(f"{key}={value}" for key, value in overrides.items())
@@ -133,7 +137,16 @@ def load_campaign(path):
                                                "own from it), so that a rerun skips the points already done")
         seed = point_seed(spec.seed, overrides) if seeds == "independent" else None
         out = folder / f"point-{k:03d}.h5"
-        points.append(Point(k, overrides, specs.resolve(spec, seed=seed, out=out), out))
+        resolved = specs.resolve(spec, seed=seed, out=out)
+        same = specs.spec_dict(resolved)  # a repeat: the same spec, whatever its file (and its derived seed)
+        same.pop("output", None)
+        if seeds == "independent":
+            same.pop("seed", None)
+        twin = seen.setdefault(json.dumps(same, sort_keys=True), k)
+        if twin != k:
+            raise SpecError(path, f"grid point {k} ({label})", f"the same spec as point {twin} "
+                                                               f"({points[twin].label}): each point once")
+        points.append(Point(k, overrides, resolved, out))
     seed = points[0].spec.seed if seeds == "common" else specs.load_spec(base_data, points[0].overrides).seed
     return Campaign(path, keys, points, points[0].spec.kind, path.read_text(), seeds, seed)
 

@@ -13,7 +13,7 @@ import re
 import secrets
 import tomllib
 from pathlib import Path
-from typing import ClassVar, List, Literal, Optional
+from typing import ClassVar, List, Literal, Optional, Union, get_args, get_origin
 
 import tomli_w
 from pydantic import BaseModel, ConfigDict, PrivateAttr, Field, ValidationError, field_validator, model_validator
@@ -30,6 +30,24 @@ class KeyedValueError(ValueError):
         self.key = key
 
 
+def _exact_type(value, annotation):
+    """`value` if its type is one `annotation` allows without conversion (see Section._no_coercion)."""
+    args = [a for a in (get_args(annotation) if get_origin(annotation) is Union else (annotation,)) if a is not type(None)]
+    if value is None or not args:
+        return value
+    kind = get_origin(args[0]) or args[0]
+    if kind in (list, List) and isinstance(value, list):
+        inner = get_args(args[0])
+        return [_exact_type(v, inner[0]) for v in value] if inner else value
+    if kind is bool and not isinstance(value, bool):
+        raise ValueError(f"{value!r}: expected true or false")
+    if kind in (int, float) and isinstance(value, (bool, str)):
+        raise ValueError(f"{value!r}: expected a number, not {'true or false' if isinstance(value, bool) else 'a text'}")
+    if kind is str and not isinstance(value, str):
+        raise ValueError(f"{value!r}: expected a text (in quotes)")
+    return value
+
+
 class Section(BaseModel):
     """A TOML table. A sub-table given in part keeps the defaults of the keys
     it leaves out: `[histograms.W]` with only `scale`, `min` and `max` keeps
@@ -39,6 +57,14 @@ class Section(BaseModel):
     # Whether a partial table of this section keeps its field's default
     # values (False where giving the table means something, as [arching] does).
     keeps_defaults: ClassVar[bool] = True
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_coercion(cls, value, info):
+        """A value of the wrong type is an error, not converted: true is not 1, "0.5" is not 0.5, "yes" is
+        not true (pydantic's lax mode would take them); a whole-number float (4.0, 1e5) still fills an
+        integer, as TOML writes big numbers that way."""
+        return _exact_type(value, cls.model_fields[info.field_name].annotation)
 
     @model_validator(mode="before")
     @classmethod
@@ -379,6 +405,9 @@ class Scan(Section):
             raise ValueError("every R_c must be >= 0")
         if self.alpha_min >= self.alpha_max:
             raise ValueError("alpha_min must be below alpha_max")
+        if self.refine and 2 * self.refine_width >= self.alpha_max - self.alpha_min:
+            raise KeyedValueError("refine_width", f"{self.refine_width:g}: the refined window (twice it) must be "
+                                  f"narrower than the alpha range [{self.alpha_min:g}, {self.alpha_max:g}]")
         return self
 
 

@@ -287,3 +287,71 @@ def test_a_refused_run_leaves_no_folder(tmp_path):
     out = tmp_path / "a" / "b" / "out.h5"
     one_error_line(cli("silo", "-c", spec, "-o", out), spec, "ensemble.n_silos")
     assert not (tmp_path / "a").exists()
+
+
+# -- campaigns and specs: repeated points, values of the wrong type ---------------------------------------
+
+def campaign(tmp_path, grid, base=SILO, zip_=False):
+    (tmp_path / "base.toml").write_text(base.replace("{out}", str(tmp_path / "o.h5")))
+    path = tmp_path / "c.toml"
+    path.write_text(f'kind = "campaign"\nbase = "base.toml"\n[grid]\n{grid}\n' + ("zip = true\n" if zip_ else "")
+                    + f'[output]\ndir = "{tmp_path / "camp"}"\n')
+    return path
+
+
+@pytest.mark.parametrize("grid, zip_, key, reason", [
+    ('"lattice.L" = [4, 6, 4]', False, "grid point 2 (lattice.L=4)", "the same spec as point 0"),
+    ('"lattice.L" = [4, 4.0]', False, "grid point 1 (lattice.L=4.0)", "the same spec as point 0"),
+    ('seed = [7, 7]', False, "grid point 1 (seed=7)", "the same spec as point 0"),
+    ('"lattice.L" = [4, 6, 4]\n"arching.R_c" = [0.3, 0.5, 0.3]', True, "grid point 2 (lattice.L=4, arching.R_c=0.3)",
+     "the same spec as point 0"),
+    ('"arching.R_c" = [0.3, 0.30]', False, "grid point 1 (arching.R_c=0.3)", "the same spec as point 0"),
+    ('"output.path" = ["a.h5", "b.h5"]', False, "grid.output.path", "names each point's file itself"),
+    ('"output" = [1, 2]', False, "grid.output", "names each point's file itself"),
+    ('"lattice.L" = [4, true]', False, "grid point 1 (lattice.L=True): lattice.L", "expected a number"),
+    ('"arching.R_c" = ["0.5"]', False, "grid point 0 (arching.R_c=0.5): arching.R_c", "not a text"),
+    ('"observables.per_silo" = [1]', False, "grid point 0 (observables.per_silo=1): observables.per_silo",
+     "expected true or false"),
+])
+def test_a_campaign_refuses_repeated_points_and_values_of_the_wrong_type(tmp_path, grid, zip_, key, reason):
+    path = campaign(tmp_path, grid, zip_=zip_)
+    for command in ("show", "run"):
+        line = one_error_line(cli("campaign", command, "-c", path), path, key)
+        assert reason in line, line
+    assert not (tmp_path / "camp").exists()
+
+
+@pytest.mark.parametrize("change, key, reason", [
+    (("R_c = 0.5", "R_c = true"), "arching.R_c", "expected a number"),
+    (("n_silos = 10", "n_silos = true"), "ensemble.n_silos", "expected a number"),
+    (("n_silos = 10", 'n_silos = "10"'), "ensemble.n_silos", "not a text"),
+    (("L = 4", "L = false"), "lattice.L", "expected a number"),
+    (("seed = 3", "seed = true"), "seed", "expected a number"),
+])
+def test_a_spec_refuses_booleans_and_numeric_texts(tmp_path, change, key, reason):
+    text = SILO.replace("[lattice]", "[arching]\nR_c = 0.5\n[lattice]").replace(*change)
+    path = tmp_path / "s.toml"
+    path.write_text(text.replace("{out}", str(tmp_path / "o.h5")))
+    assert reason in one_error_line(cli("silo", "-c", path), path, key)
+
+
+def test_a_scan_refuses_refine_of_the_wrong_type_and_a_window_wider_than_its_range(tmp_path):
+    base = open("configs/stickslip_scan.toml").read()
+    for old, new, key, reason in (("n_alpha = 11", 'n_alpha = 11\nrefine = "yes"', "scan.refine", "expected true or false"),
+                                  ("n_alpha = 11", "n_alpha = 11\nrefine = 1", "scan.refine", "expected true or false"),
+                                  ("n_alpha = 11", "n_alpha = 11\nrefine = true\nrefine_width = 0.3", "scan.refine_width",
+                                   "narrower than the alpha range")):
+        path = tmp_path / "scan.toml"
+        path.write_text(base.replace(old, new))
+        assert reason in one_error_line(cli("stickslip", "-c", path, "-o", tmp_path / "o.h5"), path, key)
+
+
+def test_refined_points_stay_inside_the_scanned_range_each_once():
+    from sam_cli.experiments.stickslip import refine_alphas
+
+    spec = sam.load_spec("configs/stickslip_scan.toml", {"scan.refine": True, "scan.refine_width": 0.2,
+                                                         "scan.alpha_min": 0.5, "scan.alpha_max": 1.0})
+    for centres in ((0.55, 0.98), (0.5, 0.5), (0.99, float("nan")), (0.7, 0.75)):
+        points = refine_alphas(spec.scan, centres)
+        kept = points[np.isfinite(points)]
+        assert kept.size and np.all((kept >= 0.5) & (kept <= 1.0)) and np.unique(kept).size == kept.size, (centres, points)

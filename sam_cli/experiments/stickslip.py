@@ -465,14 +465,17 @@ WINDOW = ("tau_mean_exponent_window", "tau_mean_exponent_window_err", "slope_exp
 def refine_alphas(scan, estimates):
     """The refine_points alphas added around the finite estimates of alpha_c
     (shared between them), evenly spaced within refine_width of each and
-    inside [0, 1]; NaN-padded to refine_points when there is no estimate."""
+    inside the scanned range [alpha_min, alpha_max], each once (those that
+    fall outside are clipped to its ends, and a repeat is left out); NaN-padded
+    to refine_points."""
     centres = [c for c in estimates if np.isfinite(c)]
     out = np.full(scan.refine_points, np.nan)
     if centres:
         counts = [scan.refine_points // len(centres) + (k < scan.refine_points % len(centres)) for k in range(len(centres))]
         points = np.concatenate([np.linspace(c - scan.refine_width, c + scan.refine_width, n)
                                  for c, n in zip(centres, counts)])
-        out[:] = np.sort(np.clip(points, 0.0, 1.0))
+        points = np.unique(np.clip(points, scan.alpha_min, scan.alpha_max))
+        out[:points.size] = points
     return out
 
 
