@@ -517,6 +517,10 @@ def read_toml(path):
         raise SpecError(path, "", "file not found") from None
     except IsADirectoryError:
         raise SpecError(path, "", "is a directory, not a spec file") from None
+    except PermissionError:
+        raise SpecError(path, "", "not readable (permission denied)") from None
+    except OSError as exc:  # a FIFO's end gone, a device, an I/O error
+        raise SpecError(path, "", f"cannot be read: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
         raise SpecError(path, "", "not a text (UTF-8) file") from None
     except tomllib.TOMLDecodeError as exc:

@@ -355,3 +355,20 @@ def test_refined_points_stay_inside_the_scanned_range_each_once():
         points = refine_alphas(spec.scan, centres)
         kept = points[np.isfinite(points)]
         assert kept.size and np.all((kept >= 0.5) & (kept <= 1.0)) and np.unique(kept).size == kept.size, (centres, points)
+
+
+def test_an_unreadable_spec_is_one_line(tmp_path, monkeypatch):
+    """A spec the user may not read (as root every file is readable, so the refusal is raised where the
+    file is opened: the line is what an unprivileged user sees)."""
+    import pathlib
+
+    path = spec_file(tmp_path)
+    real = pathlib.Path.open
+
+    def denied(self, *args, **kwargs):
+        if self == path:
+            raise PermissionError(13, "Permission denied", str(self))
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(pathlib.Path, "open", denied)
+    assert "not readable (permission denied)" in one_error_line(cli("silo", "-c", path), path, "(file)")
