@@ -1,7 +1,8 @@
 """The memory estimate (sam_cli.memory, every kind's memory_parts) against the peak of real runs: for each
-kind, a run whose arrays dominate and a tiny one of the same kind, each alone in a process; what the large
-one holds beyond the tiny one (its peak resident memory less the tiny one's) must not exceed its estimate,
-and the estimate must not exceed three times it (an estimate that refuses runs that fit is wrong too)."""
+kind, a run whose arrays dominate, in a process of its own after a small run of the same spec (the kernels
+compiled or loaded); what it holds at its peak beyond the process's memory before it (the kernel's peak
+resident set, reset just before the run) must not exceed its estimate, and the estimate must not exceed
+three times it (an estimate that refuses runs that fit is wrong too)."""
 
 import json
 import subprocess
@@ -13,12 +14,21 @@ import pytest
 import sam_cli as sam
 
 PEAK = """
-import json, resource, sys
+import json, sys
 import sam_cli as sam
 from sam_cli import memory
-spec = sam.load_spec(sys.argv[1], json.loads(sys.argv[2]), seed=1)
-sam.run(spec, threads=2)
-print(json.dumps([resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, memory.total(spec, 2)]))
+
+def status(key):
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) * 1024 for line in f if line.startswith(key + ":"))
+
+big = sam.load_spec(sys.argv[1], json.loads(sys.argv[2]), seed=1)
+sam.run(sam.load_spec(sys.argv[1], json.loads(sys.argv[3]), seed=1), threads=2)  # kernels compiled or loaded
+with open("/proc/self/clear_refs", "w") as f:  # the peak resident set starts again from here
+    f.write("5")
+before = status("VmRSS")
+sam.run(big, threads=2)
+print(json.dumps([status("VmHWM") - before, memory.total(big, 2)]))
 """
 
 SLACK = 16e6  # bytes: what a process's resident set varies by between runs (allocator, imports)
@@ -36,9 +46,14 @@ CASES = {
 }
 
 
-def peak(config, overrides):
-    done = subprocess.run([sys.executable, "-c", PEAK, config, json.dumps(overrides)], capture_output=True, text=True,
-                          timeout=600)
+def held(config, overrides, small):
+    """(bytes the run of `overrides` held at its peak beyond what the process held before it, its estimate),
+    in a process of its own that first ran the same spec with `small` (so that compiling or loading the
+    kernels does not count)."""
+    done = subprocess.run([sys.executable, "-c", PEAK, config, json.dumps(overrides), json.dumps(overrides | small)],
+                          capture_output=True, text=True, timeout=600)
+    if "clear_refs" in done.stderr and done.returncode:
+        pytest.skip("this kernel does not let a process reset its peak resident set (/proc/self/clear_refs)")
     assert done.returncode == 0, done.stderr[-2000:]
     return json.loads(done.stdout.splitlines()[-1])
 
@@ -47,12 +62,10 @@ def peak(config, overrides):
 @pytest.mark.parametrize("case", CASES)
 def test_the_estimate_bounds_a_real_runs_peak(case):
     config, overrides, small = CASES[case]
-    base, base_estimate = peak(config, overrides | small)
-    used, estimate = peak(config, overrides)
-    held = used - base
-    assert estimate - base_estimate > 4 * SLACK  # the case is large enough to tell
-    assert held <= estimate + SLACK, (case, held / 1e6, estimate / 1e6)
-    assert estimate <= 3 * held + SLACK, (case, held / 1e6, estimate / 1e6)
+    used, estimate = held(config, overrides, small)
+    assert estimate > 4 * SLACK  # the case is large enough to tell
+    assert used <= estimate + SLACK, (case, used / 1e6, estimate / 1e6)
+    assert estimate <= 3 * used + SLACK, (case, used / 1e6, estimate / 1e6)
 
 
 def test_a_sweep_with_the_most_perturbations_is_refused_before_it_runs(tmp_path):
