@@ -34,7 +34,7 @@ def test_refined_points_are_centred_on_each_estimate_evenly_spaced_out_to_the_wi
     from types import SimpleNamespace
 
     for estimates, n, width in (((0.5, 0.7), 7, 0.03), ((0.61, math.nan), 6, 0.02), ((0.3, 0.31), 8, 0.05)):
-        scan = SimpleNamespace(refine_points=n, refine_width=width)
+        scan = SimpleNamespace(refine_points=n, refine_width=width, alpha_min=0.0, alpha_max=1.0)
         points = refine_alphas(scan, estimates)
         centres = [c for c in estimates if math.isfinite(c)]
         sizes = [n // len(centres) + (k < n % len(centres)) for k in range(len(centres))]
@@ -47,7 +47,8 @@ def test_refined_points_are_centred_on_each_estimate_evenly_spaced_out_to_the_wi
                 left.pop(k)
             assert abs(sum(mine) / size - c) < 1e-12  # centred
         assert not left
-    assert np.all(np.isnan(refine_alphas(SimpleNamespace(refine_points=4, refine_width=0.1), (math.nan, math.nan))))
+    assert np.all(np.isnan(refine_alphas(SimpleNamespace(refine_points=4, refine_width=0.1, alpha_min=0.0, alpha_max=1.0),
+                                         (math.nan, math.nan))))
 
 
 @pytest.fixture(scope="module")

@@ -9,6 +9,7 @@ from typer.testing import CliRunner
 
 pytest.importorskip("matplotlib")
 
+from sam_cli import store  # noqa: E402
 from sam_cli.cli import app  # noqa: E402
 from sam_cli.experiments.silo import contacts  # noqa: E402
 from sam_cli.plots import figures  # noqa: E402
@@ -191,9 +192,10 @@ def test_plot_refuses_what_it_cannot_draw(tmp_path, monkeypatch, files):
     with h5py.File(plain, "w") as f:
         f["x"] = 1
     odd = tmp_path / "odd.h5"
-    with h5py.File(odd, "w") as f:
+    with h5py.File(odd, "w", userblock_size=512) as f:
         f.attrs["sam_format_version"] = 1
         f.attrs["kind"] = "teapot"
+    store.stamp_checksum(odd)  # as if sam wrote it: the kind is what is wrong
     for path, reason in ((plain, "not a sam results file"), (odd, "teapot")):
         result = runner.invoke(app, ["plot", str(path)])
         assert result.exit_code == 2 and reason in result.stderr

@@ -260,6 +260,26 @@ def deep_cells(rows):
     return out
 
 
+SECOND = (0.0043, 0.003, 0.0021, 0.0015)  # the distances of the second stage of critical_deep
+
+
+def second_stage(D):
+    """The points critical_deep's second stage adds, from deep_cells of its first stage's points (D): where a
+    side of a cell has fewer than 3 counted points within the smallest window (WINDOWS[-1]) of the alpha_c
+    they measure (the old alpha_c the first stage was placed around was off by more than its nearest
+    distances), the distances SECOND on that side of the new alpha_c (alpha <= 1), with the first stage's
+    steps rule. Returns [(b, p, alpha, steps)]."""
+    out = []
+    for key, rec in sorted(D.items()):
+        a_c = rec["alpha_c_dynamics"]
+        for side in (-1, +1):
+            d = side * (rec["alphas"] - a_c)
+            if np.isfinite(a_c) and np.sum((d > 0) & (d <= WINDOWS[-1])) < 3:
+                out += [(key[0], key[1], round(a_c + side * x, 5), int(max(1e5, math.ceil(13 / x ** 2 / 1e4) * 1e4)))
+                        for x in SECOND if a_c + side * x <= 1]
+    return out
+
+
 def near(rec, a_c, side, window, name):
     alphas = np.asarray(rec["alphas"], dtype=float)
     y, err = np.asarray(rec[name], dtype=float), np.asarray(rec[f"{name}_err"], dtype=float)
