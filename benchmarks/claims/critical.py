@@ -260,7 +260,7 @@ def deep_cells(rows):
     return out
 
 
-SECOND = (0.0043, 0.003, 0.0021, 0.0015)  # the distances of the second stage of critical_deep
+SECOND = (0.0043, 0.003, 0.0021)  # the distances of the second stage of critical_deep (3: the smallest window)
 
 
 def second_stage(D):
@@ -496,8 +496,11 @@ def write_mean_law(m, law, figure, base):
         + table(["cell", "nearest d", "σ(α_c)", "runs needed", "steps needed"], old) + "\n\n"
         "Campaign `critical_deep` is built on those requirements (configs/paper/critical_deep.toml): at each cell "
         "13 distances from α_c on each side (α ≤ 1), geometric from 0.1 down to 0.0015, 32 runs a point with their "
-        f"own seeds, runs of T = max(10⁵, {MARGIN:g} × the steps the bias needs) steps, so T grows like d⁻². α_c is "
-        f"measured again from these runs: the zero of a weighted line through the drift of the points within "
+        f"own seeds, runs of T = max(10⁵, {MARGIN:g} × the steps the bias needs) steps, so T grows like d⁻²; a second "
+        f"stage adds, on each side of a cell that kept fewer than 3 counted points within {WINDOWS[-1]:g} of the α_c "
+        f"the first stage measured (the old α_c was off by more than the nearest distances), the distances "
+        f"{', '.join(f'{x:g}' for x in SECOND)} from that α_c (`second_stage`). α_c is measured again from all these "
+        f"runs: the zero of a weighted line through the drift of the points within "
         f"{ZERO:g} of its sign change (the line's p-value in the table), its systematic error the distance to a "
         f"parabola's zero. A point counts only where it lies more than {RESOLVE:g} σ(α_c) from α_c and its runs meet "
         "the bias requirement at its distance; the others are drawn as crosses and used nowhere. On the counted "
