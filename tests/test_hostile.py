@@ -14,24 +14,12 @@ import warnings
 import h5py
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import sam_cli as sam
 from sam_cli import store
 from sam_cli.cli import app, main
 
-runner = CliRunner()
-
-SILO = """kind = "silo"
-seed = 3
-[lattice]
-L = 4
-H = 20
-[ensemble]
-n_silos = 10
-[output]
-path = "{out}"
-"""
+from test_errors import SILO, runner  # noqa: E402  (the small silo spec of the round-one tests)
 
 
 def cli(*args):
