@@ -122,8 +122,13 @@ def prepare(name, quick, out):
     return campaigns.load_campaign(copy)
 
 
+SUMMARIES_ONLY = {"critical_deep"}  # campaigns whose statements use the points' summaries alone (their return
+# times, tens of millions a file, are not read: all of them would not fit in memory)
+
+
 def run_campaign(plan):
-    """Run the points not done yet (sam.campaign_run); return [(point, summary, data)] in point order and their wall time."""
+    """Run the points not done yet (sam.campaign_run); return [(point, summary, data)] in point order and their
+    wall time (data empty for the campaigns of SUMMARIES_ONLY)."""
     began = [time.perf_counter()]
 
     def notify(point, what):
@@ -134,6 +139,10 @@ def run_campaign(plan):
     api.campaign_run(plan, notify=notify)
     rows = []
     for point in plan.points:
+        if plan.source.stem in SUMMARIES_ONLY:
+            root, summary, _ = store.read_info(point.path)
+            rows.append((point, summary, {}, root["wall_seconds"]))
+            continue
         root, summary, datasets = store.read_results(point.path)
         rows.append((point, summary, {name: ds.data for name, ds in datasets.items()}, root["wall_seconds"]))
     return [row[:3] for row in rows], sum(row[3] for row in rows)
