@@ -70,7 +70,14 @@ def to_unit(x):
 def halves_to_unit(x):
     """Two doubles in [0, 1) with 32 random bits each, from the high and the low half
     of a uint64 hash (the q_x and q_y of a three-dimensional grain, docs/model.md section 9)."""
-    return (x >> _S32) * _UNIT32, (x & _LOW32) * _UNIT32
+    return unit32(x >> _S32), unit32(x & _LOW32)
+
+
+def unit32(u):
+    """u 2^-32 for integers 0 <= u < 2^32 (scalars or arrays). Compiled, the
+    exact same double is made as (1 + u 2^-32) - 1 from the bits of 1 + u 2^-32
+    (kernels/jit.py): a uint64-to-double conversion does not vectorise on AVX2."""
+    return u * _UNIT32
 
 
 @jitable
