@@ -4,7 +4,9 @@
 
 Each case times the 2D kernel (L = 50, H = 500: 25 301 grains a silo) and
 the 3D kernel (L = 10, H = 100: 11 171 grains; and L = 25, H = 250: 164 301
-grains, whose row buffer leaves the L2 cache) one right after the other,
+grains) one right after the other, each on about as many site-updates and
+at least 512 silos (8 blocks of 64, the kernel's parallel tasks, so that
+both threads work: 64 silos would be one task, one thread),
 --pairs times; a number is the best of --repeats calls, a ratio the median
 of the pairs' ratios (on a shared VM whose speed drifts, the paired
 comparison). Laws and thresholds as named; absorbing walls; W alone (no
@@ -67,7 +69,7 @@ def main():
             pairs = []
             for _ in range(a.pairs):
                 r2 = rate(2, 50, 500, law_2d, R_c, 1024, a.repeats)
-                r3 = rate(3, L3, H3, law, R_c, max(64, 1024 * 25301 // (L3 * L3 * H3 * 2)) // 64 * 64, a.repeats)
+                r3 = rate(3, L3, H3, law, R_c, max(512, 1024 * 25301 // (L3 * L3 * H3 * 2)) // 64 * 64, a.repeats)
                 pairs.append((r2, r3))
             ratio = statistics.median(r2 / r3 for r2, r3 in pairs)
             r2 = statistics.median(p[0] for p in pairs)

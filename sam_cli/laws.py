@@ -25,7 +25,7 @@ A new law: its name and id below, its parameters in spec.Grains and in
 import numpy as np
 
 from sam_cli.arith import jitable
-from sam_cli.rng import beta_symmetric, beta_symmetric_many, halves_to_unit, sub_stream_at, sub_unit, to_unit
+from sam_cli.rng import beta_symmetric, beta_symmetric_many, halves_to_unit, simplex_uniforms, sub_stream_at, to_unit
 
 UNIFORM, BAND, BETA, FIXED, SIMPLEX = 0, 1, 2, 3, 4
 # SIMPLEX, three dimensions only: a grain's four fractions uniform on the simplex
@@ -93,8 +93,8 @@ def draw_q_pair_row(draws, law):
 def simplex_fractions(draw):
     """Three of the four fractions of a grain's load (directions (+x +y), (+x -y),
     (-x +y); the fourth is the rest) under the simplex law: the spacings of three
-    sorted uniforms of the site's sub-stream (docs/model.md section 9)."""
-    a, b, c = sub_unit(draw, 0), sub_unit(draw, 1), sub_unit(draw, 2)
+    sorted uniforms of 42 bits from the site's hash (docs/model.md section 9)."""
+    a, b, c = simplex_uniforms(draw)
     lo, hi = min(a, b), max(a, b)
     mid = min(hi, c)
     hi = max(hi, c)

@@ -107,9 +107,9 @@ def piston_transmission(key, L, H, law, R_c, alpha, F=1.0):
 
 def simplex_fractions(draws):
     """Three of four fractions uniform on the simplex (Dirichlet(1, 1, 1, 1)) from each site
-    hash: the spacings of three uniforms of the site's sub-stream, sorted (docs/model.md section 9)."""
+    hash: the spacings of three uniforms of 42 bits from the site's hash, sorted (docs/model.md section 9)."""
     with np.errstate(over="ignore"):
-        u = np.sort(np.stack([rng.sub_unit(draws, j) for j in range(3)]), axis=0)
+        u = np.sort(np.stack(rng.simplex_uniforms(draws)), axis=0)
     return u[0], u[1] - u[0], u[2] - u[1]
 
 

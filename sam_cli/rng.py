@@ -37,10 +37,11 @@ _S30 = np.uint64(30)
 _S31 = np.uint64(31)
 _S32 = np.uint64(32)
 _LOW32 = np.uint64(0xFFFFFFFF)
+_S20, _S22, _S44 = np.uint64(20), np.uint64(22), np.uint64(44)
+_LOW22, _LOW42 = np.uint64(2**22 - 1), np.uint64(2**42 - 1)
 SEED_SALT = np.uint64(0x5CA1AB1E0DDBA11)
 _ONE_BITS = 0x3FF0000000000000  # the bits of 1.0
 _UNIT = 2.0**-53
-_UNIT32 = 2.0**-32
 
 
 # Purposes: which random number of a site a draw is. New purposes append (at most 16:
@@ -70,14 +71,23 @@ def to_unit(x):
 def halves_to_unit(x):
     """Two doubles in [0, 1) with 32 random bits each, from the high and the low half
     of a uint64 hash (the q_x and q_y of a three-dimensional grain, docs/model.md section 9)."""
-    return unit32(x >> _S32), unit32(x & _LOW32)
+    return fraction(x >> _S32, 32), fraction(x & _LOW32, 32)
 
 
-def unit32(u):
-    """u 2^-32 for integers 0 <= u < 2^32 (scalars or arrays). Compiled, the
-    exact same double is made as (1 + u 2^-32) - 1 from the bits of 1 + u 2^-32
+@jitable
+def simplex_uniforms(draw):
+    """Three doubles in [0, 1) with 42 random bits each, from the 128 bits of a site hash
+    and of the first hash of its sub-stream (the simplex law, docs/model.md section 9)."""
+    second = mix64(draw + GOLDEN)
+    middle = ((draw & _LOW22) << _S20) | (second >> _S44)
+    return fraction(draw >> _S22, 42), fraction(middle, 42), fraction(second & _LOW42, 42)
+
+
+def fraction(u, bits):
+    """u 2^-bits for integers 0 <= u < 2^bits, bits <= 52 (scalars or arrays). Compiled,
+    the same double is made as (1 + u 2^-bits) - 1 from the bits of 1 + u 2^-bits
     (kernels/jit.py): a uint64-to-double conversion does not vectorise on AVX2."""
-    return u * _UNIT32
+    return u * 2.0**-bits
 
 
 @jitable

@@ -88,3 +88,28 @@ def test_beta_law_draws_do_not_depend_on_the_thread_count():
     with np.errstate(over="ignore"):  # an unslipped site of silo 0, row 0: the draw itself
         key = rng.row_key(rng.silo_keys(spec.seed, 0, 1)[0], 0, rng.PURPOSE_Q)
         assert out[0][2][0, 0, 0] == rng.beta_symmetric(rng.site_draw(key, 0), spec.grains.q_beta_a)
+
+
+def test_compiled_fractions_and_simplex_uniforms_are_the_numpy_bits():
+    """The kernels make u 2^-bits from the bits of 1 + u 2^-bits (kernels/jit.py): the same doubles as
+    NumPy's u * 2^-bits at the ends of the range and between; the simplex law's three uniforms likewise,
+    each a multiple of 2^-42 in [0, 1)."""
+    from numba import njit
+
+    from sam_cli.kernels import jit  # noqa: F401  (registers the compiled forms)
+
+    halves = njit(lambda x: rng.halves_to_unit(x))
+    simplex = njit(lambda x: rng.simplex_uniforms(x))
+    with np.errstate(over="ignore"):
+        draws = rng.site_draw(np.uint64(12345), np.arange(5000))
+    edges = np.array([0, 1, 2**22 - 1, 2**32 - 1, 2**32, 2**42 - 1, 2**63, 2**64 - 1], dtype=np.uint64)
+    draws = np.concatenate([edges, draws])
+    for compiled, numpy_form in ((halves, rng.halves_to_unit), (simplex, rng.simplex_uniforms)):
+        got = np.array([compiled(d) for d in draws])
+        with np.errstate(over="ignore"):
+            want = np.stack(numpy_form(draws), axis=1)
+        assert np.array_equal(got.view(np.int64), want.view(np.int64))
+    u = np.array([simplex(d) for d in draws])
+    assert u.min() >= 0.0 and u.max() < 1.0
+    assert np.array_equal(u * 2.0**42, np.floor(u * 2.0**42))
+    assert np.array_equal(np.array([halves(d) for d in edges[[0, -1]]]), [[0.0, 0.0], [1 - 2.0**-32, 1 - 2.0**-32]])

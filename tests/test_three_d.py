@@ -129,7 +129,7 @@ def test_the_deep_second_moment_extrapolates_to_the_uncorrelated_value(law, exac
     found = limits.limit(depths, m, limits.independent_covariance(e))
     assert found.converged, found.reason
     assert abs(found.value - exact) < 4 * found.total, (found.value, found.stat, found.syst)
-    assert found.total < 0.03  # measured: 0.010 and 0.016
+    assert found.total < 0.03  # measured: 0.012 and 0.018
     assert np.all(np.diff(m[:3]) > 0)  # approached from below
 
 
@@ -284,7 +284,7 @@ def test_the_simplex_laws_deep_distribution_is_coppersmiths():
     simplex the deep distribution of v = w / <w> is exactly P(v) = N^N v^(N-1) e^(-N v) / (N-1)!,
     N = 4 here (docs/model.md section 9). Its distribution function at seven points, each the depth
     limit (every acceptable correction form, its systematic error measured), within 4 total errors
-    (measured: -1.6 .. +0.7); the separable uniform law, whose <v^2> is 27/20 rather than 5/4, is
+    (measured: -0.6 .. +1.1); the separable uniform law, whose <v^2> is 27/20 rather than 5/4, is
     told apart (measured: 7 to 15 total errors off at every point)."""
     for x, found in zip(P_V_POINTS, _deep_cdf("simplex")):
         assert found.converged, (x, found.reason)

@@ -340,10 +340,11 @@ def memory_parts(spec, threads):
     chunk = min(chunk_size(H, ncols, dimension), N)
     # W and the wall load per silo, and the temporaries of their statistics
     out = [("per-silo W, wall load and their statistics", 5 * F8 * N, "ensemble.n_silos")]
-    if dimension == 3:  # each thread's row buffer: four shares a site of LANES silos
+    if dimension == 3:  # each thread's row buffer: four shares a site of LANES silos, a line's sites and two ghosts
         from sam_cli.kernels.silo import LANES
 
-        out.append(("row buffers of the 3D kernel", F8 * threads * 4 * (ncols + 2) ** 2 * LANES, "lattice.L"))
+        cells = (ncols + 2) * (ncols // 2 + 3)
+        out.append(("row buffers of the 3D kernel", F8 * threads * 4 * cells * LANES, "lattice.L"))
     if obs.profile:  # W(n) of the silos of a block per thread, the moments of a chunk's pieces
         pieces = chunk // BLOCK + 16
         out.append(("profile rows and moments of a chunk", F8 * (H + 1) * (threads * BLOCK + 2 * pieces),

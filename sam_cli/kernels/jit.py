@@ -169,12 +169,11 @@ def _from_bits_overload(i):
     return lambda i: _from_bits(numba.int64(i))
 
 
-@overload(rng.unit32)
-def _unit32_overload(u):
-    return lambda u: exact.from_bits(numba.int64(u << _S20) | _ONE_BITS) - 1.0
+@overload(rng.fraction)
+def _fraction_overload(u, bits):
+    return lambda u, bits: exact.from_bits(numba.int64(u << numba.uint64(52 - bits)) | _ONE_BITS) - 1.0
 
 
-_S20 = numpy.uint64(20)
 _ONE_BITS = numba.int64(0x3FF0000000000000)
 
 
