@@ -1,5 +1,7 @@
 """Counter-based draws: pure functions of their indices, with the right laws."""
 
+import importlib
+
 import numpy as np
 import pytest
 
@@ -96,7 +98,7 @@ def test_compiled_fractions_and_simplex_uniforms_are_the_numpy_bits():
     each a multiple of 2^-42 in [0, 1)."""
     from numba import njit
 
-    from sam_cli.kernels import jit  # noqa: F401  (registers the compiled forms)
+    importlib.import_module("sam_cli.kernels.jit")  # registers the compiled forms
 
     halves = njit(lambda x: rng.halves_to_unit(x))
     simplex = njit(lambda x: rng.simplex_uniforms(x))
