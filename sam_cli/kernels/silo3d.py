@@ -171,7 +171,7 @@ def silo_chunk_3d(law_id, arching):
                                         if j >= 0:
                                             w_counts[b, j] += 1
                                 start += run
-                    if periodic:  # the lines -1 and ncols are ncols - 1 and 0, the slots -1 and `run` the last and the first
+                    if periodic:  # lines -1 and ncols are lines ncols - 1 and 0; a line's site t = -1 its last, t = (its sites) its first
                         for d in range(4):
                             for m in range(share.shape[2]):
                                 share[0, d, m] = share[ncols, d, m]
