@@ -85,6 +85,15 @@ def measure_dimension(rows, sweep_rows):
                     pm(s["w_bottom_tail_exponent"], s["w_bottom_tail_exponent_err"])]
         m["beside"].append(row)
     m["lambda_rows"] = [[f"{dim}D", f"{r:g}"] + [pm(*lam(dim, r, L, False)) for L in Ls] for dim in (2, 3) for r in Rcs]
+
+    def slope(dim, r):
+        """d ln lambda / d ln L between the two largest L, and its error."""
+        (a, ea), (b, eb) = lam(dim, r, Ls[-2], False), lam(dim, r, Ls[-1], False)
+        step = math.log(Ls[-1] / Ls[-2])
+        return math.log(b / a) / step, math.hypot(ea / a, eb / b) / step
+
+    m["scaling_rows"] = [[f"{dim}D", f"{r:g}"] + [f"{lam(dim, r, L, False)[0] / L:.3f}" for L in Ls] + [pm(*slope(dim, r))]
+                         for dim in (2, 3) for r in arching]
     m["sweeps"] = []
     for point, s, _ in sorted(sweep_rows, key=lambda t: (value_of(t[0], "lattice.dimension"), value_of(t[0], "lattice.L"))):
         m["sweeps"].append([f"{int(value_of(point, 'lattice.dimension'))}D", f"{float(value_of(point, 'lattice.L')):g}",
@@ -172,6 +181,11 @@ def write_dimension(m, figure):
         "settled in L; the next campaign should take the q-model from λ_L or from silos deeper than it (as B3 does).",
         "#### P14: λ at every point (Janssen fit)\n\n"
         + table(["lattice", "R_c"] + [f"L = {L:g}" for L in m["Ls"]], m["lambda_rows"])
+        + "\n\n#### P14: λ / L and its scaling with L (not judged)\n\nJanssen's picture (λ as the cross-section over "
+        "the walls' perimeter, times a friction factor) gives λ ∝ L in both dimensions and λ_3D / λ_2D = 1/2 at equal "
+        "wall friction; the last column is the local exponent between the two largest L.\n\n"
+        + table(["lattice", "R_c"] + [f"L = {L:g}" for L in m["Ls"]]
+                + [f"d ln λ / d ln L, L = {m['Ls'][-2]:g}–{m['Ls'][-1]:g}"], m["scaling_rows"])
         + f"\n\n#### P14: beside it, at L = {big:g} (not judged)\n\n"
         + table(["R_c", "2D std(W)/<W>", "2D walls' share", "2D tail exponent of P(w)", "3D std(W)/<W>",
                  "3D walls' share", "3D tail exponent of P(w)"], m["beside"])
