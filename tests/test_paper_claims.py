@@ -165,3 +165,19 @@ def test_the_dimension_statement_recomputes_rho_and_judges_it(arching_3d, rho, w
     assert m["word"] == word and m["verdicts"][0.5] == word
     # the check with the exact lambda_L: lambda_L(3D) = lambda_L(2D) / 2, so rho = 2 lambda_3D / lambda_2D
     assert m["exact"][0.5] == pytest.approx([2 * arching_3d] * len(Ls), rel=1e-12)
+
+
+def test_the_dimension_statement_gives_lambda_over_L_and_its_exponent():
+    """P14's table of lambda / L and of d ln lambda / d ln L between the two largest L, on points whose
+    lengths grow as known powers of L (2D: lambda = L, exponent 1; 3D: lambda = 0.3 L^0.8)."""
+    from benchmarks.claims.dimension import measure_dimension
+
+    Ls = [4, 8, 16, 32]
+    lengths = {(2, 1.0): lambda L: 2.0 * L * L, (3, 1.0): lambda L: 1.0 * L * L,
+               (2, 0.5): lambda L: 1.0 * L, (3, 0.5): lambda L: 0.3 * L**0.8}
+    rows = measure_dimension(_janssen_points(lengths, Ls), [])["scaling_rows"]
+    assert [row[:2] for row in rows] == [["2D", "0.5"], ["3D", "0.5"]]
+    assert rows[0][2:-1] == ["1.000"] * len(Ls)
+    assert rows[1][2:-1] == [f"{0.3 * L**-0.2:.3f}" for L in Ls]
+    # the exponent's error: two relative errors of 1e-3 over ln 2
+    assert rows[0][-1].startswith("1.0000 ± 0.0020") and rows[1][-1].startswith("0.8000 ± 0.0020")
