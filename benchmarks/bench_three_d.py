@@ -28,6 +28,7 @@ from benchmarks.timing import best_time  # noqa: E402
 CASES = [  # (name, law, R_c): the 2D side uses the uniform law where the 3D law has no 2D counterpart
     ("uniform, pure q-model", "uniform", None),
     ("uniform, R_c = 0.5", "uniform", 0.5),
+    ("band (delta = 1/4), R_c = 0.5", "band", 0.5),
     ("beta(2, 2), R_c = 0.5", "beta", 0.5),
     ("fixed 1/2", "fixed", None),
     ("simplex (2D: uniform)", "simplex", None),
