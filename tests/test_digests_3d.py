@@ -18,6 +18,7 @@ import pytest
 import sam_cli as sam
 from test_digests import RAW, fingerprint, other_processor_environment
 
+pytestmark = pytest.mark.xdist_group("three_d")  # one worker compiles the 3D kernels once for both files
 DIGESTS = Path(__file__).with_name("digests_3d.json")
 SMALL = {"lattice.L": 4, "lattice.H": 30, "ensemble.n_silos": 150, "observables.fields": 2}
 # the (law, slip rule) pairs of tests/test_three_d.py's kernel cases: no kernel compiled for this file alone

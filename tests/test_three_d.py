@@ -1,6 +1,6 @@
-"""The three-dimensional silo of docs/model.md section 9, in the NumPy reference
-(sam_cli.reference.propagate_silo_3d): its exact facts. The command and the
-kernels come next (issue 32); these oracles are what they will be held to."""
+"""The three-dimensional silo of docs/model.md section 9: the exact facts of the NumPy
+reference (sam_cli.reference.propagate_silo_3d), the silo and sweep kernels held to
+its bits, and what `sam silo` and `sam sweep-rc` make of them in 3D."""
 
 import math
 from pathlib import Path
@@ -12,6 +12,8 @@ from conftest import make_spec
 from sam_cli import laws, rng
 from sam_cli.lattice import on_lattice_3d, q_model_screening_length_3d, row_size, total_grains
 from sam_cli.reference import propagate_silo_3d, simplex_fractions
+
+pytestmark = pytest.mark.xdist_group("three_d")  # one worker compiles the 3D kernels once for both files
 
 UNIFORM = (laws.UNIFORM, 0.25, 0.5, 2.0)
 FIXED = (laws.FIXED, 0.25, 0.5, 2.0)
