@@ -116,15 +116,17 @@ def silo_chunk_3d(law_id, arching):
                         total[lane] = 0.0
                     for m in range(run):  # site_draw(rk, cx ncols + cy) is mix64(site_keys[m] + GOLDEN cx ncols)
                         site_keys[m] = rk[m % LANES] + GOLDEN * np.uint64(cur + 2 * (m // LANES) + 1)
-                    if by_row:  # q_x from the site's hash, q_y two draws on in its sub-stream
-                        for j, out in ((0, row_qx), (2, row_qy)):
-                            m = 0
-                            for cx in range(cur, ncols, 2):
-                                for cy in range(cur, ncols, 2):
-                                    for lane in range(LANES):
-                                        row_draws[m + lane] = sub_stream_at(site_draw(rk[lane], cx * ncols + cy), j)
-                                    m += LANES
-                            draw_q_many(row_draws[:m], this_law, out, scratch)
+                    if by_row:  # q_x from the site's hash, q_y two draws on in its sub-stream (one hash a site)
+                        m = 0
+                        for cx in range(cur, ncols, 2):
+                            for cy in range(cur, ncols, 2):
+                                for lane in range(LANES):
+                                    row_draws[m + lane] = site_draw(rk[lane], cx * ncols + cy)
+                                m += LANES
+                        draw_q_many(row_draws[:m], this_law, row_qx, scratch)
+                        for i in range(m):
+                            row_draws[i] = sub_stream_at(row_draws[i], 2)
+                        draw_q_many(row_draws[:m], this_law, row_qy, scratch)
                     start = 0
                     for cx in range(cur, ncols, 2):
                         line_key = GOLDEN * np.uint64(cx * ncols)
