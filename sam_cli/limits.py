@@ -15,34 +15,48 @@ the claims report alike:
   (and it has a degree of freedom): the chance that a right form scatters
   that much is then not below 1 %, so a true form is refused one time in a
   hundred, while a wrong one is refused once its misfit is a few sigma.
-- The limit is the value of the best acceptable form: the fewest free
+- The limit is the value of the best acceptable form with at least `MIN_DOF`
+  degrees of freedom (one is too few to test a form by): the fewest free
   parameters first, then all points before the smallest x dropped, then the
   larger p-value. Its statistical error is that fit's, never scaled by
-  sqrt(chi^2/dof); its systematic error is the spread of e_inf over all
-  acceptable forms (the largest distance of one from the limit).
-- A sequence has converged only where some form is acceptable and the last
-  three values approach monotonically: their two steps do not both differ
-  from zero (by `STEP_SIGMAS` sigma) with opposite signs (the sequence
-  turns round), and the last step, where it differs from zero, is not
-  larger than the one before by more than STEP_SIGMAS sigma of their
-  difference (the sequence still drifts); and at least two forms
-  could be tested (four values), so that the systematic error is measured.
-  Otherwise the result says why and carries no limit.
+  sqrt(chi^2/dof); its systematic error is half the spread of e_inf over all
+  acceptable forms (the free exponent's counted at every acceptable omega of
+  its profile).
+- A sequence has converged only where such a form exists, the values it uses
+  approach monotonically (every three consecutive ones: their two steps do
+  not both differ from zero, by `STEP_SIGMAS` sigma, with opposite signs --
+  the sequence turns round -- and the later step, where it differs from
+  zero, is not larger than the one before by more than STEP_SIGMAS sigma of
+  their difference -- the sequence still drifts), and the systematic error
+  is measured: two forms at least are acceptable and their spread is not
+  zero. Otherwise the result says why and carries no limit (never a
+  systematic error of 0).
+- The same is done at the ends of `P_MIN_RANGE` (`Limit.readings`): a limit
+  whose convergence or best form changes there is fragile (`Limit.stable`),
+  and a verdict that changes there is "undecided (fragile)" (`verdict_of`).
+- Verdicts (`verdict`, `verdict_of`, `bound_verdict`, `verdict_over`): an
+  error that was not measured (NaN) gives "undecided", never counts as 0;
+  a value beyond SIGMAS total errors of the law is contradicted whatever
+  the resolution; it is undecided where SIGMAS total errors exceed
+  RESOLUTION of the scale the law is judged against (the law's own number,
+  or a scale the caller names where that number is 0).
 
 Arithmetic is plain IEEE on Python floats in a fixed order, with
 sam_cli.libm's exp and log: the same numbers on every processor.
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from sam_cli import libm, libm_array
 
 P_MIN = 0.01  # a form is acceptable when its chi^2 p-value is at least this
+P_MIN_RANGE = (0.005, 0.02)  # a limit's verdict must be the same at these thresholds too, else it is fragile
+MIN_DOF = 2  # the degrees of freedom the limit's form needs at least
 OMEGA = (0.5, 3.0)  # bounds of the free exponent: below 1/2 the correction is degenerate with e_inf over a decade of x
-STEP_SIGMAS = 2.0  # a step of the last three values counts as non-zero beyond this many of its sigmas
+STEP_SIGMAS = 2.0  # a step between consecutive values counts as non-zero beyond this many of its sigmas
 SIGMAS = 4.0  # a value agrees with a law within this many total errors of it
-RESOLUTION = 0.25  # undecided when SIGMAS total errors exceed this fraction of the law's own number
+RESOLUTION = 0.25  # undecided when SIGMAS total errors exceed this fraction of the scale (the law's number by default)
 VERDICTS = ("holds", "holds asymptotically", "holds only where", "contradicted", "undecided")
 
 
@@ -165,6 +179,7 @@ class Fit:
     drop_first: bool = False
     parameters: int = 0
     band: list = field(default_factory=list)  # e_inf at every acceptable omega of the free exponent's profile
+    profile: list = field(default_factory=list)  # (omega, chi^2, e_inf) on the free exponent's grid
 
     def curve(self, x):
         """The fitted e(x)."""
@@ -235,8 +250,9 @@ def _omega_fit(x, e, weight):
     return [e_inf, c, omega], err, chi2, profile
 
 
-def fit_form(form, x, e, cov):
-    """The Fit of one correction form to values e at x (sorted, growing) with covariance cov."""
+def fit_form(form, x, e, cov, p_min=None):
+    """The Fit of one correction form to values e at x (sorted, growing) with
+    covariance cov, acceptable at the threshold p_min (P_MIN if None)."""
     if form.drop_first:
         x, e, cov = x[1:], e[1:], [row[1:] for row in cov[1:]]
     n, m = len(e), form.parameters
@@ -251,17 +267,23 @@ def fit_form(form, x, e, cov):
         if fit is None:
             return none
         coef, err, chi2, profile = fit
-        dof = n - m
-        band = [v for _, c2, v in profile if chi2_sf(c2, dof) >= P_MIN]
     else:
-        band = []
+        profile = []
         fit = _gls([[1.0] + [_column(v, c) for c in form.columns] for v in x], e, weight)
         if fit is None:
             return none
         coef, inverse, chi2 = fit
         err = math.sqrt(max(inverse[0][0], 0.0))
-    p = chi2_sf(chi2, n - m)
-    return Fit(form.name, coef[0], err, chi2, n - m, p, coef, p >= P_MIN, form.drop_first, m, band)
+    found = Fit(form.name, coef[0], err, chi2, n - m, chi2_sf(chi2, n - m), coef, False, form.drop_first, m,
+                profile=profile)
+    return at_threshold(found, P_MIN if p_min is None else p_min)
+
+
+def at_threshold(fit, p_min):
+    """The fit judged at the acceptance threshold p_min: acceptable where p >= p_min,
+    and the free exponent's band the e_inf of its profile's omegas that are."""
+    band = [v for _, c2, v in fit.profile if chi2_sf(c2, fit.dof) >= p_min]
+    return replace(fit, acceptable=bool(fit.p >= p_min), band=band)
 
 
 # ---------------------------------------------------------------- the limit
@@ -275,31 +297,66 @@ class Limit:
     reason: str  # "converged", or why not
     best: str  # the best acceptable form's name ("" if none)
     fits: list = field(default_factory=list)
+    p_min: float = P_MIN  # the acceptance threshold of this reading
+    readings: dict = field(default_factory=dict)  # {p_min: Limit} at the ends of P_MIN_RANGE
 
     @property
     def total(self):
-        return math.hypot(self.stat, self.syst)
+        return total(self.stat, self.syst)
+
+    @property
+    def syst_measured(self):
+        """Whether the systematic error was measured (two acceptable forms at least, a spread above zero)."""
+        return math.isfinite(self.syst) and self.syst > 0
+
+    @property
+    def stable(self):
+        """Whether the limit is the same at every threshold of P_MIN_RANGE: converged
+        at all or at none, and where converged by the same best form."""
+        return all(r.converged == self.converged and (not r.converged or r.best == self.best)
+                   for r in self.readings.values())
+
+    def fragility(self):
+        """'' where stable, else the readings that differ, in words."""
+        if self.stable:
+            return ""
+        return "; ".join(f"at P_MIN = {r.p_min:g}: {r.describe()}" for r in self.readings.values()
+                         if r.converged != self.converged or (r.converged and r.best != self.best))
+
+    def describe(self):
+        if not self.converged:
+            return f"no limit ({self.reason})"
+        return f"{self.value:.4g} ± {self.stat:.2g} ± {self.syst:.2g} ({self.best})"
+
+
+def _turn(d1, s1, d2, s2, s21):
+    """Why two consecutive steps d1, d2 (errors s1, s2; of their difference s21) are no monotone approach, or ''."""
+    big1, big2 = abs(d1) > STEP_SIGMAS * s1, abs(d2) > STEP_SIGMAS * s2
+    if big1 and big2 and d1 * d2 < 0:
+        return f"they turn round (steps {d1:+.3g} ± {s1:.2g}, {d2:+.3g} ± {s2:.2g})"
+    if big2 and abs(d2) - abs(d1) > STEP_SIGMAS * s21:
+        return (f"still drifting: the step {d2:+.3g} ± {s2:.2g} exceeds the one before ({d1:+.3g}) by "
+                f"{abs(d2) - abs(d1):.2g} ± {s21:.2g}")
+    return ""
 
 
 def monotone_approach(e, cov):
-    """'' when the last three values approach monotonically, else why not: their two steps both differ
-    from zero (STEP_SIGMAS sigma) with opposite signs (the sequence turns round), or the last step
-    differs from zero and exceeds the one before by more than STEP_SIGMAS sigma of that difference
-    (the sequence still drifts, as fast or faster)."""
+    """'' when the values approach monotonically, else why not. Every three consecutive
+    values are tested: their two steps must not both differ from zero (STEP_SIGMAS sigma)
+    with opposite signs (the sequence turns round), and the later step, where it differs
+    from zero, must not exceed the one before by more than STEP_SIGMAS sigma of that
+    difference (the sequence still drifts, as fast or faster)."""
     if len(e) < 3:
         return f"{len(e)} values: need 3 to see an approach"
-    i = len(e) - 3
-    d1, d2 = e[i + 1] - e[i], e[i + 2] - e[i + 1]
-    s1 = math.sqrt(max(cov[i + 1][i + 1] + cov[i][i] - 2 * cov[i][i + 1], 0.0))
-    s2 = math.sqrt(max(cov[i + 2][i + 2] + cov[i + 1][i + 1] - 2 * cov[i + 1][i + 2], 0.0))
-    c = [[cov[i + a][i + b] for b in range(3)] for a in range(3)]  # of d2 - d1 = e0 - 2 e1 + e2
-    s21 = math.sqrt(max(c[0][0] + 4 * c[1][1] + c[2][2] - 4 * c[0][1] - 4 * c[1][2] + 2 * c[0][2], 0.0))
-    big1, big2 = abs(d1) > STEP_SIGMAS * s1, abs(d2) > STEP_SIGMAS * s2
-    if big1 and big2 and d1 * d2 < 0:
-        return f"the last three values turn round (steps {d1:+.3g} ± {s1:.2g}, {d2:+.3g} ± {s2:.2g})"
-    if big2 and abs(d2) - abs(d1) > STEP_SIGMAS * s21:
-        return (f"still drifting: the last step {d2:+.3g} ± {s2:.2g} exceeds the one before ({d1:+.3g}) by "
-                f"{abs(d2) - abs(d1):.2g} ± {s21:.2g}")
+    for i in range(len(e) - 2):
+        d1, d2 = e[i + 1] - e[i], e[i + 2] - e[i + 1]
+        s1 = math.sqrt(max(cov[i + 1][i + 1] + cov[i][i] - 2 * cov[i][i + 1], 0.0))
+        s2 = math.sqrt(max(cov[i + 2][i + 2] + cov[i + 1][i + 1] - 2 * cov[i + 1][i + 2], 0.0))
+        c = [[cov[i + a][i + b] for b in range(3)] for a in range(3)]  # of d2 - d1 = e0 - 2 e1 + e2
+        s21 = math.sqrt(max(c[0][0] + 4 * c[1][1] + c[2][2] - 4 * c[0][1] - 4 * c[1][2] + 2 * c[0][2], 0.0))
+        why = _turn(d1, s1, d2, s2, s21)
+        if why:
+            return f"values {i + 1}-{i + 3} of {len(e)}: {why}"
     return ""
 
 
@@ -307,66 +364,155 @@ def _rank(fit):
     return fit.parameters, fit.drop_first, -fit.p
 
 
+def _judge(e, cov, fits, p_min):
+    """The Limit of the sequence e (sorted by x, covariance cov) from its forms' fits judged at p_min."""
+    good = sorted((f for f in fits if f.acceptable), key=_rank)
+    eligible = [f for f in good if f.dof >= MIN_DOF]
+
+    def none(reason, best=""):
+        return Limit(math.nan, math.nan, math.nan, False, reason, best, fits, p_min)
+
+    if not eligible:
+        tested = [f for f in fits if math.isfinite(f.p)]
+        if not tested:
+            return none(f"{len(e)} values: too few for any correction form with a degree of freedom")
+        turn = monotone_approach(e, cov)
+        if turn:
+            return none(turn, good[0].form if good else "")
+        if good:
+            return none(f"no acceptable form has {MIN_DOF} degrees of freedom (acceptable: "
+                        + ", ".join(f"{f.form}, {f.dof}" for f in good) + ")")
+        return none(f"no correction form is acceptable (best p = {max(f.p for f in tested):.2g} < {p_min:g})")
+    best = eligible[0]
+    skip = int(best.drop_first)
+    turn = monotone_approach(e[skip:], [row[skip:] for row in cov[skip:]])
+    if turn:
+        return none(f"over the values {best.form} uses, {turn}", best.form)
+    if len(good) < 2:
+        return none(f"only one form is acceptable ({best.form}): no spread measures the systematic error", best.form)
+    values = [v for f in good for v in [f.e_inf] + f.band]
+    syst = (max(values) - min(values)) / 2
+    if not syst > 0:
+        return none("the acceptable forms' limits coincide: a spread of zero measures no systematic error", best.form)
+    return Limit(best.e_inf, best.err, syst, True, "converged", best.form, fits, p_min)
+
+
 def limit(x, e, cov, log=False):
-    """The Limit of the sequence e at x (any order; sorted here) with covariance cov."""
+    """The Limit of the sequence e at x (any order; sorted here) with covariance cov,
+    judged at P_MIN, with its readings at the ends of P_MIN_RANGE."""
     order = sorted(range(len(x)), key=lambda k: x[k])
     x = [float(x[k]) for k in order]
     e = [float(e[k]) for k in order]
     cov = [[float(cov[i][j]) for j in order] for i in order]
     fits = [fit_form(f, x, e, cov) for f in forms(log)]
-    good = sorted((f for f in fits if f.acceptable), key=_rank)
-    turn = monotone_approach(e, cov)
-    if turn or not good:
-        tested = [f for f in fits if math.isfinite(f.p)]
-        reason = turn or ("no correction form is acceptable (best p = " + f"{max(f.p for f in tested):.2g} < {P_MIN:g})"
-                          if tested else f"{len(e)} values: too few for any correction form with a degree of freedom")
-        return Limit(math.nan, math.nan, math.nan, False, reason, good[0].form if good else "", fits)
-    best = good[0]
-    if sum(1 for f in fits if math.isfinite(f.p)) < 2:
-        return Limit(math.nan, math.nan, math.nan, False, f"{len(e)} values: one correction form has a degree of "
-                     "freedom, none to measure the systematic error by (need 4)", best.form, fits)
-    values = [v for f in good for v in [f.e_inf] + f.band]
-    return Limit(best.e_inf, best.err, (max(values) - min(values)) / 2, True, "converged", best.form, fits)
+    found = _judge(e, cov, fits, P_MIN)
+    found.readings = {p: _judge(e, cov, [at_threshold(f, p) for f in fits], p) for p in P_MIN_RANGE}
+    return found
 
 
 # ---------------------------------------------------------------- verdicts
 
 def total(stat, syst):
-    """The total error; an unknown systematic counts as none."""
-    return math.hypot(stat, syst if math.isfinite(syst) else 0.0)
+    """The total error sqrt(stat^2 + syst^2); NaN where either is unknown (an unknown error is not none)."""
+    if math.isnan(stat) or math.isnan(syst):
+        return math.nan
+    return math.hypot(stat, syst)
+
+
+def unknown(value, stat, syst):
+    """Why a measured (value, stat, syst) can carry no verdict, or ''."""
+    if not math.isfinite(value):
+        return "no value"
+    if not math.isfinite(stat):
+        return "the statistical error was not measured"
+    if not math.isfinite(syst):
+        return "the systematic error was not measured"
+    return ""
 
 
 def agrees(value, stat, syst, law, sigmas=SIGMAS):
-    """Whether value is within `sigmas` total errors of the law's number."""
+    """Whether value is within `sigmas` total errors of the law's number (False where an error is unknown)."""
     sigma = total(stat, syst)
     return math.isfinite(value) and math.isfinite(sigma) and abs(value - law) <= sigmas * sigma
 
 
-def resolved(stat, syst, law, sigmas=SIGMAS, resolution=RESOLUTION):
-    """Whether the errors can tell the law's number from `resolution` of it away."""
+def resolved(stat, syst, scale, sigmas=SIGMAS, resolution=RESOLUTION):
+    """Whether `sigmas` total errors are within `resolution` of `scale` (the size of the
+    effect the law is about: its own number, where not 0)."""
     sigma = total(stat, syst)
-    return math.isfinite(sigma) and sigmas * sigma <= resolution * abs(law)
+    return math.isfinite(sigma) and sigmas * sigma <= resolution * scale
 
 
-def verdict(value, stat, syst, law, converged=True, finite=(), reason=""):
+def _scale(law, scale):
+    scale = abs(law) if scale is None else float(scale)
+    if not scale > 0:
+        raise ValueError("a law whose number is 0 needs a scale to resolve it against (verdict(..., scale=...))")
+    return scale
+
+
+def verdict(value, stat, syst, law, converged=True, finite=(), reason="", scale=None):
     """The verdict on a law y = law about a measured (value, stat, syst):
-    - undecided: not converged (with the reason), or errors too large to
-      tell the law from a RESOLUTION of it away;
-    - contradicted: more than SIGMAS total errors away;
+    - undecided: not converged (with the reason), or an error not measured (NaN);
+    - contradicted: more than SIGMAS total errors away, whatever the resolution;
+    - undecided: SIGMAS total errors exceed RESOLUTION of `scale`, the size the
+      law is judged against (its own number |law| by default; a law of 0, such as
+      a correlation or a drift, must name one);
     - holds: every finite value (value, error) of the sequence, where given,
       already within SIGMAS of its error of the law;
     - holds asymptotically: the limit agrees, the finite values do not all.
     For a law at one point (no limit), `finite` is empty: holds or contradicted."""
-    if not converged or not (math.isfinite(value) and math.isfinite(stat)):
+    scale = _scale(law, scale)
+    if not converged:
         return f"undecided: {reason or 'no limit'}"
-    if not resolved(stat, syst, law):
-        return f"undecided: {SIGMAS:g} σ = {SIGMAS * total(stat, syst):.2g} exceeds {RESOLUTION:g} of the law's {law:g}"
-    if not agrees(value, stat, syst, law):
+    why = unknown(value, stat, syst)
+    if why:
+        return f"undecided: {why}"
+    sigma = total(stat, syst)
+    if abs(value - law) > SIGMAS * sigma:
         return "contradicted"
+    if not resolved(stat, syst, scale):
+        return (f"undecided: {SIGMAS:g} σ = {SIGMAS * sigma:.2g} exceeds {RESOLUTION:g} of "
+                + (f"the law's {law:g}" if scale == abs(law) else f"the scale {scale:g}"))
     usable = [(v, s) for v, s in finite if math.isfinite(v) and math.isfinite(s)]
     if all(abs(v - law) <= SIGMAS * s for v, s in usable):
         return "holds"
     return "holds asymptotically"
+
+
+def verdict_of(found, law, finite=(), scale=None):
+    """`verdict` on the Limit `found`, tested for its threshold: where the verdict at an
+    end of P_MIN_RANGE differs from the one at P_MIN, "undecided (fragile)" with both readings."""
+    def at(reading):
+        return verdict(reading.value, reading.stat, reading.syst, law, reading.converged, finite, reading.reason, scale)
+
+    main = at(found)
+    for reading in found.readings.values():
+        other = at(reading)
+        if other.split(":")[0] != main.split(":")[0]:
+            return (f"undecided (fragile): {main.split(':')[0]} at P_MIN = {found.p_min:g} ({found.describe()}), "
+                    f"{other.split(':')[0]} at P_MIN = {reading.p_min:g} ({reading.describe()})")
+    return main
+
+
+def bound_verdict(value, stat, syst, bound, side, converged=True, reason=""):
+    """The verdict on a bound, value above (side "above") or below ("below") `bound`:
+    holds where the value lies on that side by more than SIGMAS total errors,
+    contradicted where it lies on the other side by as much, else undecided;
+    undecided where not converged or an error was not measured (NaN)."""
+    if side not in ("above", "below"):
+        raise ValueError(f"side is 'above' or 'below', not {side!r}")
+    if not converged:
+        return f"undecided: {reason or 'no limit'}"
+    why = unknown(value, stat, syst)
+    if why:
+        return f"undecided: {why}"
+    sigma = total(stat, syst)
+    margin = (value - bound) if side == "above" else (bound - value)
+    if margin > SIGMAS * sigma:
+        return "holds"
+    if margin < -SIGMAS * sigma:
+        return "contradicted"
+    return f"undecided: within {SIGMAS:g} σ = {SIGMAS * sigma:.2g} of the bound {bound:g}"
 
 
 def verdict_over(cases):

@@ -121,3 +121,76 @@ def test_verdict_rules():
     assert limits.verdict_over({"a": "holds", "b": "contradicted"}) == "holds only where a"
     assert limits.verdict_over({"a": "contradicted", "b": "contradicted"}) == "contradicted"
     assert limits.verdict_over({"a": "holds", "b": "undecided: x"}).startswith("undecided")
+
+
+def test_a_value_beyond_four_total_errors_is_contradicted_whatever_the_resolution():
+    """Agreement is tested before resolution: 2.0 ± 0.07 is 14 σ from 1, although 4 σ (0.28) exceeds a
+    quarter of the law's number; within 4 σ, the same errors leave it undecided."""
+    v = limits.verdict
+    assert v(2.0, 0.07, 0.0, 1.0) == "contradicted"
+    assert v(1.2, 0.07, 0.0, 1.0).startswith("undecided")
+    assert v(0.5, 0.01, 0.02, 0.0, scale=1.0) == "contradicted"  # a law whose number is 0 (a correlation, a drift)
+    assert v(0.03, 0.01, 0.02, 0.0, scale=1.0) == "holds"  # 4 σ = 0.089 < 0.25 of the named scale
+    assert v(0.03, 0.1, 0.0, 0.0, scale=1.0).startswith("undecided: 4 σ = 0.4 exceeds 0.25 of the scale 1")
+    with pytest.raises(ValueError, match="needs a scale"):
+        v(0.0, 0.01, 0.0, 0.0)
+
+
+def test_an_unknown_error_gives_no_verdict():
+    """A NaN error is not measured, not zero: no verdict, whichever verdict function asks."""
+    assert math.isnan(limits.total(0.0077, math.nan)) and not limits.agrees(0.9739, 0.0077, math.nan, 1.0)
+    assert limits.verdict(0.9739, 0.0077, math.nan, 1.0) == "undecided: the systematic error was not measured"
+    assert limits.verdict(0.9739, math.nan, 0.0, 1.0) == "undecided: the statistical error was not measured"
+    assert limits.bound_verdict(3.0, 0.01, math.nan, 1.0, "above") == "undecided: the systematic error was not measured"
+
+
+def _limit(e, noise):
+    at = AT[:len(e)].tolist()
+    return limits.limit(at, e, limits.independent_covariance([noise] * len(e)))
+
+
+def test_one_acceptable_form_measures_no_systematic_error():
+    """A sequence where c/x alone is acceptable (found by a search on synthetic sequences; the first
+    version gave it the limit 1.023 with a systematic error of 0): no limit."""
+    found = _limit([0.7635, 0.8999, 0.9336, 1.007], 0.01)
+    assert [f.form for f in found.fits if f.acceptable] == ["c/x"]
+    assert not found.converged and math.isnan(found.syst) and "only one form is acceptable" in found.reason
+    assert limits.verdict(found.value, found.stat, found.syst, 1.0, found.converged, reason=found.reason).startswith(
+        "undecided: only one form")
+
+
+def test_the_approach_is_tested_over_every_value_the_form_uses_and_the_form_needs_two_dof():
+    """B2 at R_c = 0.9 of the report (local exponents of λ ~ L^e, their errors as independent): the first
+    version tested only the last three values and accepted a three-parameter form with one degree of
+    freedom (0.974 ± 0.007, syst 0); the values it uses fall, then rise: no limit."""
+    b2 = _limit([0.882, 0.849, 0.827, 0.866, 0.923], 0.005)
+    assert not b2.converged and "turn round" in b2.reason and "values 2-4" in b2.reason
+    best_one_dof = _limit([0.8937, 0.9735, 0.9581, 0.9972], 0.01)  # acceptable: one form of one dof
+    assert [(f.form, f.dof) for f in best_one_dof.fits if f.acceptable] == [("c/x (without the smallest x)", 1)]
+    assert not best_one_dof.converged and "2 degrees of freedom" in best_one_dof.reason
+
+
+def test_a_verdict_that_moves_with_the_threshold_is_fragile():
+    """A synthetic sequence whose verdict at P_MIN = 0.01 is 'holds' and at 0.02 'contradicted' (the
+    form c x^-omega stops being acceptable there and the spread shrinks): undecided (fragile), with both
+    readings; the same sequence against a law far from both readings is contradicted at all three."""
+    found = _limit([0.9152, 0.9551, 0.9812, 1.0086, 1.0095], 0.003)
+    assert found.converged and limits.verdict(found.value, found.stat, found.syst, 1.0) == "holds"
+    text = limits.verdict_of(found, 1.0)
+    assert text.startswith("undecided (fragile): holds at P_MIN = 0.01") and "contradicted at P_MIN = 0.02" in text
+    assert limits.verdict_of(found, 1.2) == "contradicted"
+    assert set(found.readings) == set(limits.P_MIN_RANGE)
+    steady = _limit((1.0 - 3.0 / AT).tolist(), 1e-3)  # exact data: every form at every threshold
+    assert steady.stable and limits.verdict_of(steady, 1.0) == "holds"
+
+
+def test_bound_verdicts():
+    b = limits.bound_verdict
+    assert b(1.5, 0.01, 0.1, 1.0, "above") == "holds"  # 4 σ = 0.40 < 0.5
+    assert b(1.5, 0.01, 0.1, 1.0, "below") == "contradicted"
+    assert b(1.3, 0.01, 0.1, 1.0, "above").startswith("undecided: within 4 σ")
+    assert b(0.05, 0.01, 0.005, 0.1, "below") == "holds"
+    assert b(0.05, 0.01, 0.005, 0.1, "above") == "contradicted"
+    assert b(2.0, 0.01, 0.0, 1.0, "above", converged=False, reason="no limit in L").startswith("undecided: no limit")
+    with pytest.raises(ValueError):
+        b(1.0, 0.1, 0.1, 0.0, "over")
