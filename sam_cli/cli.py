@@ -439,6 +439,10 @@ def scaling_cmd(
                      d["scaling/exponent_asymptotic"][i], d["scaling/exponent_asymptotic_err"][i]))
         rows.append((f"{head}  systematic error (spread of the acceptable forms)", d["scaling/exponent_asymptotic_syst"][i], None))
         rows.append((f"{head}  status", str(d["scaling/status"][i]), None))
+        rows.append((f"{head}  systematic error measured", "yes" if d["scaling/syst_measured"][i] else "no", None))
+        low, high = result.summary["p_min_range"].split()
+        rows.append((f"{head}  the same at P_MIN {low}-{high}",
+                     "stable" if d["scaling/stable"][i] else f"fragile: {d['scaling/fragility'][i]}", None))
     _summary_table(f"sam scaling: {y} against {x} in {table}" + (f" -> {out}" if out else ""), rows)
     typer.echo(f"sam scaling: {result.summary['covariance']}")
 

@@ -9,8 +9,11 @@ sorted by x:
   the whole covariance;
 - their limit by sam_cli.limits: several correction forms, those with a
   chi^2 p-value of at least 0.01 acceptable, the limit the best acceptable
-  form's, its systematic error the spread over all acceptable forms, and
-  no limit where the sequence has not converged (docs/accuracy.md section 7).
+  form's (two degrees of freedom at least), its systematic error half the
+  spread over all acceptable forms, no limit where the sequence has not
+  converged or the systematic error is not measured, and whether the
+  result is the same at the thresholds 0.005 and 0.02 (docs/accuracy.md
+  section 7).
 Arithmetic is plain IEEE on Python floats in a fixed order, and the
 logarithms sam_cli.libm's, so the numbers are the same on every processor.
 """
@@ -60,7 +63,8 @@ def scale(x, y, err, log=False):
     return dict(
         n_points=len(xs), local_x=at, local_exponent=e, local_exponent_err=[math.sqrt(cov[k][k]) for k in range(len(e))],
         exponent_asymptotic=found.value, exponent_asymptotic_err=found.stat, exponent_asymptotic_syst=found.syst,
-        converged=found.converged, status=found.reason, best_form=found.best,
+        converged=found.converged, status=found.reason, best_form=found.best, stable=found.stable,
+        fragility=found.fragility(), syst_measured=found.syst_measured,
         band_lo=min(good, default=math.nan), band_hi=max(good, default=math.nan), fits=found.fits,
         curve_u=u, curves=curves,
     )
@@ -136,8 +140,16 @@ def scaling(root, summary, data, x, y, by=None, source="table", log=False):
         "scaling/local_exponent": Dataset(padded("local_exponent"), "1", f"ln(y_k+1 / y_k) / ln(x_k+1 / x_k) of {y} against {x}"),
         "scaling/local_exponent_err": Dataset(padded("local_exponent_err"), "1", "its error, from the errors of y"),
         "scaling/converged": Dataset(np.array([r["converged"] for r in rows], dtype=np.int8), "1",
-                                     "1 where a correction form is acceptable and the last three local exponents approach monotonically"),
+                                     f"1 where a form of {limits.MIN_DOF} degrees of freedom is acceptable, the local exponents "
+                                     "it uses approach monotonically, and the systematic error is measured"),
         "scaling/status": Dataset(np.array([r["status"] for r in rows], dtype=object), "", "converged, or why there is no limit"),
+        "scaling/stable": Dataset(np.array([r["stable"] for r in rows], dtype=np.int8), "1",
+                                  "1 where convergence and the best form are the same at every acceptance threshold "
+                                  f"{limits.P_MIN_RANGE[0]:g}-{limits.P_MIN_RANGE[1]:g}; 0: fragile"),
+        "scaling/fragility": Dataset(np.array([r["fragility"] for r in rows], dtype=object), "",
+                                     "empty where stable, else the readings at the thresholds that differ"),
+        "scaling/syst_measured": Dataset(np.array([r["syst_measured"] for r in rows], dtype=np.int8), "1",
+                                         "1 where two acceptable forms at least give a spread above zero"),
         "scaling/best_form": Dataset(np.array([r["best_form"] for r in rows], dtype=object), "",
                                      "the best acceptable form (fewest parameters, all points, larger p); empty if none"),
         "scaling/forms/name": Dataset(np.array(names, dtype=object), "", "the correction forms e(x) = e_inf + ... fitted"),
@@ -160,5 +172,6 @@ def scaling(root, summary, data, x, y, by=None, source="table", log=False):
                        ("band_hi", "the highest acceptable e_inf")):
         datasets[f"scaling/{name}"] = Dataset(np.array([r[name] for r in rows], dtype=float), "1", text)
     summary = dict(x=x, y=y, by=by or "", n_groups=len(rows), forms="; ".join(names), p_min=limits.P_MIN,
+                   p_min_range=f"{limits.P_MIN_RANGE[0]:g} {limits.P_MIN_RANGE[1]:g}", min_dof=limits.MIN_DOF,
                    omega_range=f"{limits.OMEGA[0]:g} {limits.OMEGA[1]:g}", seeds=seeds, covariance=shared)
     return Result("scaling", datasets, summary)

@@ -90,6 +90,7 @@ def test_the_pure_q_models_lambda_scales_as_the_exact_lambda_and_extrapolates_to
     done = cli("scaling", table, "--x", "lattice.L", "--y", "lambda", "-o", out)
     assert done.exit_code == 0, done.output
     assert "limit (statistical error)" in done.output and "status" in done.output
+    assert "systematic error measured" in done.output and "the same at P_MIN 0.005-0.02" in done.output
     with h5py.File(table) as f:
         L, lam, err = (f[f"campaign/{k}"][()] for k in ("lattice.L", "lambda", "lambda_err"))
     exact = np.array([fit_janssen(mean_field_profile(int(l), 15 * int(l) ** 2, False).sum(axis=1))[1] for l in L])
@@ -149,3 +150,23 @@ def test_scaling_by_a_parameter_and_its_bad_input(tmp_path):
             sam.scaling(table, **kwargs)
     result = cli("scaling", path, "--x", "lattice.L", "--y", "lambda")
     assert result.exit_code == 2 and "not a campaign table" in result.stderr and "Traceback" not in result.output
+
+
+def test_sam_scaling_stores_whether_the_limit_is_measured_and_stable():
+    """The flags of the limit (sam_cli.limits; `sam scaling` prints them: the test above): converged, why
+    not, the systematic error measured, stable or fragile at the thresholds 0.005-0.02; on a synthetic table (y ~ L^1.5 (1 + 2/L) with 0.4 %
+    noise, found by a search) whose limit converges at P_MIN = 0.01 and has none at 0.02."""
+    from sam_cli.results import Dataset, Result
+
+    Ls = [10.0, 20.0, 40.0, 80.0, 160.0, 320.0]
+    y = [38.179, 97.787, 263.011, 735.24, 2070.04, 5737.049]
+    data = {"campaign/lattice.L": np.array(Ls + Ls), "campaign/arching.R_c": np.array([0.5] * 6 + [0.7] * 6),
+            "campaign/lambda": np.array(y + [3.0 * v**1.5 * (1 + 2 / v) for v in Ls]),
+            "campaign/lambda_err": np.array([0.004 * v for v in y] + [1e-4 * 3.0 * v**1.5 for v in Ls])}
+    table = Result("campaign", {k: Dataset(v, "", "") for k, v in data.items()},
+                   dict(grid_keys="arching.R_c lattice.L"), provenance=dict(kind="campaign", seed=1))
+    r = sam.scaling(table, x="lattice.L", y="lambda", by="arching.R_c")
+    d = r.data
+    assert d["scaling/converged"].tolist() == [1, 1] and d["scaling/syst_measured"].tolist() == [1, 1]
+    assert d["scaling/stable"].tolist() == [0, 1] and d["scaling/fragility"][1] == ""
+    assert "at P_MIN = 0.02: no limit" in d["scaling/fragility"][0] and r.summary["p_min_range"] == "0.005 0.02"
