@@ -154,8 +154,9 @@ def test_scaling_by_a_parameter_and_its_bad_input(tmp_path):
 
 def test_sam_scaling_stores_whether_the_limit_is_measured_and_stable():
     """The flags of the limit (sam_cli.limits; `sam scaling` prints them: the test above): converged, why
-    not, the systematic error measured, stable or fragile at the thresholds 0.005-0.02; on a synthetic table (y ~ L^1.5 (1 + 2/L) with 0.4 %
-    noise, found by a search) whose limit converges at P_MIN = 0.01 and has none at 0.02."""
+    not, the systematic error measured, stable or fragile at the thresholds 0.005-0.02; on a synthetic
+    table (y ~ L^1.5 (1 + 2/L) with 0.4 % noise, found by a search) whose limit converges at P_MIN = 0.01
+    and has none at 0.02."""
     from sam_cli.results import Dataset, Result
 
     Ls = [10.0, 20.0, 40.0, 80.0, 160.0, 320.0]
