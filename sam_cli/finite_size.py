@@ -48,7 +48,8 @@ def local_exponents(x, y, err):
 
 def scale(x, y, err, log=False):
     """The finite-size analysis of one group: a dict of the local exponents,
-    their Limit and every form's fit (docs/results-format.md, /scaling)."""
+    their Limit's numbers and flags, every form's fit (docs/results-format.md,
+    /scaling) and the Limit itself (`limit`)."""
     keep = [k for k in range(len(x)) if all(math.isfinite(v) for v in (x[k], y[k], err[k])) and x[k] > 0 and y[k] > 0]
     order = sorted(keep, key=lambda k: x[k])
     xs, ys, es = [x[k] for k in order], [y[k] for k in order], [err[k] for k in order]
@@ -64,7 +65,7 @@ def scale(x, y, err, log=False):
         n_points=len(xs), local_x=at, local_exponent=e, local_exponent_err=[math.sqrt(cov[k][k]) for k in range(len(e))],
         exponent_asymptotic=found.value, exponent_asymptotic_err=found.stat, exponent_asymptotic_syst=found.syst,
         converged=found.converged, status=found.reason, best_form=found.best, stable=found.stable,
-        fragility=found.fragility(), syst_measured=found.syst_measured,
+        fragility=found.fragility(), syst_measured=found.syst_measured, limit=found,
         band_lo=min(good, default=math.nan), band_hi=max(good, default=math.nan), fits=found.fits,
         curve_u=u, curves=curves,
     )

@@ -479,11 +479,14 @@ def verdict(value, stat, syst, law, converged=True, finite=(), reason="", scale=
     return "holds asymptotically"
 
 
-def verdict_of(found, law, finite=(), scale=None):
+def verdict_of(found, law, finite=(), scale=None, extra=None):
     """`verdict` on the Limit `found`, tested for its threshold: where the verdict at an
-    end of P_MIN_RANGE differs from the one at P_MIN, "undecided (fragile)" with both readings."""
+    end of P_MIN_RANGE differs from the one at P_MIN, "undecided (fragile)" with both
+    readings. `extra(reading)`, where given, is a systematic error added in quadrature
+    to each reading's (an analysis choice beside the correction form; NaN: not measured)."""
     def at(reading):
-        return verdict(reading.value, reading.stat, reading.syst, law, reading.converged, finite, reading.reason, scale)
+        syst = reading.syst if extra is None else total(reading.syst, float(extra(reading)))
+        return verdict(reading.value, reading.stat, syst, law, reading.converged, finite, reading.reason, scale)
 
     main = at(found)
     for reading in found.readings.values():

@@ -12,8 +12,9 @@ import tomli_w
 from sam_cli import api, store
 from sam_cli import campaign as campaigns
 from sam_cli import spec as specs
+from sam_cli.finite_size import scale
 from sam_cli.formatting import with_error
-from sam_cli.limits import RESOLUTION, SIGMAS, VERDICTS, independent_covariance, limit, nested_covariance, verdict
+from sam_cli.limits import RESOLUTION, SIGMAS, VERDICTS, independent_covariance, limit, nested_covariance, verdict_of
 from sam_cli.plots import save_figures
 
 
@@ -176,27 +177,25 @@ def pm2(value, stat, syst):
     return " ± ".join(f"{v:.{digits}f}" for v in (value, stat if np.isfinite(stat) else 0, syst if np.isfinite(syst) else 0))
 
 
-def asymptotic_verdict(finite, limit_, target, decide):
-    """sam_cli.limits.verdict on a law about a limit, with what would decide
-    where it is undecided. `finite`: [(value, error)] in the order of
-    approach; `limit_`: (value, stat, syst) of the extrapolation, NaN where
-    the sequence has not converged."""
-    value, stat, syst = limit_
-    word = verdict(value, stat, syst, target, bool(np.isfinite(value)), finite,
-                   "the sequence has not converged (no acceptable correction form, or it turns round or still drifts)")
+def asymptotic_verdict(finite, found, target, decide, extra=None):
+    """sam_cli.limits.verdict_of on a law about a limit (the Limit `found`, tested
+    for its threshold), with what would decide where it is undecided. `finite`:
+    [(value, error)] in the order of approach; `extra(reading)`: a systematic
+    error added to the limit's (verdict_of)."""
+    word = verdict_of(found, target, finite, extra=extra) if found is not None else "undecided: no limit"
     return f"{word}; {decide}" if word.startswith("undecided") else word
 
 
 def extrapolate(x, values, errors, nested=False):
-    """(limit, stat, syst, chi^2/dof, c) of the values at x by sam_cli.limits
+    """(limit, stat, syst, chi^2/dof, c, Limit) of the values at x by sam_cli.limits
     (c and chi^2/dof of the best acceptable form; NaN where not converged)."""
     keep = [k for k in range(len(x)) if np.isfinite(values[k]) and np.isfinite(errors[k]) and errors[k] > 0]
     xs, vs, es = [float(x[k]) for k in keep], [float(values[k]) for k in keep], [float(errors[k]) for k in keep]
     found = limit(xs, vs, nested_covariance(es) if nested else independent_covariance(es))
     best = next((f for f in found.fits if f.form == found.best), None)
     if best is None or not found.converged:
-        return np.nan, np.nan, np.nan, np.nan, np.nan
-    return found.value, found.stat, found.syst, best.chi2 / best.dof, best.coefficients[1]
+        return np.nan, np.nan, np.nan, np.nan, np.nan, found
+    return found.value, found.stat, found.syst, best.chi2 / best.dof, best.coefficients[1], found
 
 
 def table(header, rows):
@@ -280,20 +279,27 @@ def grid_of(rows, key):
 
 def scaling_by(plan, y, by):
     """`sam scaling` of the campaign's table (y against lattice.L, per value of
-    `by`): {group value: (local L, local e, errors, e_inf, stat, syst, chi2/dof)}."""
-    result = api.scaling(api.campaign_gather(plan), "lattice.L", y, by)
+    `by`): {group value: (local L, local e, errors, e_inf, stat, syst, chi2/dof,
+    Limit)}, the Limit (sam_cli.limits, with its readings at the thresholds of
+    P_MIN_RANGE) from the same analysis of the group's points (finite_size.scale)."""
+    gathered = api.campaign_gather(plan)
+    result = api.scaling(gathered, "lattice.L", y, by)
     d = result.data
     groups = d[f"scaling/{by or 'group'}"]
     names = list(d["scaling/forms/name"])
+    column = {k: np.asarray(gathered.data[f"campaign/{k}"], dtype=float) for k in ("lattice.L", y, f"{y}_err")}
+    of_group = np.asarray(gathered.data[f"campaign/{by}"], dtype=float) if by else np.zeros(column["lattice.L"].size)
     out = {}
     for k, g in enumerate(groups):
         ok = np.isfinite(d["scaling/local_x"][k])
         best = names.index(d["scaling/best_form"][k]) if d["scaling/best_form"][k] in names else None
         chi2_dof = (d["scaling/forms/chi2"][k][best] / d["scaling/forms/dof"][k][best]) if best is not None else np.nan
+        mine = of_group == float(g)
+        found = scale(*(column[c][mine].tolist() for c in ("lattice.L", y, f"{y}_err")))["limit"]
         out[float(g)] = (d["scaling/local_x"][k][ok], d["scaling/local_exponent"][k][ok],
                          d["scaling/local_exponent_err"][k][ok], float(d["scaling/exponent_asymptotic"][k]),
                          float(d["scaling/exponent_asymptotic_err"][k]), float(d["scaling/exponent_asymptotic_syst"][k]),
-                         float(chi2_dof))
+                         float(chi2_dof), found)
     return out
 
 

@@ -96,7 +96,7 @@ def pooled_limit(cells, law, decide):
         return (np.nan, np.nan, np.nan), f"undecided: no cell below α_c with a converged limit; {decide}", 0
     w = np.array([1 / u[1] ** 2 for u in use])
     value = float(np.sum(w * [u[0] for u in use]) / w.sum())
-    syst = float(np.sum(w * [np.nan_to_num(u[2]) for u in use]) / w.sum())
+    syst = float(np.sum(w * [u[2] for u in use]) / w.sum())  # NaN where one is not measured: no verdict
     stat = float(1 / math.sqrt(w.sum()))
     word = verdict(value, stat, syst, law, True, [f for c in counted for f in c[3]], "")
     return (value, stat, syst), (f"{word}; {decide}" if word.startswith("undecided") else word), len(use)
@@ -123,7 +123,7 @@ def measure_tau_law(C, base):
         if not gap > BELOW * gap_err:
             cells[key] = (limit, f"not below α_c: α_c(drift) - α = {gap:+.4f} ± {gap_err:.4f}", False, [])
         else:
-            cells[key] = (limit, asymptotic_verdict(list(zip(x[use], xe[use])), limit[:3], 1.5, "longer runs, larger τ_min"),
+            cells[key] = (limit, asymptotic_verdict(list(zip(x[use], xe[use])), limit[5], 1.5, "longer runs, larger τ_min"),
                           True, list(zip(x[use], xe[use])))
         counts, edges = np.asarray(rec["tau_hist/counts"], dtype=float), np.asarray(rec["tau_hist/edges"], dtype=float)
         out.append(dict(key=key, alpha=float(rec["tau_alpha"]), fit_max=float(rec["tau_fit_max"]), gap=gap,
@@ -342,13 +342,13 @@ def law_of(rec, name, side):
     """The exponent in the limit alpha -> alpha_c: the window exponents
     extrapolated to zero width, e(w) = e_0 + c w (nested samples); syst adds
     the correction form and the distance to the corrected fit in quadrature.
-    Returns (value, stat, syst), the window exponents and the corrected fit."""
+    Returns (value, stat, syst), the window exponents, the corrected fit and the Limit (sam_cli.limits)."""
     windows = window_exponents(rec, name, side)
-    e0, stat, form, *_ = extrapolate([1 / w for w, _, _ in windows], [e for _, e, _ in windows],
-                                    [err for _, _, err in windows], nested=True)
+    e0, stat, form, *_, found = extrapolate([1 / w for w, _, _ in windows], [e for _, e, _ in windows],
+                                           [err for _, _, err in windows], nested=True)
     corrected = corrected_at_drift_zero(rec, name, side)
-    syst = math.hypot(np.nan_to_num(form), np.nan_to_num(corrected[0] - e0))
-    return (e0, stat, syst), windows, corrected
+    syst = total(form, corrected[0] - e0)  # NaN where either is not measured: no verdict
+    return (e0, stat, syst), windows, corrected, found
 
 
 def against_chain(rec, name, side, p, dt, dF, window=0.2):
@@ -399,13 +399,14 @@ def measure_mean_laws(D, C, base):
                 cells.append(dict(key=key, rec=rec, verdict="undecided: the drift has no zero among the points",
                                   limit=(np.nan,) * 3, windows=[], corrected=(np.nan, np.nan), chain=(np.nan, 0, np.nan)))
                 continue
-            limit, windows, corrected = law_of(rec, name, side)
+            limit, windows, corrected, found = law_of(rec, name, side)
             d = side * (rec["all_alphas"] - rec["alpha_c_dynamics"])
             mine = d > 0
             cells.append(dict(
                 key=key, rec=rec, limit=limit, windows=windows, corrected=corrected,
-                verdict=asymptotic_verdict([(e, err) for _, e, err in windows], limit, 1.0,
-                                           "points nearer α_c with longer runs and more of them"),
+                verdict=asymptotic_verdict([(e, err) for _, e, err in windows], found, 1.0,
+                                           "points nearer α_c with longer runs and more of them",
+                                           extra=lambda reading, fit=corrected[0]: fit - reading.value),
                 chain=against_chain(rec, name, side, key[1], dt, dF),
                 counted=int(np.sum(mine & rec["counts"])), planned=int(np.sum(mine)),
                 nearest=float(np.min(d[mine & rec["counts"]])) if np.any(mine & rec["counts"]) else np.nan))

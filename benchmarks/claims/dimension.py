@@ -24,8 +24,8 @@ import math
 
 import numpy as np
 
-from sam_cli.limits import SIGMAS, independent_covariance, limit, total, verdict_over
-from benchmarks.claims.common import Claim, pm, pm2, table, value_of
+from sam_cli.limits import SIGMAS, bound_verdict, total, verdict_over
+from benchmarks.claims.common import Claim, extrapolate, pm, pm2, table, value_of
 from benchmarks.claims.silo import crossing_length, depth
 from sam_cli.lattice import q_model_screening_length, q_model_screening_length_3d
 
@@ -64,8 +64,7 @@ def measure_dimension(rows, sweep_rows):
         m["rho"][r] = values
         m["exact"][r] = [q_model_screening_length(L) / at[(2, r, L)][0]["lambda"]
                          / (q_model_screening_length_3d(L) / at[(3, r, L)][0]["lambda"]) for L in Ls]
-        found = limit(Ls, [v for v, _ in values], independent_covariance([e for _, e in values]))
-        other = limit(Ls, [v for v, _ in crossed], independent_covariance([e for _, e in crossed]))
+        found, other = (extrapolate(Ls, [v for v, _ in seq], [e for _, e in seq])[5] for seq in (values, crossed))
         definition = abs(other.value - found.value) if found.converged and other.converged else np.nan
         syst = math.hypot(found.syst, definition) if found.converged else np.nan
         if not found.converged:
@@ -103,21 +102,21 @@ def measure_dimension(rows, sweep_rows):
 
 
 def _verdict(values, found):
+    """rho > 1 (sam_cli.limits.bound_verdict): in the limit where there is one, and at every L."""
     value, stat, syst, converged, reason, _, _ = found
+    each = [bound_verdict(v, e, 0.0, 1.0, "above") for v, e in values]
     if not converged or not math.isfinite(syst):
-        above = all(v - SIGMAS * e > 1 for v, e in values)
-        below = all(v + SIGMAS * e < 1 for v, e in values)
         finite = (f"; at every L measured ρ is above 1 by more than {SIGMAS:g} σ ({min(v for v, _ in values):.3g}"
-                  f"–{max(v for v, _ in values):.3g}), larger L would decide the limit" if above else
-                  f"; at every L measured ρ is below 1 by more than {SIGMAS:g} σ" if below else "")
+                  f"–{max(v for v, _ in values):.3g}), larger L would decide the limit" if all(w == "holds" for w in each)
+                  else f"; at every L measured ρ is below 1 by more than {SIGMAS:g} σ"
+                  if all(w == "contradicted" for w in each) else "")
         return f"undecided: no limit in L ({reason}){finite}"
-    sigma = total(stat, syst)
-    if value - SIGMAS * sigma > 1:
-        every = all(v - SIGMAS * e > 1 for v, e in values)
-        return "holds" if every else "holds asymptotically"
-    if value + SIGMAS * sigma < 1:
-        return "contradicted"
-    return f"undecided: ρ_∞ = {value:.3g} lies within {SIGMAS:g} σ = {SIGMAS * sigma:.2g} of 1"
+    word = bound_verdict(value, stat, syst, 1.0, "above")
+    if word == "holds":
+        return "holds" if all(w == "holds" for w in each) else "holds asymptotically"
+    if word == "contradicted":
+        return word
+    return f"undecided: ρ_∞ = {value:.3g} lies within {SIGMAS:g} σ = {SIGMAS * total(stat, syst):.2g} of 1"
 
 
 def draw_dimension(plt, m):

@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from sam_cli import spec as specs
-from sam_cli.limits import SIGMAS, agrees, total
+from sam_cli.limits import SIGMAS, agrees, bound_verdict, total, verdict_over
 from benchmarks.claims.common import Claim, pm, pm2, ranges, table, value_of
 
 
@@ -48,9 +48,9 @@ def measure_irregular(rows):
             cvs.append((alpha, name, cv, cv_err))
             cells.append([f"{alpha:g}", name, runs.size, pm(runs.mean(), runs.std() / math.sqrt(runs.size)),
                           f"{mean:.3g}", f"{pm(cv, cv_err)} (geometric: {math.sqrt(max(1 - 1 / mean, 0)):.3f})"])
-    irregular = all(cv - SIGMAS * err > 0.5 for _, _, cv, err in cvs) and cvs
-    word = "holds" if irregular else "contradicted" if cvs and all(cv + SIGMAS * err < 0.5 for _, _, cv, err in cvs) \
-        else "undecided: too few runs, or a coefficient of variation near 1/2"
+    # irregular: every coefficient of variation above 1/2 (a periodic motion has 0) by SIGMAS sigma
+    word = verdict_over({f"α = {alpha:g}, {name}": bound_verdict(cv, err, 0.0, 0.5, "above") for alpha, name, cv, err in cvs}) \
+        if cvs else "undecided: too few runs"
     return dict(cells=cells, word=word, first=cvs[0] if cvs else (np.nan, "", np.nan, np.nan))
 
 
@@ -112,13 +112,19 @@ def phase_cell(v, alpha_min):
 
 
 def monotone(values, sign):
-    """Whether the values (alpha_c, stat, syst) never move against `sign`
-    (-1: non-increasing) by more than SIGMAS total errors; infinities order as numbers."""
+    """Whether the values (alpha_c, stat, syst) never move against `sign` (-1: non-increasing):
+    no step against it is beyond SIGMAS total errors (sam_cli.limits.bound_verdict), and none
+    against it has an error that was not measured; infinities order as numbers (two equal
+    infinities make no step)."""
     for (a, ea, sa), (b, eb, sb) in zip(values, values[1:]):
         with np.errstate(invalid="ignore"):
             step = (b - a) * sign
-        if step < -SIGMAS * math.hypot(total(np.nan_to_num(ea), sa), total(np.nan_to_num(eb), sb)):
+        if step == -np.inf:
             return False
+        if np.isfinite(step):
+            word = bound_verdict(step, total(ea, sa), total(eb, sb), 0.0, "above")
+            if word == "contradicted" or (step < 0 and "not measured" in word):
+                return False
     return True
 
 

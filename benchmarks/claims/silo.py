@@ -8,7 +8,7 @@ import numpy as np
 from sam_cli.estimators import compare_tails, fit_janssen
 from sam_cli.finite_size import local_exponents, scale
 from sam_cli.lattice import mean_field_profile, q_model_screening_length
-from sam_cli.limits import SIGMAS, total
+from sam_cli.limits import SIGMAS, bound_verdict, total, verdict_over
 from benchmarks.claims.common import BAND, Claim, asymptotic_verdict, extrapolate, grid_of, local_text, pm, pm2, ranges, scaling_by, table, value_of
 
 
@@ -21,13 +21,16 @@ def measure_relstd(rows, plan, qrows, qplan):
     big, half = Ls[-1], Ls[-2] if len(Ls) > 1 else Ls[-1]
     rel = {k: (s["W_relstd"], s["W_relstd_err"]) for k, (s, _) in at.items()}
     drift = {r: abs(rel[(r, big)][0] - rel[(r, half)][0]) for r in Rcs}  # the finite-size drift: syst
-    sigma = {r: total(rel[(r, big)][1], drift[r]) for r in Rcs}
-    inside = {r: BAND[0] - SIGMAS * sigma[r] <= rel[(r, big)][0] <= BAND[1] + SIGMAS * sigma[r] for r in arching}
+    # in the band: neither of its bounds contradicted (sam_cli.limits.bound_verdict)
+    inside = {r: bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], BAND[0], "above") != "contradicted" and
+              bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], BAND[1], "below") != "contradicted"
+              for r in arching}
     scaled = scaling_by(plan, "W_relstd", "arching.R_c")
     where = ranges(arching, [inside[r] for r in arching])
     # "as large as 20 %, as found experimentally": the spread reaches the experiments' range somewhere in the
     # arching regime; a larger spread at other R_c does not contradict "as large as"
-    reaches = {r: rel[(r, big)][0] + SIGMAS * sigma[r] >= 0.2 for r in arching}
+    reaches = {r: bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], 0.2, "above") != "contradicted"
+               for r in arching}
     word = (f"holds (in the experiments' range at R_c = {where}, L = {big:g}; larger elsewhere)"
             if any(inside[r] and reaches[r] for r in arching) else
             "contradicted" if not any(reaches.values()) else
@@ -57,7 +60,7 @@ def measure_relstd(rows, plan, qrows, qplan):
         f"with arching from {min(scaled[r][3] for r in arching):+.2g} to {max(scaled[r][3] for r in arching):+.2g} "
         "(e_∞ = 0: a spread that stays finite as L grows; errors in the table), without arching "
         + (f"e_∞ = {pm2(*qm[3:6])}" + (": the spread of W vanishes as L grows, so the model reaches the paper's "
-                                       "20 % only with arches" if qm[3] + SIGMAS * total(*qm[4:6]) < 0 else "")
+                                       "20 % only with arches" if bound_verdict(*qm[3:6], 0.0, "below") == "holds" else "")
            if qm else "not measured") + "." + saturated_text + "\n\n"
         + table(["R_c", f"value at L = {big:g}", "syst", "local e of std/mean vs L (at L)", "e_∞ ± stat ± syst",
                  f"{100 * BAND[0]:g}–{100 * BAND[1]:g} %"], limit_rows))
@@ -152,7 +155,7 @@ def measure_tail(at, Rcs, Ls, n_boot):
     best = max(favoured, key=lambda r: sum(power[(r, L)] for L in Ls)) if favoured else None
     if best is not None:
         series = [(L, tails[(best, L)]) for L in Ls if power[(best, L)]]
-        e_inf, stat, syst, chi2, c = extrapolate([L for L, _ in series], [t["gamma"] for _, t in series],
+        e_inf, stat, syst, chi2, c, _ = extrapolate([L for L, _ in series], [t["gamma"] for _, t in series],
                                                  [t["gamma_err"] for _, t in series])
         word = ("holds" if all(power.values()) else
                 f"holds only where R_c = {where} (power law favoured at L = {big:g}; exponential elsewhere)")
@@ -338,11 +341,15 @@ def measure_janssen(at, Rcs, Ls, qrows, qplan, splan):
         return float(pairs.max() / tail - 1)
 
     syst6 = {k: abs(plateau_overshoot(k) - v[0]) for k, v in peaks.items()}
-    significant = {k: v[0] - SIGMAS * total(v[2], syst6[k]) > 0 for k, v in peaks.items() if saturated[k]}
-    flat = [k for k, sig in significant.items() if not sig]
+    # an overshoot above 0 by SIGMAS total errors departs from the form; within them, the form holds there
+    above = {k: bound_verdict(v[0], v[2], syst6[k], 0.0, "above") for k, v in peaks.items() if saturated[k]}
+    significant = {k: w == "holds" for k, w in above.items()}
+    flat = [k for k, w in above.items() if w.startswith("undecided: within")]
+    unknown = [k for k, w in above.items() if w != "holds" and k not in flat]
     m["B6"] = dict(syst=syst6[(ref, big)], significant=sum(significant.values()), of=len(significant),
                    top=max(peaks, key=lambda k: peaks[k][0]),
-                   word="holds" if not any(significant.values()) else "contradicted" if not flat else
+                   word=f"undecided: the overshoot's error was not measured at {len(unknown)} cells" if unknown else
+                   "holds" if not any(significant.values()) else "contradicted" if not flat else
                    "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [(r, L) in flat for r in arching])}"
                                                    for L in Ls if any((r, L) in flat for r in arching)))
     # B2: lambda ~ L with arching, by sam scaling; syst adds the (1 - 1/e) crossing's exponent
@@ -352,14 +359,12 @@ def measure_janssen(at, Rcs, Ls, qrows, qplan, splan):
         lam = [crossing_length(at[(r, L)][1], at[(r, L)][0]) for L in Ls]
         rel = [at[(r, L)][0]["lambda_err"] / at[(r, L)][0]["lambda"] for L in Ls]
         cross[r] = scale(Ls, lam, [v * e for v, e in zip(lam, rel)])["exponent_asymptotic"]
-    limits = {r: (fitted[r][3], fitted[r][4], math.hypot(np.nan_to_num(fitted[r][5]), np.nan_to_num(cross[r] - fitted[r][3])))
-              for r in arching}
-    verdicts = {r: asymptotic_verdict(list(zip(fitted[r][1], fitted[r][2])), limits[r], 1.0, f"L beyond {big:g}")
+    # the systematic error adds the 1 - 1/e crossing's distance (NaN where its exponents have no limit: not measured)
+    limits = {r: (fitted[r][3], fitted[r][4], total(fitted[r][5], cross[r] - fitted[r][3])) for r in arching}
+    verdicts = {r: asymptotic_verdict(list(zip(fitted[r][1], fitted[r][2])), fitted[r][7], 1.0, f"L beyond {big:g}",
+                                      extra=lambda reading, r=r: cross[r] - reading.value)
                 for r in arching}
-    good = [r for r in arching if verdicts[r].startswith("holds")]
-    m["B2"] = dict(fitted=fitted, limits=limits, word=(
-        verdicts[ref] if len(good) == len(arching) else
-        f"holds only where R_c = {ranges(arching, [r in good for r in arching])} (asymptotically)" if good else "contradicted"),
+    m["B2"] = dict(fitted=fitted, limits=limits, word=verdict_over({f"R_c = {r:g}": verdicts[r] for r in arching}),
         rows=[[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}", f"{cross[r]:.3f}", verdicts[r]]
               for r in arching])
     # B3: the pure q-model, lambda ~ L^2, and the exact lambda_L
@@ -369,7 +374,7 @@ def measure_janssen(at, Rcs, Ls, qrows, qplan, splan):
     # the estimator's own exact value: the same Janssen fit of the exact mean profile (docs/model.md section 7.1)
     own = [fit_janssen(mean_field_profile(int(L), depth(d), False).sum(axis=1))[1] for L, _, d in q]
     m["B3"] = dict(q=q, qfit=qfit, exact=exact, own=own, ratio=[s["lambda"] / x for (_, s, _), x in zip(q, exact)],
-                   word=asymptotic_verdict(list(zip(qfit[1], qfit[2])), qfit[3:6], 2.0, f"L beyond {q[-1][0]:g}"),
+                   word=asymptotic_verdict(list(zip(qfit[1], qfit[2])), qfit[7], 2.0, f"L beyond {q[-1][0]:g}"),
                    rows=[[f"{L:g}", f"{depth(d):g}", int(s["n_silos"]), pm(s["lambda"], s["lambda_err"]), f"{x:.4g}",
                           f"{j:.4g}", f"{(s['lambda'] - j) / s['lambda_err']:+.1f}"] for (L, s, d), x, j in zip(q, exact, own)])
     return m
@@ -541,8 +546,10 @@ def measure_avalanche(rows):
         binomial = math.sqrt(cond * (1 - cond) / cut_next) if cut_next else np.nan
         scatter = float(np.std(each, ddof=1) / math.sqrt(len(each))) if len(each) > 1 else np.nan
         stat = float(np.nanmax([binomial, scatter]))
-        state = ("holds" if cond - SIGMAS * stat > max(0.5, base) else
-                 "contradicted" if cond + SIGMAS * stat < 0.5 or cond + SIGMAS * stat < base else "undecided")
+        # above 1/2 and above the unconditional probability (no error of its own here), each by SIGMAS sigma
+        both = [bound_verdict(cond, stat, 0.0, bound, "above") for bound in (0.5, base)]
+        state = ("holds" if all(w == "holds" for w in both) else
+                 "contradicted" if "contradicted" in both else "undecided")
         found[r] = (cond, stat, base, state)
         cells.append([f"{r:g}", f"{cut_next}", pm(cond, stat), f"{base:.3f}", f"{cond / base:.3g}" if base else "—",
                       ", ".join(f"{v:.3f}" for v in each), state])

@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from sam_cli.estimators import jackknife_groups, rank_correlation, truncated_power_law_mle, unit_groups
-from sam_cli.limits import SIGMAS, total
+from sam_cli.limits import SIGMAS, agrees, bound_verdict, total
 from benchmarks.claims.common import Claim, NEGLIGIBLE, SINGLE, asymptotic_verdict, extrapolate, pm, pm2, table, value_of
 
 
@@ -57,11 +57,11 @@ def measure_delta(rows):
             for _, _, d in rows]
     have = [k for k, f in enumerate(flat) if f is not None]
     flat_limit = extrapolate([Ls[k] for k in have], [flat[k][4] for k in have], [flat[k][5] for k in have])
-    e_inf, stat, syst, chi2, _ = flat_limit
-    word = asymptotic_verdict([(flat[k][4], flat[k][5]) for k in have], (e_inf, stat, syst), 1.0,
+    e_inf, stat, syst, chi2, _, found = flat_limit
+    word = asymptotic_verdict([(flat[k][4], flat[k][5]) for k in have], found, 1.0,
                               f"L beyond {Ls[-1]:g}, and a flat range that holds its place")
     steps = [fits[w][-1][0] - fits[w][-2][0] if len(Ls) > 1 else np.nan for w in WINDOWS_DELTA]
-    one_law = [abs(a[0] - b[0]) <= SIGMAS * math.hypot(a[1], b[1]) for a, b in zip(fits[main], fits[other])]
+    one_law = [agrees(a[0] - b[0], a[1], b[1], 0.0) for a, b in zip(fits[main], fits[other])]
     curves = []
     for _, _, d in rows:
         delta = jumps(d)[0]
@@ -157,7 +157,8 @@ def measure_sometimes(rows):
     states, cells = {}, []
     for (point, s, d), L in zip(rows, Ls):
         prob, err = d["perturb/probability"], d["perturb/probability_err"]
-        inside = (prob - SIGMAS * err > 0) & (prob + SIGMAS * err < 1)
+        inside = np.array([bound_verdict(a, b, 0.0, 0.0, "above") == "holds" and bound_verdict(a, b, 0.0, 1.0, "below") == "holds"
+                           for a, b in zip(prob, err)], dtype=bool)
         small = prob <= SINGLE  # P3's "very small changes": decades where at most SINGLE of them rearrange
         k = int(np.flatnonzero(small & inside)[0]) if (small & inside).any() else 0
         states[L] = (float(prob[k]), float(err[k]), bool((small & inside).any()), k)
@@ -224,9 +225,7 @@ def measure_perturb(rows):
         rho, rho_err, slope, slope_err, n = correlation(d, mask)
         rho2, rho2_err = correlation(d, small_changes(d, SINGLE / 3)[0])[:2]
         syst = abs(rho2 - rho) if np.isfinite(rho2) else np.nan
-        sigma = total(rho_err, syst)
-        state = ("holds" if abs(rho) + SIGMAS * sigma < NEGLIGIBLE else
-                 "contradicted" if abs(rho) - SIGMAS * sigma >= NEGLIGIBLE else "undecided") if np.isfinite(rho) else "undecided"
+        state = bound_verdict(abs(rho), rho_err, syst, NEGLIGIBLE, "below").split(":")[0]
         per_L.append((L, rho, rho_err, syst, slope, slope_err, n, state, d))
         span = f"[{lo.min():.0e}, {hi.max():.0e})" if lo.size else "none"
         ks = d["perturb/ks_pvalue"]
