@@ -434,23 +434,27 @@ def fit_power_tail(counts, edges, v_min, v_max=np.inf):
         # (Array methods rather than np.sum: the same reductions, less overhead.)
         return -(k * _bin_log_mass(1.0 - gamma, x[:-1], width)).sum()
 
-    def on_grid(gammas):  # negloglike at every grid point at once; only the grid's argmin is used
-        s = 1.0 - gammas[:, None]
-        flat = np.abs(s) <= 1e-12
-        safe = np.where(flat, 1.0, s)
-        log_mass = np.where(flat, log_array(width), safe * x[:-1] + log_array(expm1_array(safe * width) / safe))
-        top = log_mass.max(axis=1, keepdims=True)
-        log_norm = top + log_array(np.sum(exp_array(log_mass - top), axis=1, keepdims=True))
-        return -np.sum(k * (log_mass - log_norm), axis=1)
-
     with np.errstate(over="ignore", invalid="ignore"):
-        gamma, at_edge = _grid_then_golden(negloglike, -5.0, 20.0, points=251, f_grid=on_grid)
+        gamma, at_edge = _grid_then_golden(negloglike, -5.0, 20.0, points=251,
+                                           f_grid=lambda gammas: _grid_negloglike(k, x[:-1], width, 1.0 - gammas))
     if at_edge:
         return np.nan, np.nan, float(e[0]), float(e[-1]), "best exponent outside [-5, 20]: no power-law tail"
     h = 1e-4
     curvature = (negloglike(gamma + h) - 2 * negloglike(gamma) + negloglike(gamma - h)) / (h * h)
     err = 1 / np.sqrt(curvature) if curvature > 0 else np.nan
     return float(gamma), float(err), float(e[0]), float(e[-1]), "ok"
+
+
+def _grid_negloglike(k, start, width, ss):
+    """-log-likelihood of the binned counts k under _bin_log_mass at every s of
+    the grid ss at once (only the grid's argmin is used)."""
+    s = ss[:, None]
+    flat = np.abs(s) <= 1e-12
+    safe = np.where(flat, 1.0, s)
+    log_mass = np.where(flat, log_array(width), safe * start + log_array(expm1_array(safe * width) / safe))
+    top = log_mass.max(axis=1, keepdims=True)
+    log_norm = top + log_array(np.sum(exp_array(log_mass - top), axis=1, keepdims=True))
+    return -np.sum(k * (log_mass - log_norm), axis=1)
 
 
 def _fit_bins(k, start, width, lo, hi):
@@ -460,7 +464,8 @@ def _fit_bins(k, start, width, lo, hi):
         return -(k * _bin_log_mass(s, start, width)).sum()
 
     with np.errstate(over="ignore", invalid="ignore"):
-        s, _ = _grid_then_golden(negloglike, lo, hi, points=301)
+        s, _ = _grid_then_golden(negloglike, lo, hi, points=301,
+                                 f_grid=lambda ss: _grid_negloglike(k, start, width, ss))
     h = 1e-4 * max(1.0, abs(s))
     curvature = (negloglike(s + h) - 2 * negloglike(s) + negloglike(s - h)) / (h * h)
     return s, (1 / np.sqrt(curvature) if curvature > 0 else np.nan), _bin_log_mass(s, start, width)
@@ -612,19 +617,20 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_
                        lr_lognormal_normalised=lr_ln_normalised, status=status)
     if n_boot > 0:
         gof = power_tail_gof(counts, edges, first, last, s, n_boot, seed,
-                             lambda c: _select_tail(c, edges, v_from, min_decades, min_counts), low=found_start)
+                             lambda c: _select_tail(c, edges, v_from, min_decades, min_counts, last), low=found_start)
         found.update(gof_p=gof, plausible=bool(gof >= PLAUSIBLE))
     return found
 
 
-def _select_tail(counts, edges, v_from, min_decades, min_counts):
+def _select_tail(counts, edges, v_from, min_decades, min_counts, last=None):
     """CSN's choice of v_min on a histogram: (the best window's
     _power_window, its end, status, the first bin considered), or why there
-    is none."""
+    is none. The windows end after the last non-empty bin, or at bin `last`
+    where given (a synthetic histogram's: the end of the data it mimics)."""
     nonzero = np.nonzero(counts)[0]
     if nonzero.size == 0:
         return "no counts"
-    last = nonzero[-1] + 1
+    last = nonzero[-1] + 1 if last is None else last
     mean = histogram_mean(counts, edges)
     lowest = max(v_from, mean)
     start = int(np.searchsorted(edges[:-1], lowest * (1 - 1e-12)))

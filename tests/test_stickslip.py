@@ -334,3 +334,40 @@ def test_window_exponents_of_the_exact_two_state_chain_approach_one():
         assert np.all(np.diff(np.abs(np.array(found) - 1)) < 0)  # closer to 1 as the window shrinks
         for w, e in zip(WINDOWS, found):  # between the local exponent at the window's edge and 1
             assert min(local(w), 1.0) - 1e-9 <= e <= 1.0 + 1e-9, (w, e, local(w))
+
+
+def test_the_free_slope_estimator_on_counts_built_by_hand_and_on_the_two_state_chain():
+    """free_slope(runs) = 1 - a / b from the configuration changes at F > 0, pooled over runs:
+    a = jammed -> free per jammed step, b = free -> jammed per free step. By hand: 150 jammed steps
+    with 15 changes and 75 free steps with 30 give a = 0.1, b = 0.4, 0.75; without a free step or a
+    change to jammed, no estimate. On 8 runs of 200 000 steps of the two-state chain with a known pi
+    (0.3, p = 0.2: exactly 1 - p (1 - pi) / pi = 0.5333), the summary's slope_free within 4 of its
+    errors of that value, an error below 0.6 % of it (a 5 % error of the estimator is 9 errors off)."""
+    from sam_cli.experiments.stickslip import free_slope
+
+    assert free_slope([(100, 10, 50, 20), (50, 5, 25, 10)]) == pytest.approx(0.75, rel=1e-15)
+    assert free_slope([(100, 10, 0, 0)]) != free_slope([(100, 10, 0, 0)])  # NaN: no free step
+    assert math.isnan(free_slope([(100, 10, 50, 0)]))
+    stats, _ = _two_state(pi=0.3, p=0.2)
+    exact = 1 - 0.2 * 0.7 / 0.3
+    assert abs(stats["slope_free"] - exact) < 4 * stats["slope_free_err"] and stats["slope_free_err"] < 0.006 * exact
+
+
+def test_the_cutoff_fit_of_return_times_starts_at_tau_min():
+    """tau_cutoff_fit on return times whose smallest value carries the signal (a cut-off power law
+    x = 1.5, tau* = 50 on 5 .. 1000, plus 3000 returns at exactly tau_min = 5): the maximum-likelihood
+    answer is known by its moment equations, the fitted law's <ln k> and <k> on tau_min .. k_max equal
+    the sample's there; a fit from tau_min + 1 misses the excess at 5 and moves x by many errors."""
+    from sam_cli.experiments.stickslip import tau_cutoff_fit
+
+    rng_ = np.random.default_rng(6)
+    k = np.arange(5, 1001, dtype=float)
+    law = k**-1.5 * np.exp(-k / 50.0)
+    tau = np.r_[rng_.choice(k, size=20_000, p=law / law.sum()), np.full(3000, 5.0)]
+    x, x_err, tau_star, _ = tau_cutoff_fit(tau, 10_000.0, 5)  # k_max: a tenth of the run length
+    p = k**-x * np.exp(-k / tau_star)
+    p /= p.sum()
+    assert np.sum(p * np.log(k)) == pytest.approx(np.mean(np.log(tau)), rel=1e-9)
+    assert np.sum(p * k) == pytest.approx(np.mean(tau), rel=1e-9)
+    later = tau_cutoff_fit(tau, 10_000.0, 6)
+    assert abs(later[0] - x) > 10 * x_err
