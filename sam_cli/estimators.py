@@ -472,6 +472,8 @@ def _fit_bins(k, start, width, lo, hi):
 
 
 PLAUSIBLE = 0.1  # a power law is plausible where its bootstrap goodness-of-fit p-value is at least this (CSN 4.1)
+GAMMA_CAP = 6.0  # a fitted tail steeper than v^-6 is no power-law tail (it falls 5 decades a decade: no upper bound
+# on gamma can be told from a thin, exponential-like end on the one or two decades a histogram holds)
 
 
 def _binned_ks(k, log_p):
@@ -566,7 +568,7 @@ def histogram_mean(counts, edges):
     return float((counts * (edges[:-1] + edges[1:]) / 2).sum() / counts.sum()) if counts.sum() > 0 else np.nan
 
 
-def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_boot=0, seed=0):
+def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_boot=0, seed=0, n_windows=0):
     """A binned tail tested the Clauset, Shalizi and Newman way (SIAM Rev. 51,
     661 (2009), CSN below): for every lower bin edge v_min above both v_from
     and the histogram's mean (a tail starts above the mean), fit a power law
@@ -585,14 +587,25 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_
     power law) and hold >= 3 non-empty bins and `min_counts` counts. Where
     the data end sooner, both laws are still fitted and compared on the
     whole tail from v_from, and `status` says "short: ..."; NaN fields and
-    the reason where not even that qualifies. Returns a dict."""
+    the reason where not even that qualifies. A fitted exponent above
+    GAMMA_CAP is no tail: `status` says "no tail: ...".
+
+    The exponent's systematic error `gamma_syst` adds in quadrature the
+    estimator's choice (`gamma_estimator_syst`: the distance to Hill's
+    continuous estimator `gamma_hill` on the same window, each count at its
+    bin's geometric centre) and, with `n_windows` > 0, the window's
+    (`gamma_window_syst`: half the spread of the data's gamma over the
+    admissible windows, those the selection picks on `n_windows`
+    nonparametric resamples of the data, listed by their v_min in
+    `v_min_admissible`); NaN without resamples. Returns a dict."""
     counts = np.asarray(counts, dtype=np.float64)
     edges = np.asarray(edges, dtype=np.float64)
     nonzero = np.nonzero(counts)[0]
     out = dict(gamma=np.nan, gamma_err=np.nan, v_min=np.nan, v_max=np.nan, decades=np.nan, n_tail=0, ks=np.nan,
                deviance_per_dof=np.nan, theta=np.nan, lr=np.nan, lr_normalised=np.nan, lognormal_mu=np.nan,
                lognormal_sigma=np.nan, lr_lognormal=np.nan, lr_lognormal_normalised=np.nan, gof_p=np.nan,
-               plausible=False, n_boot=int(n_boot), status="")
+               plausible=False, n_boot=int(n_boot), gamma_hill=np.nan, gamma_estimator_syst=np.nan,
+               gamma_window_syst=np.nan, gamma_syst=np.nan, v_min_admissible=[], status="")
     if nonzero.size == 0:
         return out | dict(status="no counts")
     found = _select_tail(counts, edges, v_from, min_decades, min_counts)
@@ -615,14 +628,34 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_
                        theta=float(-1 / r) if r != 0 else np.inf, lr=lr, lr_normalised=lr_normalised,
                        lognormal_mu=float(mu), lognormal_sigma=float(sigma_ln), lr_lognormal=lr_ln,
                        lr_lognormal_normalised=lr_ln_normalised, status=status)
+    # the estimator's own choice: Hill's continuous estimator on the same window, each count at its bin's
+    # geometric centre (no truncation at v_max), against the binned, truncated maximum likelihood
+    centre = np.sqrt(e[:-1] * e[1:])
+    hill = 1.0 + n / float((k * log_array(centre / e[0])).sum())
+    found.update(gamma_hill=hill, gamma_estimator_syst=abs(hill - found["gamma"]))
+    if found["gamma"] > GAMMA_CAP:
+        found["status"] = f"no tail: γ = {found['gamma']:.3g} above the cap {GAMMA_CAP:g}"
+    select = functools.partial(_select_tail, edges=edges, v_from=v_from, min_decades=min_decades,
+                               min_counts=min_counts, last=last)
+    if n_windows > 0:
+        # the windows the selection picks on nonparametric resamples of the data (the data's own bins'
+        # probabilities from the first candidate bin on): the admissible ones; gamma on each, from the data
+        picked = [first]
+        for _, again in zip(range(n_windows), _draws(counts, found_start, last, counts[found_start:last], seed + 1)):
+            chosen = select(again)
+            if not isinstance(chosen, str):
+                picked.append(chosen[0][1])
+        gammas = {f: 1.0 - _power_window(counts, edges, f, last)[2] for f in sorted(set(picked))}
+        spread = (max(gammas.values()) - min(gammas.values())) / 2
+        found.update(gamma_window_syst=spread, v_min_admissible=[float(edges[f]) for f in gammas],
+                     gamma_syst=float(math.hypot(spread, found["gamma_estimator_syst"])))
     if n_boot > 0:
-        gof = power_tail_gof(counts, edges, first, last, s, n_boot, seed,
-                             lambda c: _select_tail(c, edges, v_from, min_decades, min_counts, last), low=found_start)
+        gof = power_tail_gof(counts, edges, first, last, s, n_boot, seed, select, low=found_start)
         found.update(gof_p=gof, plausible=bool(gof >= PLAUSIBLE))
     return found
 
 
-def _select_tail(counts, edges, v_from, min_decades, min_counts, last=None):
+def _select_tail(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, last=None):
     """CSN's choice of v_min on a histogram: (the best window's
     _power_window, its end, status, the first bin considered), or why there
     is none. The windows end after the last non-empty bin, or at bin `last`
@@ -655,7 +688,23 @@ def _select_tail(counts, edges, v_from, min_decades, min_counts, last=None):
     return min(fits, key=lambda fit: fit[0]), last, status, start
 
 
-def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=None, low=None):
+def _draws(counts, low, last, probability, seed):
+    """Synthetic histograms like `counts`: below bin `low` its own counts; from `low` to
+    `last` as many values as it holds there, each drawn into a bin with `probability`
+    (of the bins low .. last-1) by inverse CDF of a uniform of NumPy's PCG64 stream of
+    `seed` (integer arithmetic: the same bits everywhere). A generator."""
+    n_all = int(counts[low:last].sum())
+    cumulative = np.cumsum(probability)
+    cumulative /= cumulative[-1]
+    rng = np.random.Generator(np.random.PCG64(seed))
+    while True:
+        drawn = np.searchsorted(cumulative, rng.random(n_all), side="right")
+        synthetic = np.where(np.arange(counts.size) < low, counts, 0.0)
+        synthetic[low:last] = np.bincount(np.minimum(drawn, last - low - 1), minlength=last - low)
+        yield synthetic
+
+
+def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=None, low=None, windows=None):
     """The bootstrap p-value of a binned power-law tail's goodness of fit
     (CSN section 4.1): the fraction of synthetic histograms whose refitted
     power law is at least as far from them, in binned KS distance, as the
@@ -664,19 +713,20 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
     The binning is respected: a synthetic histogram has the data's edges,
     its values drawn as bins (the power law's bin probabilities, the data's
     counts), and is fitted and measured on bins as the data are. With
-    `select` (a function of a histogram returning _select_tail's answer),
-    CSN's semi-parametric version: the data's counts from bin `low` (the
-    first a v_min may be chosen from) to the end are kept in number; each is
-    drawn from the fitted power law with the tail's share of them, otherwise
-    from the data's own bins between `low` and v_min; the bins below `low`
-    keep the data's counts; and v_min is chosen again in each.
+    `select` (a function of a histogram returning _select_tail's answer; its
+    windows end where the data's do, at `last`, since the fitted law has no
+    mass beyond), CSN's semi-parametric version: the data's counts from bin
+    `low` (the first a v_min may be chosen from) to the end are kept in
+    number; each is drawn from the fitted power law with the tail's share of
+    them, otherwise from the data's own bins between `low` and v_min; the
+    bins below `low` keep the data's counts; and v_min is chosen again in
+    each (the first bin chosen is appended to the list `windows`, if given).
     Without `select`, v_min is fixed and only the tail's counts are drawn.
     A synthetic histogram whose refit fails (too few counts, no window) is
     left out of the fraction, not counted as far; NaN where more than half
     fail (too few counts for the test).
-    Uniform draws from NumPy's PCG64 stream of `seed` (integer arithmetic:
-    the same bits everywhere), bins by inverse CDF. Loads the compiled
-    statistics (sam_cli.kernels.vecmath: the same bits, 50 times faster)."""
+    Draws by `_draws`. Loads the compiled statistics (sam_cli.kernels.vecmath:
+    the same bits, 50 times faster)."""
     from sam_cli.kernels import vecmath
 
     libm_array.use(vecmath.compiled())
@@ -686,18 +736,10 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
     log_p = _bin_log_mass(s, x[:-1], np.diff(x))
     observed = _binned_ks(k, log_p)
     low = first if low is None else low
-    body = counts[low:first]
-    n_all = int(counts[low:last].sum())
-    tail_share = k.sum() / n_all
-    probability = np.concatenate([body / n_all, tail_share * exp_array(log_p)])
-    cumulative = np.cumsum(probability)
-    cumulative /= cumulative[-1]
-    rng = np.random.Generator(np.random.PCG64(seed))
+    tail_share = k.sum() / int(counts[low:last].sum())
+    probability = np.concatenate([counts[low:first] / int(counts[low:last].sum()), tail_share * exp_array(log_p)])
     above = fitted = 0
-    for _ in range(n_boot):
-        drawn = np.searchsorted(cumulative, rng.random(n_all), side="right")
-        synthetic = np.where(np.arange(counts.size) < low, counts, 0.0)
-        synthetic[low:last] = np.bincount(np.minimum(drawn, last - low - 1), minlength=last - low)
+    for _, synthetic in zip(range(n_boot), _draws(counts, low, last, probability, seed)):
         if select is None:  # the fixed window's fit, as fit_power_tail makes it
             gamma, _, lo, hi, state = fit_power_tail(synthetic, edges, edges[first], edges[last])
             end = int(np.searchsorted(edges, hi * (1 - 1e-12))) if state == "ok" else first
@@ -710,6 +752,8 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
             if isinstance(found, str):
                 continue
             distance = found[0][0]
+            if windows is not None:
+                windows.append(found[0][1])
         fitted += 1
         above += distance >= observed
     return above / fitted if 2 * fitted >= n_boot else np.nan

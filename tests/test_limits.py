@@ -48,11 +48,14 @@ NOISES = (0.001, 0.003, 0.01)
 def test_coverage_of_the_total_error_on_synthetic_sequences_with_known_limits():
     """e(x) = 1 + correction + Gaussian noise at the local exponents of L = 10..320, 100 seeds
     for each correction and noise level: the stated total error covers the limit at 2 sigma in
-    90 to 99 % of the converged sequences pooled (measured: 863 of 898, 96.1 %), and in each case
+    90 to 99 % of the converged sequences pooled (measured: 861 of 895, 96.2 %), and in each case
     no less than 90 % by more than 4 binomial sigmas (measured: 1/x 100 %; x^-1/2, at the edge of
-    the free exponent's range, 88-94 %; 1/ln x 89-100 %)."""
+    the free exponent's range, 88-95 %; 1/ln x 89-100 %); the verdict on the true law (4 total
+    errors) is never "contradicted" in more than 1 % of the sequences and fragile in at most 5 %
+    (measured: 0 and 11 of 900; docs/accuracy.md section 7)."""
     rng = np.random.default_rng(7)
     pooled = [0, 0]
+    words = {"contradicted": 0, "fragile": 0}
     for name, correction, log in CORRECTIONS:
         for noise in NOISES:
             covered = converged = 0
@@ -62,11 +65,15 @@ def test_coverage_of_the_total_error_on_synthetic_sequences_with_known_limits():
                 if found.converged:
                     converged += 1
                     covered += abs(found.value - 1.0) <= 2 * found.total
+                said = limits.verdict_of(found, 1.0)
+                words["contradicted"] += said == "contradicted"
+                words["fragile"] += said.startswith("undecided (fragile)")
             assert converged >= 50, (name, noise, converged)
             assert covered / converged >= 0.90 - 4 * math.sqrt(0.9 * 0.1 / converged), (name, noise, covered, converged)
             pooled[0] += covered
             pooled[1] += converged
     assert 0.90 <= pooled[0] / pooled[1] <= 0.99, pooled
+    assert words["contradicted"] <= 9 and words["fragile"] <= 45, words
 
 
 def test_a_sequence_that_turns_round_or_still_drifts_has_no_limit():
