@@ -581,7 +581,8 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_
     (the G statistic of the power law over its bins, per bin less 2) is near 1
     only where it fits exactly. With `n_boot` > 0, `gof_p` is the power law's
     goodness of fit by CSN's semi-parametric bootstrap (`power_tail_gof`,
-    v_min chosen again in every synthetic histogram) and `plausible` says
+    v_min chosen again in every synthetic histogram, `gof_v_min` the v_min
+    each chose, its windows ending where the data's do) and `plausible` says
     whether gof_p >= PLAUSIBLE. A window must span `min_decades` (v_max /
     v_min >= 10^min_decades: on a shorter one any smooth tail passes for a
     power law) and hold >= 3 non-empty bins and `min_counts` counts. Where
@@ -605,7 +606,7 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_
                deviance_per_dof=np.nan, theta=np.nan, lr=np.nan, lr_normalised=np.nan, lognormal_mu=np.nan,
                lognormal_sigma=np.nan, lr_lognormal=np.nan, lr_lognormal_normalised=np.nan, gof_p=np.nan,
                plausible=False, n_boot=int(n_boot), gamma_hill=np.nan, gamma_estimator_syst=np.nan,
-               gamma_window_syst=np.nan, gamma_syst=np.nan, v_min_admissible=[], status="")
+               gamma_window_syst=np.nan, gamma_syst=np.nan, v_min_admissible=[], gof_v_min=[], status="")
     if nonzero.size == 0:
         return out | dict(status="no counts")
     found = _select_tail(counts, edges, v_from, min_decades, min_counts)
@@ -650,8 +651,9 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_
         found.update(gamma_window_syst=spread, v_min_admissible=[float(edges[f]) for f in gammas],
                      gamma_syst=float(math.hypot(spread, found["gamma_estimator_syst"])))
     if n_boot > 0:
-        gof = power_tail_gof(counts, edges, first, last, s, n_boot, seed, select, low=found_start)
-        found.update(gof_p=gof, plausible=bool(gof >= PLAUSIBLE))
+        chosen = []
+        gof = power_tail_gof(counts, edges, first, last, s, n_boot, seed, select, low=found_start, windows=chosen)
+        found.update(gof_p=gof, plausible=bool(gof >= PLAUSIBLE), gof_v_min=[float(edges[f]) for f in chosen])
     return found
 
 

@@ -232,3 +232,76 @@ def test_janssen_screening_by_numpy_math_gives_libms_bits(compiled):
             screened, everywhere = fit_janssen(profile, screen=True), fit_janssen(profile, screen=False)
             assert np.array(screened[:2]).tobytes() == np.array(everywhere[:2]).tobytes(), profile[:3]
             assert screened[2] == everywhere[2]
+
+
+# P2's histogram of v = w(i, H) / <w> at L = 160, R_c = 0.6 (campaign silo_rc_L of the claims report),
+# its bins 8..42 of 10 log bins a decade from 1e-3; the fitted window 2-20 has gamma = 11.8 and a binned
+# deviance of 753 per degree of freedom, and the first bootstrap found it plausible (p = 1.00)
+P2_L160_RC06 = [2492, 8219, 21191, 32898, 39429, 43047, 41153, 41095, 49896, 56813, 66205, 78674, 95382, 117669,
+                145078, 181223, 225152, 278227, 343824, 422564, 512768, 614598, 723938, 836879, 915692, 505161, 34401,
+                4600, 1172, 373, 122, 45, 15, 3, 2]
+
+
+def _p2_histogram():
+    edges = np.logspace(-3, 3, 61)
+    counts = np.zeros(60)
+    counts[8:43] = P2_L160_RC06
+    return counts, edges
+
+
+def test_the_bootstrap_sees_a_misfit_of_753_per_degree_of_freedom_and_a_steep_fit_is_no_tail():
+    """The synthetic histograms' windows end where the data's do: the first version let each synthetic
+    histogram end at its own last count, and a steep fitted law (gamma 11.8) ends within a decade of
+    v_min, so every synthetic window had to start in the body, far from the law, and p was 1.00.
+    And gamma = 11.8, above the cap, is no power-law tail."""
+    from sam_cli.estimators import PLAUSIBLE, compare_tails
+
+    counts, edges = _p2_histogram()
+    found = compare_tails(counts, edges, n_boot=20, seed=0)
+    assert found["v_min"] == pytest.approx(10**0.3, rel=1e-3) and found["deviance_per_dof"] > 700
+    assert found["gof_p"] < PLAUSIBLE and not found["plausible"]
+    from sam_cli.estimators import GAMMA_CAP
+
+    assert found["gamma"] > GAMMA_CAP and found["status"].startswith("no tail")
+
+
+def test_v_min_is_chosen_again_in_every_synthetic_histogram():
+    """CSN's bootstrap chooses v_min again in each synthetic histogram: on a power law's histogram the
+    synthetic ones choose several windows, and the p-value is below the fixed-window bootstrap's of the
+    same histogram, fit and seed, whose synthetic distances are not minimized over windows (both within
+    the test's resolution of 1/40; measured 0.275 and 0.5)."""
+    from sam_cli.estimators import compare_tails, power_tail_gof
+
+    rng = np.random.default_rng(9)
+    edges = np.logspace(-3, 3, 61)
+    v = (1 - rng.random(200_000)) ** (-1 / 1.5)
+    counts = np.histogram(v / v.mean(), edges)[0].astype(float)
+    found = compare_tails(counts, edges, n_boot=40, seed=3)
+    assert len(set(found["gof_v_min"])) >= 2 and len(found["gof_v_min"]) == 40
+    first, last = (int(np.searchsorted(edges, found[k] * (1 - 1e-12))) for k in ("v_min", "v_max"))
+    fixed = power_tail_gof(counts, edges, first, last, 1.0 - found["gamma"], 40, seed=3)
+    assert found["gof_p"] < fixed - 2 / 40, (found["gof_p"], fixed)
+
+
+def test_the_exponents_systematic_errors_the_window_and_the_estimator():
+    """On a power law's histogram (v^-2.5, 400 000 samples): the admissible windows (those chosen on
+    resamples of the data) are listed and the window's error is half the spread of gamma over them;
+    Hill's continuous estimate on the same window is within a few errors of the binned fit. On P2's
+    histogram at L = 160, R_c = 0.6 (no power law) Hill's estimate is 3.4 away: the estimator's choice
+    is a systematic error there."""
+    from sam_cli.estimators import _power_window, compare_tails
+
+    rng = np.random.default_rng(3)
+    edges = np.logspace(-3, 3, 61)
+    v = (1 - rng.random(400_000)) ** (-1 / 1.5)
+    counts = np.histogram(v / v.mean(), edges)[0].astype(float)
+    found = compare_tails(counts, edges, n_windows=10, seed=2)
+    last = int(np.searchsorted(edges, found["v_max"] * (1 - 1e-12)))
+    gammas = [1 - _power_window(counts, edges, int(np.searchsorted(edges, w * (1 - 1e-12))), last)[2]
+              for w in found["v_min_admissible"]]
+    assert found["v_min"] in found["v_min_admissible"] and len(gammas) >= 2
+    assert found["gamma_window_syst"] == pytest.approx((max(gammas) - min(gammas)) / 2, rel=1e-12)
+    assert abs(found["gamma_hill"] - 2.5) < 4 * found["gamma_err"] and found["gamma_estimator_syst"] < 4 * found["gamma_err"]
+    assert found["gamma_syst"] == pytest.approx(math.hypot(found["gamma_window_syst"], found["gamma_estimator_syst"]))
+    steep = compare_tails(*_p2_histogram())
+    assert steep["gamma_estimator_syst"] > 3 and math.isnan(steep["gamma_syst"])  # no resamples: not measured

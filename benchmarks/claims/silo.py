@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from sam_cli.estimators import compare_tails, fit_janssen
+from sam_cli.estimators import GAMMA_CAP, compare_tails, fit_janssen
 from sam_cli.finite_size import local_exponents, scale
 from sam_cli.lattice import mean_field_profile, q_model_screening_length
 from sam_cli.limits import SIGMAS, bound_verdict, total, verdict_over
@@ -143,10 +143,12 @@ def measure_tail(at, Rcs, Ls, n_boot):
     """P2: the tail of P(w(i,H)) at every point (likelihood ratios; the bootstrap goodness of fit where the
     power law is favoured), its exponent's limit in L where it is plausible, and the crossover R_c*(L)."""
     tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
-    for i, (k, (_, d)) in enumerate(sorted(at.items())):  # the bootstrap where the power law is favoured (elsewhere moot)
-        if tails[k]["status"] == "ok" and tails[k]["lr_normalised"] > SIGMAS:
-            tails[k] = compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=n_boot,
-                                     seed=i)
+    for i, (k, (_, d)) in enumerate(sorted(at.items())):
+        # the window's systematic error where there is a tail; the bootstrap where the power law is favoured
+        if tails[k]["status"] == "ok":
+            favoured = tails[k]["lr_normalised"] > SIGMAS
+            tails[k] = compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=n_boot if favoured else 0,
+                                     seed=i, n_windows=n_boot // 5)
     # favoured over an exponential, and plausible in itself (the bootstrap goodness of fit)
     power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS and t["plausible"] for k, t in tails.items()}
     big = Ls[-1]
@@ -156,7 +158,7 @@ def measure_tail(at, Rcs, Ls, n_boot):
     if best is not None:
         series = [(L, tails[(best, L)]) for L in Ls if power[(best, L)]]
         e_inf, stat, syst, chi2, c, _ = extrapolate([L for L, _ in series], [t["gamma"] for _, t in series],
-                                                 [t["gamma_err"] for _, t in series])
+                                                    [total(t["gamma_err"], t["gamma_syst"]) for _, t in series])
         word = ("holds" if all(power.values()) else
                 f"holds only where R_c = {where} (power law favoured at L = {big:g}; exponential elsewhere)")
     else:
@@ -191,20 +193,32 @@ def measure_tail(at, Rcs, Ls, n_boot):
     # drawn: the R_c of the verdict, or where none has a plausible power law the most power-law-like at the largest L
     drawn = best if best is not None else max(arching, key=lambda r: tails[(r, big)]["lr_normalised"])
     cells = []
+    # a v_min that moves by a decade or more from the L before: the window is not stable
+    jumps = {(r, L): abs(math.log10(tails[(r, L)]["v_min"] / tails[(r, before)]["v_min"])) >= 1
+             for r in Rcs for before, L in zip(Ls, Ls[1:]) if np.isfinite(tails[(r, L)]["v_min"] * tails[(r, before)]["v_min"])}
     for (r, L), t in sorted(tails.items()):
-        law = ("power law" if power[(r, L)] else "favoured, not plausible" if t["lr_normalised"] > SIGMAS
-               else "exponential" if t["lr_normalised"] < -SIGMAS
-               else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)")
-        cells.append([f"{r:g}", f"{L:g}", f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—",
-                      pm(t["gamma"], t["gamma_err"]), f"{t['deviance_per_dof']:.3g}", f"{t['lr_normalised']:+.1f}",
-                      f"{t['lr_lognormal_normalised']:+.1f}", f"{t['gof_p']:.2f}" if np.isfinite(t["gof_p"]) else "—", law])
+        law = (f"no tail (γ above {GAMMA_CAP:g})" if t["status"].startswith("no tail") else
+               ("power law" if power[(r, L)] else "favoured, not plausible" if t["lr_normalised"] > SIGMAS
+                else "exponential" if t["lr_normalised"] < -SIGMAS
+                else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)"))
+        window = f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—"
+        cells.append([f"{r:g}", f"{L:g}", window + (" (v_min moved a decade)" if jumps.get((r, L)) else ""),
+                      pm2(t["gamma"], t["gamma_err"], t["gamma_syst"]) if np.isfinite(t["gamma_syst"]) else pm(t["gamma"], t["gamma_err"]),
+                      f"{t['gamma_hill']:.3g}" if np.isfinite(t["gamma_hill"]) else "—",
+                      ", ".join(f"{v:.3g}" for v in t["v_min_admissible"]) or "—", f"{t['deviance_per_dof']:.3g}",
+                      f"{t['lr_normalised']:+.1f}", f"{t['lr_lognormal_normalised']:+.1f}",
+                      f"{t['gof_p']:.2f}" if np.isfinite(t["gof_p"]) else "—", law])
     details = (
         "Tail of v = w(i, H)/<w> (<w>: the mean of the same silo's bottom row) from each point's histogram (10 log "
         "bins per decade): the window [v_min, v_max] of at least a decade whose power-law fit is closest in KS "
         "distance (its v_min above the mean), and on it Vuong's normalised likelihood ratios R of that power law "
         "against an exponential and R_ln against a lognormal, and the power law's own goodness of fit p (the "
         "Clauset-Shalizi-Newman bootstrap on the binned histogram, v_min chosen again in each synthetic one; "
-        "computed where R > 4, elsewhere the power law is not favoured anyway). "
+        "computed where R > 4, elsewhere the power law is not favoured anyway; the synthetic windows end where the "
+        "data's do). γ's systematic error adds the window's (half the spread of the data's γ over the admissible "
+        "windows: those the selection picks on resamples of the data's histogram) and the estimator's (the distance "
+        f"to Hill's continuous estimate on the same window); a fitted γ above {GAMMA_CAP:g} is no tail, and a v_min "
+        "that moves by a decade from the L before is marked. "
         "The power law counts as favoured where R > 4 and it is plausible (p >= 0.1). It is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
                                                     for L in Ls) + ". The verdict is read at the largest L. "
         "The decisive value is the tail exponent "
@@ -275,7 +289,8 @@ def write_tail(m, figure):
         + ", with the power law fitted on its window; R > "
         f"{SIGMAS:g} favours the power law over an exponential. Right: γ against 1/L and its extrapolation.",
         details, "#### P2: the tail at every point\n\n" + table(
-            ["R_c", "L", "window", "γ", "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells))
+            ["R_c", "L", "window", "γ ± stat ± syst", "Hill's γ", "admissible v_min", "deviance/dof", "R", "R_ln",
+             "p (bootstrap)", "favoured"], cells))
 
 
 def claim_tail(report, at, Rcs, Ls):
