@@ -476,6 +476,18 @@ GAMMA_CAP = 6.0  # a fitted tail steeper than v^-6 is no power-law tail (it fall
 # on gamma can be told from a thin, exponential-like end on the one or two decades a histogram holds)
 
 
+def _deviance_per_dof(k, log_p):
+    """The binned deviance (G statistic) of counts k against bin probabilities
+    exp(log_p), per degree of freedom (bins less 2: the exponent and v_min);
+    near 1 where the law fits. NaN with fewer than 3 bins."""
+    if k.size < 3:
+        return np.nan
+    n = k.sum()
+    seen = k > 0
+    deviance = 2 * ((k[seen] * log_array(k[seen] / (n * exp_array(log_p[seen])))).sum() + n * exp_array(log_p[~seen]).sum())
+    return float(deviance / (k.size - 2))
+
+
 def _binned_ks(k, log_p):
     """Kolmogorov-Smirnov distance between binned counts and a law's bin
     probabilities, at the bin edges (all a histogram knows)."""
@@ -620,12 +632,9 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_
     n = k.sum()
     lr, lr_normalised = _vuong(k, log_p_power, log_p_exp)
     lr_ln, lr_ln_normalised = _vuong(k, log_p_power, log_p_ln)
-    seen = k > 0
-    deviance = 2 * ((k[seen] * log_array(k[seen] / (n * exp_array(log_p_power[seen])))).sum()
-                    + n * exp_array(log_p_power[~seen]).sum())
     found = out | dict(gamma=1.0 - s, gamma_err=s_err, v_min=float(e[0]), v_max=float(e[-1]),
                        decades=float(log10(e[-1] / e[0])), n_tail=int(n), ks=float(ks),
-                       deviance_per_dof=float(deviance / (k.size - 2)) if k.size > 2 else np.nan,
+                       deviance_per_dof=_deviance_per_dof(k, log_p_power),
                        theta=float(-1 / r) if r != 0 else np.inf, lr=lr, lr_normalised=lr_normalised,
                        lognormal_mu=float(mu), lognormal_sigma=float(sigma_ln), lr_lognormal=lr_ln,
                        lr_lognormal_normalised=lr_ln_normalised, status=status)
@@ -635,7 +644,8 @@ def compare_tails(counts, edges, v_from=1.0, min_decades=1.0, min_counts=100, n_
     hill = 1.0 + n / float((k * log_array(centre / e[0])).sum())
     found.update(gamma_hill=hill, gamma_estimator_syst=abs(hill - found["gamma"]))
     if found["gamma"] > GAMMA_CAP:
-        found["status"] = f"no tail: γ = {found['gamma']:.3g} above the cap {GAMMA_CAP:g}"
+        steep = f"no tail: γ = {found['gamma']:.3g} above the cap {GAMMA_CAP:g}"
+        found["status"] = steep if status == "ok" else f"{status}; {steep}"
     select = functools.partial(_select_tail, edges=edges, v_from=v_from, min_decades=min_decades,
                                min_counts=min_counts, last=last)
     if n_windows > 0:
@@ -709,21 +719,28 @@ def _draws(counts, low, last, probability, seed):
 def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=None, low=None, windows=None):
     """The bootstrap p-value of a binned power-law tail's goodness of fit
     (CSN section 4.1): the fraction of synthetic histograms whose refitted
-    power law is at least as far from them, in binned KS distance, as the
-    fit on bins [first, last) (exponent gamma = 1 - s) is from the data.
+    power law is at least as far from them as the fit on bins [first, last)
+    (exponent gamma = 1 - s) is from the data.
 
     The binning is respected: a synthetic histogram has the data's edges,
     its values drawn as bins (the power law's bin probabilities, the data's
-    counts), and is fitted and measured on bins as the data are. With
+    counts), and is fitted and measured on bins as the data are. Without
+    `select`, v_min is fixed, only the tail's counts are drawn, and the
+    distance is the binned KS distance (the silo summary's test). With
     `select` (a function of a histogram returning _select_tail's answer; its
     windows end where the data's do, at `last`, since the fitted law has no
     mass beyond), CSN's semi-parametric version: the data's counts from bin
     `low` (the first a v_min may be chosen from) to the end are kept in
     number; each is drawn from the fitted power law with the tail's share of
     them, otherwise from the data's own bins between `low` and v_min; the
-    bins below `low` keep the data's counts; and v_min is chosen again in
-    each (the first bin chosen is appended to the list `windows`, if given).
-    Without `select`, v_min is fixed and only the tail's counts are drawn.
+    bins below `low` keep the data's counts; v_min is chosen again in each
+    (the first bin chosen is appended to the list `windows`, if given); and
+    the distance is the binned deviance per degree of freedom of the chosen
+    window's fit. The KS distance that chooses the window would be a biased
+    distance here: the data's is the smallest of its windows', and windows
+    of fewer counts have larger ones, so its p-values came out too large
+    (200 histograms drawn from a fitted law: mean p 0.61, KS test of
+    uniformity p = 1e-4; with the deviance 0.50 and 0.97, tests/test_estimators.py).
     A synthetic histogram whose refit fails (too few counts, no window) is
     left out of the fraction, not counted as far; NaN where more than half
     fail (too few counts for the test).
@@ -736,7 +753,7 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
     k = counts[first:last]
     x = log_array(edges[first : last + 1] / edges[first])
     log_p = _bin_log_mass(s, x[:-1], np.diff(x))
-    observed = _binned_ks(k, log_p)
+    observed = _binned_ks(k, log_p) if select is None else _deviance_per_dof(k, log_p)
     low = first if low is None else low
     tail_share = k.sum() / int(counts[low:last].sum())
     probability = np.concatenate([counts[low:first] / int(counts[low:last].sum()), tail_share * exp_array(log_p)])
@@ -753,7 +770,7 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
             found = select(synthetic)
             if isinstance(found, str):
                 continue
-            distance = found[0][0]
+            distance = _deviance_per_dof(synthetic[found[0][1]:found[1]], found[0][4])
             if windows is not None:
                 windows.append(found[0][1])
         fitted += 1

@@ -250,9 +250,9 @@ def _omega_fit(x, e, weight):
     return [e_inf, c, omega], err, chi2, profile
 
 
-def fit_form(form, x, e, cov, p_min=None):
+def fit_form(form, x, e, cov):
     """The Fit of one correction form to values e at x (sorted, growing) with
-    covariance cov, acceptable at the threshold p_min (P_MIN if None)."""
+    covariance cov, judged at P_MIN (`at_threshold` judges it at another)."""
     if form.drop_first:
         x, e, cov = x[1:], e[1:], [row[1:] for row in cov[1:]]
     n, m = len(e), form.parameters
@@ -276,7 +276,7 @@ def fit_form(form, x, e, cov, p_min=None):
         err = math.sqrt(max(inverse[0][0], 0.0))
     found = Fit(form.name, coef[0], err, chi2, n - m, chi2_sf(chi2, n - m), coef, False, form.drop_first, m,
                 profile=profile)
-    return at_threshold(found, P_MIN if p_min is None else p_min)
+    return at_threshold(found, P_MIN)
 
 
 def at_threshold(fit, p_min):

@@ -267,10 +267,9 @@ def test_the_bootstrap_sees_a_misfit_of_753_per_degree_of_freedom_and_a_steep_fi
 
 def test_v_min_is_chosen_again_in_every_synthetic_histogram():
     """CSN's bootstrap chooses v_min again in each synthetic histogram: on a power law's histogram the
-    synthetic ones choose several windows, and the p-value is below the fixed-window bootstrap's of the
-    same histogram, fit and seed, whose synthetic distances are not minimized over windows (both within
-    the test's resolution of 1/40; measured 0.275 and 0.5)."""
-    from sam_cli.estimators import compare_tails, power_tail_gof
+    synthetic ones choose several windows, and the p-value differs from the one whose synthetic
+    histograms all keep the data's window (same histogram, fit and seed)."""
+    from sam_cli.estimators import _power_window, _select_tail, compare_tails, power_tail_gof
 
     rng = np.random.default_rng(9)
     edges = np.logspace(-3, 3, 61)
@@ -278,9 +277,63 @@ def test_v_min_is_chosen_again_in_every_synthetic_histogram():
     counts = np.histogram(v / v.mean(), edges)[0].astype(float)
     found = compare_tails(counts, edges, n_boot=40, seed=3)
     assert len(set(found["gof_v_min"])) >= 2 and len(found["gof_v_min"]) == 40
-    first, last = (int(np.searchsorted(edges, found[k] * (1 - 1e-12))) for k in ("v_min", "v_max"))
-    fixed = power_tail_gof(counts, edges, first, last, 1.0 - found["gamma"], 40, seed=3)
-    assert found["gof_p"] < fixed - 2 / 40, (found["gof_p"], fixed)
+    _, last, status, start = _select_tail(counts, edges)
+    first = int(np.searchsorted(edges, found["v_min"] * (1 - 1e-12)))
+
+    def keep(synthetic):  # the data's window in every synthetic histogram
+        return _power_window(synthetic, edges, first, last), last, status, start
+
+    kept = power_tail_gof(counts, edges, first, last, 1.0 - found["gamma"], 40, 3, keep, low=start)
+    assert np.isfinite(kept) and found["gof_p"] != kept, (found["gof_p"], kept)
+
+
+@pytest.mark.slow
+def test_the_bootstrap_p_value_is_uniform_for_histograms_drawn_from_the_fitted_law():
+    """200 histograms drawn from a fitted law by the bootstrap's own model (a power law's histogram of
+    100 000 values, 10 log bins a decade from 1e-3 as P2's, fitted; its own bins below v_min, the
+    fitted law above), each tested with 20 synthetic histograms: the p-values are uniform on
+    0, 1/20, ..., 1 (each with probability 1/21: the Kolmogorov distance to that law, measured 0.05,
+    against the 1e-3 critical value 0.14), and no more than 1/7 of them fall at or below 0.1 by 4
+    binomial sigmas (a test that refuses true laws no more often than it says). With the KS distance
+    as the statistic they were not: mean 0.61, distance 0.154."""
+    from sam_cli import estimators as E
+
+    rng = np.random.default_rng(21)
+    edges = np.logspace(-3, 3, 61)
+    v = (1 - rng.random(100_000)) ** (-1 / 1.5)
+    base = np.histogram(v / v.mean(), edges)[0].astype(float)
+    (_, first, s, _, log_p), last, _, start = E._select_tail(base, edges)
+    n_all = base[start:last].sum()
+    probability = np.concatenate([base[start:first] / n_all, base[first:last].sum() / n_all * E.exp_array(log_p)])
+    p = np.array([E.compare_tails(data, edges, n_boot=20, seed=1000 + i)["gof_p"]
+                  for i, data in zip(range(200), E._draws(base, start, last, probability, 99))])
+    grid = np.arange(21)
+    distance = np.max(np.abs([(p <= (j + 1e-9) / 20).mean() - (j + 1) / 21 for j in grid]))
+    assert distance < 1.95 / math.sqrt(200), (distance, np.histogram(p, 21)[0])
+    low = np.mean(p <= 0.1 + 1e-9)
+    assert low <= 3 / 21 + 4 * math.sqrt(3 / 21 * 18 / 21 / 200), low
+
+
+@pytest.mark.slow
+def test_the_bootstrap_refuses_a_cutoff_power_law_and_a_lognormal_with_a_deviance_of_a_few_per_bin():
+    """2 000 000 values in P2's binning: a power law v^-2.5 with an exponential cutoff at 1000 (binned
+    deviance 4.4 per degree of freedom on the chosen window) and a lognormal of width 0.7 (16) are
+    refused (p < 0.1), while the pure power law is plausible. Measured, not tested: near a deviance of
+    1.7 the test is at its edge (a cutoff at 3000: p = 0.025 on one sample, 0.33 on another), and a
+    lognormal of width 1, whose chosen window (10-100) has a deviance of 1.8, is plausible at this
+    size (p = 0.18)."""
+    from sam_cli.estimators import PLAUSIBLE, compare_tails
+
+    rng = np.random.default_rng(3)
+    edges = np.logspace(-3, 3, 61)
+    pareto = (1 - rng.random(8_000_000)) ** (-1 / 1.5)
+    samples = {"cutoff 1000": pareto[rng.random(pareto.size) < np.exp(-pareto / 1000)][:2_000_000],
+               "lognormal": rng.lognormal(0.0, 0.7, 2_000_000), "power law": pareto[:2_000_000]}
+    found = {name: compare_tails(np.histogram(x / x.mean(), edges)[0], edges, n_boot=40, seed=2)
+             for name, x in samples.items()}
+    for name in ("cutoff 1000", "lognormal"):
+        assert found[name]["gof_p"] < PLAUSIBLE and found[name]["deviance_per_dof"] > 1.5, (name, found[name])
+    assert found["power law"]["plausible"] and found["power law"]["deviance_per_dof"] < 1.5
 
 
 def test_the_exponents_systematic_errors_the_window_and_the_estimator():
