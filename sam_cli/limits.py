@@ -430,6 +430,14 @@ def unknown(value, stat, syst):
     return ""
 
 
+def _no_verdict(value, stat, syst, converged, reason):
+    """'undecided: why' where no verdict can be given (not converged, an error not measured), else ''."""
+    if not converged:
+        return f"undecided: {reason or 'no limit'}"
+    why = unknown(value, stat, syst)
+    return f"undecided: {why}" if why else ""
+
+
 def agrees(value, stat, syst, law, sigmas=SIGMAS):
     """Whether value is within `sigmas` total errors of the law's number (False where an error is unknown)."""
     sigma = total(stat, syst)
@@ -462,11 +470,9 @@ def verdict(value, stat, syst, law, converged=True, finite=(), reason="", scale=
     - holds asymptotically: the limit agrees, the finite values do not all.
     For a law at one point (no limit), `finite` is empty: holds or contradicted."""
     scale = _scale(law, scale)
-    if not converged:
-        return f"undecided: {reason or 'no limit'}"
-    why = unknown(value, stat, syst)
-    if why:
-        return f"undecided: {why}"
+    none = _no_verdict(value, stat, syst, converged, reason)
+    if none:
+        return none
     sigma = total(stat, syst)
     if abs(value - law) > SIGMAS * sigma:
         return "contradicted"
@@ -504,11 +510,9 @@ def bound_verdict(value, stat, syst, bound, side, converged=True, reason=""):
     undecided where not converged or an error was not measured (NaN)."""
     if side not in ("above", "below"):
         raise ValueError(f"side is 'above' or 'below', not {side!r}")
-    if not converged:
-        return f"undecided: {reason or 'no limit'}"
-    why = unknown(value, stat, syst)
-    if why:
-        return f"undecided: {why}"
+    none = _no_verdict(value, stat, syst, converged, reason)
+    if none:
+        return none
     sigma = total(stat, syst)
     margin = (value - bound) if side == "above" else (bound - value)
     if margin > SIGMAS * sigma:
