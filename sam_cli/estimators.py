@@ -476,16 +476,33 @@ GAMMA_CAP = 6.0  # a fitted tail steeper than v^-6 is no power-law tail (it fall
 # on gamma can be told from a thin, exponential-like end on the one or two decades a histogram holds)
 
 
+EXPECTED_MIN = 5.0  # the deviance's bins are merged from the top until each expects this many counts
+
+
 def _deviance_per_dof(k, log_p):
     """The binned deviance (G statistic) of counts k against bin probabilities
-    exp(log_p), per degree of freedom (bins less 2: the exponent and v_min);
-    near 1 where the law fits. NaN with fewer than 3 bins."""
-    if k.size < 3:
-        return np.nan
+    exp(log_p), per degree of freedom (bins less 2: the exponent and v_min),
+    the bins merged from the top until each expects EXPECTED_MIN counts (so
+    that each adds about 1 where the law fits, however many sparse bins the
+    window ends with). NaN with fewer than 3 bins after merging."""
     n = k.sum()
-    seen = k > 0
-    deviance = 2 * ((k[seen] * log_array(k[seen] / (n * exp_array(log_p[seen])))).sum() + n * exp_array(log_p[~seen]).sum())
-    return float(deviance / (k.size - 2))
+    expected = n * exp_array(log_p)
+    merged_k, merged_e, run_k, run_e = [], [], 0.0, 0.0
+    for count, mean in zip(k[::-1], expected[::-1]):
+        run_k, run_e = run_k + count, run_e + mean
+        if run_e >= EXPECTED_MIN:
+            merged_k.append(run_k)
+            merged_e.append(run_e)
+            run_k = run_e = 0.0
+    if run_e > 0 and merged_e:  # what is left at the bottom joins the lowest merged bin
+        merged_k[-1] += run_k
+        merged_e[-1] += run_e
+    if len(merged_k) < 3:
+        return np.nan
+    km, em = np.array(merged_k), np.array(merged_e)
+    seen = km > 0
+    deviance = 2 * ((km[seen] * log_array(km[seen] / em[seen])).sum() - (km - em).sum())
+    return float(deviance / (km.size - 2))
 
 
 def _binned_ks(k, log_p):
@@ -739,8 +756,9 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
     window's fit. The KS distance that chooses the window would be a biased
     distance here: the data's is the smallest of its windows', and windows
     of fewer counts have larger ones, so its p-values came out too large
-    (200 histograms drawn from a fitted law: mean p 0.61, KS test of
-    uniformity p = 1e-4; with the deviance 0.50 and 0.97, tests/test_estimators.py).
+    (200 histograms drawn from a fitted law: mean p 0.61, Kolmogorov distance
+    to uniform 0.154; with the deviance, its bins merged until each expects
+    EXPECTED_MIN counts, 0.50-0.56 and 0.03-0.10, tests/test_estimators.py).
     A synthetic histogram whose refit fails (too few counts, no window) is
     left out of the fraction, not counted as far; NaN where more than half
     fail (too few counts for the test).

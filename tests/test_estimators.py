@@ -292,10 +292,12 @@ def test_the_bootstrap_p_value_is_uniform_for_histograms_drawn_from_the_fitted_l
     """200 histograms drawn from a fitted law by the bootstrap's own model (a power law's histogram of
     100 000 values, 10 log bins a decade from 1e-3 as P2's, fitted; its own bins below v_min, the
     fitted law above), each tested with 20 synthetic histograms: the p-values are uniform on
-    0, 1/20, ..., 1 (each with probability 1/21: the Kolmogorov distance to that law, measured 0.05,
-    against the 1e-3 critical value 0.14), and no more than 1/7 of them fall at or below 0.1 by 4
-    binomial sigmas (a test that refuses true laws no more often than it says). With the KS distance
-    as the statistic they were not: mean 0.61, distance 0.154."""
+    0, 1/20, ..., 1 (each with probability 1/21) within the Kolmogorov distance of the 1e-3 level
+    (1.95 / sqrt(200) = 0.138; measured 0.097, mean p 0.556: slightly conservative), and no more of
+    them fall at or below 0.1 than 3/21 by 4 binomial sigmas (measured 0.115): the test refuses a true
+    law no more often than it says. With the KS distance as its statistic the distance was 0.154 and
+    the mean 0.61 (on P2's histogram at L = 40, R_c = 0.7, scaled to 100 000 values); with the
+    unmerged deviance 0.124 here."""
     from sam_cli import estimators as E
 
     rng = np.random.default_rng(21)
