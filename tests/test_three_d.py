@@ -141,24 +141,33 @@ def _v2_at_depth(law, H, seed, L=7, n=200):
     return np.mean(per_silo), np.std(per_silo, ddof=1) / math.sqrt(n)
 
 
-@pytest.mark.parametrize("law, exact", [(SIMPLEX, 5 / 4), (UNIFORM, 27 / 20)])
-def test_the_deep_second_moment_extrapolates_to_the_uncorrelated_value(law, exact):
-    """<v^2> deep in the pure q-model tends to (1 - 1/N) / (1 - N <q^2>) with N = 4 lower
-    neighbours when a grain's upper neighbours carry uncorrelated loads (docs/model.md
-    section 9): 5/4 for the simplex law (<q^2> = 1/10, the variance 1/N of Coppersmith et
-    al.'s P(v)), 27/20 for the separable uniform law (<q^2> = 1/9). Five depths on
-    independent silos, extrapolated by sam_cli.limits (every acceptable correction form);
-    the finite width's correction (about 1/(L+1)^2 of the excess, 0.004-0.005) is below
-    the total error."""
+@pytest.mark.parametrize("law, name", [(SIMPLEX, "simplex"), (UNIFORM, "separable")])
+def test_the_second_moment_is_the_exact_recursions_at_every_depth_and_in_the_limit(law, name):
+    """<v^2> in row H of the periodic 3D pure q-model (L = 7: 8 x 8 grains a row) against the exact
+    recursion of the two-point function (sam_cli.lattice.second_moment_3d, docs/model.md section 9)
+    at each of five depths on independent silos, within 4 of their errors; and the limit of the five,
+    extrapolated by sam_cli.limits, against the recursion's deep limit on this lattice: 5/4 P/(P + 1/4)
+    = 1.2451 for the simplex law (P = 64 grains: no correlations between neighbours) and 1.3651 for
+    the separable uniform law, whose neighbours are correlated (1.3748 on an infinite row), so that
+    the uncorrelated 27/20 is not its limit: at H = 320 (exact 1.3593) the measurement is above 27/20
+    by more than 4 errors."""
     from sam_cli import limits
+    from sam_cli.lattice import deep_second_moment_3d, same_site_moments_3d, second_moment_3d
 
     depths = [20, 40, 80, 160, 320]
-    m, e = zip(*(_v2_at_depth(law, H, seed=100 + j) for j, H in enumerate(depths)))
+    moments = same_site_moments_3d(name, 1 / 3)
+    exact = second_moment_3d(moments, 8, depths)
+    # 2000 silos at H = 320: an error of 0.002, to tell the exact 1.3593 there from 27/20
+    m, e = zip(*(_v2_at_depth(law, H, seed=100 + j, n=2000 if H == 320 else 200) for j, H in enumerate(depths)))
+    assert all(abs(a - b) < 4 * s for a, b, s in zip(m, exact, e)), list(zip(m, exact, e))
     found = limits.limit(depths, m, limits.independent_covariance(e))
+    deep = deep_second_moment_3d(moments, 8)
     assert found.converged, found.reason
-    assert abs(found.value - exact) < 4 * found.total, (found.value, found.stat, found.syst)
-    assert found.total < 0.03  # measured: 0.012 and 0.018
-    assert np.all(np.diff(m[:3]) > 0)  # approached from below
+    assert abs(found.value - deep) < 4 * found.total, (found.value, found.stat, found.syst, deep)
+    if name == "simplex":
+        assert deep == pytest.approx(5 / 4 * 64 / 64.25, rel=1e-12)
+    else:
+        assert deep == pytest.approx(1.36508, abs=1e-5) and m[-1] - 27 / 20 > 4 * e[-1]
 
 
 # The kernel (sam_cli/kernels/silo3d.py) against the reference, and what a run of it gives.
@@ -312,7 +321,7 @@ def test_the_simplex_laws_deep_distribution_is_coppersmiths():
     simplex the deep distribution of v = w / <w> is exactly P(v) = N^N v^(N-1) e^(-N v) / (N-1)!,
     N = 4 here (docs/model.md section 9). Its distribution function at seven points, each the depth
     limit (every acceptable correction form, its systematic error measured), within 4 total errors
-    (measured: -0.6 .. +1.1); the separable uniform law, whose <v^2> is 27/20 rather than 5/4, is
+    (measured: -0.6 .. +1.1); the separable uniform law, whose <v^2> is 1.365 rather than 5/4, is
     told apart (measured: 7 to 15 total errors off at every point)."""
     for x, found in zip(P_V_POINTS, _deep_cdf("simplex")):
         assert found.converged, (x, found.reason)
