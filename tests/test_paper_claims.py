@@ -24,6 +24,13 @@ KEYS = {"id", "paper_statement", "paper_location", "quantity", "value", "stat_er
         "verdict", "campaigns"}
 
 
+def no_nan_or_inf(text):
+    """The words nan and inf nowhere in a report's text: a number the report could not give is said in
+    words ("n/a", "none", why), never printed raw."""
+    found = re.findall(r".{40}(?<![\w-])(?:nan|inf)(?![\w-]).{0,20}", text, flags=re.IGNORECASE)
+    assert not found, found[:5]
+
+
 def summary_rows(text):
     block = text.split("## Summary", 1)[1].split("\n## ", 1)[0]
     return [line.split(" | ") for line in block.splitlines() if re.match(r"\| [PB]\d", line)]
@@ -61,6 +68,7 @@ def test_quick_report_has_a_verdict_a_figure_and_a_record_for_every_statement(tm
     _, summary, _ = store.read_results(tmp_path / "results" / "silo_rc_L" / "point-000.h5")
     assert " ± ".join(with_error(summary["W_relstd"], summary["W_relstd_err"])) in text
     assert "A --quick report" in text
+    no_nan_or_inf(text)
     assert (ROOT / "README.md").read_text() == readme  # --quick leaves the README alone
 
 
@@ -75,6 +83,7 @@ def test_readme_summary_is_made_from_the_shipped_records():
     report = (ROOT / "docs" / "paper-claims.md").read_text()
     assert summary_table(records) in report
     assert "A --quick report" not in report
+    no_nan_or_inf(report)
     for block in report.split("\n\n"):  # every table row has its header's cells (no stray '|' in a cell)
         rows = [line for line in block.splitlines() if line.startswith("|")]
         assert all(row.count("|") == rows[0].count("|") for row in rows), rows[0]

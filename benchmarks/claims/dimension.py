@@ -167,8 +167,9 @@ def write_dimension(m, figure):
         "L in 2D (circles) and 3D (squares). Right: ρ = A_2D / A_3D against 1/L, and (squares at 1/L = 0) its "
         "extrapolation ± total error; above the dashed line arching is more pronounced in two dimensions.",
         __doc__.split("How it is judged (fixed before the campaigns ran). ", 1)[1].split("\n\n")[0].replace("\n", " ")
-        + f" At R_c = {r:g}: ρ_∞ = {pm2(value, stat, syst)} (best form {best or '—'}; the definition of λ moves it "
-        f"by {definition:.2g}).\n\n"
+        + f" At R_c = {r:g}: ρ_∞ = {pm2(value, stat, syst)} (best form {best or '—'}; the definition of λ "
+        + (f"moves it by {definition:.2g}" if np.isfinite(definition) else "has no measured effect: a limit is missing")
+        + ").\n\n"
         + table(["R_c", "ρ at L", "ρ_∞ ± stat ± syst", "form", "λ definition (syst)", "verdict"], rows)
         + "\n\nA weakness of the rule, seen after the campaigns ran and not used for the verdict: the q-model "
         f"points (R_c = 1, H = 10 L) are shallower than their own slowest decay length λ_L at L = "

@@ -52,13 +52,15 @@ def measure_relstd(rows, plan, qrows, qplan):
         + ", ".join(f"{depth(at[(Rcs[-1], L)][1]) / at[(Rcs[-1], L)][0]['lambda']:.2g}" for L in Ls
                     if Rcs[-1] >= 1 and np.isfinite(at[(Rcs[-1], L)][0]["lambda"]))
         + " λ deep (H = 10 L while λ ~ L²), not saturated.")
+    e_arching = [scaled[r][3] for r in arching if np.isfinite(scaled[r][3])]
     details = (
         f"std(W)/<W> over {int(at[(ref, big)][0]['n_silos'])} silos per point (campaign `silo_rc_L`, b = 5: H = 10 L, "
         f"uniform q law, L = {Ls[0]:g}–{big:g}). The decisive value is R_c = {ref:g} at L = {big:g}; the systematic "
         f"error of each value at L = {big:g} is its change since L = {half:g}, the finite-size drift that remains. "
         f"`sam scaling` of W_relstd against L gives the local exponents of std/mean ~ L^e and their limit e_∞: "
-        f"with arching from {min(scaled[r][3] for r in arching):+.2g} to {max(scaled[r][3] for r in arching):+.2g} "
-        "(e_∞ = 0: a spread that stays finite as L grows; errors in the table), without arching "
+        + (f"with arching from {min(e_arching):+.2g} to {max(e_arching):+.2g} where the sequence converged "
+           f"({len(e_arching)} of {len(arching)} R_c)" if e_arching else "with arching at no R_c (no sequence converged)")
+        + " (e_∞ = 0: a spread that stays finite as L grows; errors in the table), without arching "
         + (f"e_∞ = {pm2(*qm[3:6])}" + (": the spread of W vanishes as L grows, so the model reaches the paper's "
                                        "20 % only with arches" if bound_verdict(*qm[3:6], 0.0, "below") == "holds" else "")
            if qm else "not measured") + "." + saturated_text + "\n\n"
@@ -221,10 +223,10 @@ def measure_tail(at, Rcs, Ls, n_boot):
         "that moves by a decade from the L before is marked. "
         "The power law counts as favoured where R > 4 and it is plausible (p >= 0.1). It is favoured at " + "; ".join(f"L = {L:g}: R_c = {ranges(Rcs, [power[(r, L)] for r in Rcs]) or 'none'}"
                                                     for L in Ls) + ". The verdict is read at the largest L. "
-        "The decisive value is the tail exponent "
-        f"γ at R_c = {best if best is not None else float('nan'):g} extrapolated in L (γ(L) = γ∞ + c/L over the L where "
-        f"the power law is favoured; χ²/dof {chi2:.2g}): " + ", ".join(f"L = {L:g}: {pm(t['gamma'], t['gamma_err'])}"
-                                                                      for L, t in series)
+        + (f"The decisive value is the tail exponent γ at R_c = {best:g} extrapolated in L (γ(L) = γ∞ + c/L over the L "
+           f"where the power law is favoured{f'; χ²/dof {chi2:.2g}' if np.isfinite(chi2) else ''}): "
+           + ", ".join(f"L = {L:g}: {pm(t['gamma'], t['gamma_err'])}" for L, t in series)
+           if best is not None else "No R_c has a plausible power law at the largest L: there is no exponent to extrapolate")
         + (f". Where the power law is favoured its deviance per degree of freedom on the binned counts is "
            f"{min(t['deviance_per_dof'] for _, t in series):.3g}–{max(t['deviance_per_dof'] for _, t in series):.3g} "
            "(1 for counts drawn from that power law): γ is the slope of the tail over its window. " if series else ". ")
@@ -380,7 +382,8 @@ def measure_janssen(at, Rcs, Ls, qrows, qplan, splan):
                                       extra=lambda reading, r=r: cross[r] - reading.value)
                 for r in arching}
     m["B2"] = dict(fitted=fitted, limits=limits, word=verdict_over({f"R_c = {r:g}": verdicts[r] for r in arching}),
-        rows=[[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}", f"{cross[r]:.3f}", verdicts[r]]
+        rows=[[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}" if np.isfinite(fitted[r][6]) else "—",
+               f"{cross[r]:.3f}" if np.isfinite(cross[r]) else "no limit", verdicts[r]]
               for r in arching])
     # B3: the pure q-model, lambda ~ L^2, and the exact lambda_L
     q = sorted(((float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows), key=lambda t: t[0])
@@ -511,7 +514,7 @@ def write_janssen(m, figures):
         "Left: λ of the pure q-model with absorbing walls against L, the exact slowest decay length and L, L² guides. "
         "Right: the local exponents against 1/L (measured, and those of the exact λ_L) and e_∞.",
         f"Campaign `janssen_qmodel`, H = 15 L² (about 18 λ deep). `sam scaling`: local exponents {local_text(qfit)}, "
-        f"e_∞ = {pm2(*qfit[3:6])} (χ²/dof {qfit[6]:.2g}). The exact λ_L = -1/ln cos(π/(2L+2)) (docs/model.md "
+        f"e_∞ = {pm2(*qfit[3:6])}" + (f" (χ²/dof {qfit[6]:.2g})" if np.isfinite(qfit[6]) else "") + ". The exact λ_L = -1/ln cos(π/(2L+2)) (docs/model.md "
         f"section 7.1) is the slowest mode: measured / λ_L = {min(ratio):.4f}–{max(ratio):.4f}, because a single "
         "exponential fitted to the whole profile also absorbs its faster modes; the estimator's own exact value is "
         "the same Janssen fit of the exact mean profile (λ_J, "
@@ -546,47 +549,66 @@ def chained_removals(d):
 
 
 def measure_avalanche(rows):
-    """P10: once a link is cut, the next along the same diagonal is very likely cut too (§2)."""
+    """P10: once a link is cut, the next along the same diagonal is very likely cut too (§2). Judged by
+    the conditional probability against the unconditional one, not by its size alone: where nearly every
+    grain slips (R_c <= 0.6), P(cut) is near 1/2 a link and the conditional near 1 in any case of strong
+    arching, so the rule is the ratio P(next cut | cut) / P(cut), above 1 by SIGMAS total errors (both
+    probabilities' errors: the larger of the binomial one and the scatter over the L, one silo each), and
+    the conditional above 1/2; beside it, how far the conditional lies from independence towards
+    certainty, (P(next | cut) - P(cut)) / (1 - P(cut))."""
     at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows if "fields/q" in d}
     Rcs = sorted({r for r, _ in at if r < 1})
     Ls = sorted({L for _, L in at})
     per = {k: chained_removals(d) for k, d in at.items()}
+
+    def error(p, n, each):
+        binomial = math.sqrt(p * (1 - p) / n) if n else np.nan
+        scatter = float(np.std(each, ddof=1) / math.sqrt(len(each))) if len(each) > 1 else np.nan
+        return float(np.nanmax([binomial, scatter]))
+
     found, cells = {}, []
     for r in Rcs:
         counts = [per[(r, L)] for L in Ls if (r, L) in per]
-        each = [c / n for c, n, _, _ in counts if n > 0]
         chained, cut_next, cut, links = (sum(c[k] for c in counts) for k in range(4))
         cond = chained / cut_next if cut_next else np.nan
         base = cut / links if links else np.nan
-        binomial = math.sqrt(cond * (1 - cond) / cut_next) if cut_next else np.nan
-        scatter = float(np.std(each, ddof=1) / math.sqrt(len(each))) if len(each) > 1 else np.nan
-        stat = float(np.nanmax([binomial, scatter]))
-        # above 1/2 and above the unconditional probability (no error of its own here), each by SIGMAS sigma
-        both = [bound_verdict(cond, stat, 0.0, bound, "above") for bound in (0.5, base)]
-        state = ("holds" if all(w == "holds" for w in both) else
-                 "contradicted" if "contradicted" in both else "undecided")
-        found[r] = (cond, stat, base, state)
-        cells.append([f"{r:g}", f"{cut_next}", pm(cond, stat), f"{base:.3f}", f"{cond / base:.3g}" if base else "—",
-                      ", ".join(f"{v:.3f}" for v in each), state])
+        stat = error(cond, cut_next, [c / n for c, n, _, _ in counts if n > 0])
+        base_err = error(base, links, [c / n for _, _, c, n in counts if n > 0])
+        ratio = cond / base
+        ratio_err = ratio * math.hypot(stat / cond, base_err / base)
+        both = [bound_verdict(ratio, ratio_err, 0.0, 1.0, "above"), bound_verdict(cond, stat, 0.0, 0.5, "above")]
+        state = ("holds" if all(w == "holds" for w in both) else "contradicted" if "contradicted" in both else
+                 "undecided")
+        found[r] = (cond, stat, base, state, ratio, ratio_err, base_err)
+        cells.append([f"{r:g}", f"{cut_next}", pm(cond, stat), pm(base, base_err), pm(ratio, ratio_err),
+                      f"{(cond - base) / (1 - base):.3f}", ", ".join(f"{c / n:.3f}" for c, n, _, _ in counts if n > 0),
+                      state])
     ref = min(Rcs, key=lambda r: abs(r - 0.5))
-    held = [r for r in Rcs if found[r][3] == "holds"]
-    word = ("holds" if len(held) == len(Rcs) else "contradicted" if all(found[r][3] == "contradicted" for r in Rcs)
-            else f"holds only where R_c = {ranges(Rcs, [r in held for r in Rcs])}" if held and
-            all(found[r][3] == "contradicted" for r in Rcs if r not in held) else
-            "undecided: " + "; ".join(f"R_c = {r:g}: {found[r][3]}" for r in Rcs if found[r][3] == "undecided"))
+    word = verdict_over({f"R_c = {r:g}": found[r][3] for r in Rcs})
     return dict(Rcs=Rcs, found=found, cells=cells, ref=ref, word=word)
 
 
 def draw_avalanche(plt, m):
     Rcs, found = m["Rcs"], m["found"]
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, ax = plt.subplots(figsize=(5.5, 4.4))
     ax.errorbar(Rcs, [found[r][0] for r in Rcs], yerr=[found[r][1] for r in Rcs], fmt="o-", capsize=2,
                 label="P(next link cut, given a cut link)")
-    ax.plot(Rcs, [found[r][2] for r in Rcs], "s--", label="P(link cut)")
+    ax.errorbar(Rcs, [found[r][2] for r in Rcs], yerr=[found[r][6] for r in Rcs], fmt="s--", capsize=2,
+                label="P(link cut)")
     ax.axhline(0.5, color="k", lw=0.8, ls=":", label="1/2")
     ax.set_xlabel("$R_c$")
     ax.set_ylabel("probability")
-    ax.legend(fontsize=7)
+    ax.set_ylim(0, 1.05)
+    twin = ax.twinx()
+    twin.errorbar(Rcs, [found[r][4] for r in Rcs], yerr=[found[r][5] for r in Rcs], fmt="^:", color="C2", capsize=2,
+                  label="ratio (right axis)")
+    twin.axhline(1.0, color="C2", lw=0.6, ls="-.")
+    twin.set_ylabel("P(next cut | cut) / P(cut)", color="C2")
+    twin.set_ylim(0, max(found[r][4] for r in Rcs) * 1.15)
+    lines = ax.get_legend_handles_labels()
+    more = twin.get_legend_handles_labels()
+    ax.legend(lines[0] + more[0], lines[1] + more[1], fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0),
+              ncol=2, frameon=False)
     return fig
 
 
@@ -596,15 +618,20 @@ def write_avalanche(m, figure):
         "P10", "Once the slip rule cuts a link, the grain below along the same diagonal receives a much larger force "
         "from that side and very likely has its corresponding link cut too: a static avalanche, the formation of "
         "an arch.", "§2 (The SAM), paragraph after the slip rule", "A cut link is very likely followed by the next",
-        f"P(next link along the diagonal cut, given a cut link), R_c = {ref:g}", found[ref][0], found[ref][1], np.nan, None,
-        word, ["silo_rc_L"], figure,
+        f"P(next link along the diagonal cut, given a cut link) / P(cut link), R_c = {ref:g}", found[ref][4],
+        found[ref][5], 0.0, 1.0, word, ["silo_rc_L"], figure,
         "The conditional probability that the next link along the same diagonal is cut, given a cut link, against "
-        "R_c (pooled over the L of the campaign), beside the unconditional probability of a cut link and 1/2.",
+        "R_c (pooled over the L of the campaign), beside the unconditional probability of a cut link and 1/2; "
+        "their ratio on the right axis (1: independent links).",
         "From the kept fields q+(i, n) of each point's first silo (campaign `silo_rc_L`, wall columns left out): a "
-        "cut left link (q+ = 1) followed by a cut left link of grain (i+1, n+1), and the mirror image. \"Very "
-        f"likely\" is read as above 1/2 and above the unconditional probability, each by {SIGMAS:g} σ; the error is "
-        "the larger of the binomial one and the scatter over the L (one silo each, independent).\n\n"
-        + table(["R_c", "cut links with a next", "P(next cut, given a cut)", "P(cut)", "ratio", "by L", "verdict"], cells))
+        "cut left link (q+ = 1) followed by a cut left link of grain (i+1, n+1), and the mirror image. Where nearly "
+        "every grain slips (R_c ≤ 0.6: P(cut) is near 1/2 a link), a conditional probability near 1 says little "
+        "by itself, so \"very likely\" is judged against the unconditional probability: the ratio P(next cut | cut) "
+        f"/ P(cut) above 1 by {SIGMAS:g} total errors (both probabilities' errors, each the larger of the binomial "
+        "one and the scatter over the L, one silo each, independent), and the conditional above 1/2. Beside it, "
+        "(P(next | cut) - P(cut)) / (1 - P(cut)): 0 for independent links, 1 where a cut always continues.\n\n"
+        + table(["R_c", "cut links with a next", "P(next cut, given a cut)", "P(cut)", "ratio",
+                 "from independence to certainty", "by L", "verdict"], cells))
 
 
 def claim_avalanche(report, rows):

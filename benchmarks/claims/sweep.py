@@ -134,7 +134,7 @@ def write_delta(m, figure):
         "features move with L, so the law is judged per L where it can hold: on the longest run of decades whose "
         "local exponents (maximum likelihood per decade, jackknife errors) are one constant (χ² p ≥ 0.01 of their "
         "weighted mean), that constant; then the limit of those exponents in L (docs/accuracy.md section 7: "
-        f"{pm2(e_inf, stat, syst)}; NaN where the sequence has not converged). The fixed windows, for comparison: "
+        f"{pm2(e_inf, stat, syst)}; n/a where the sequence has not converged). The fixed windows, for comparison: "
         "the maximum-likelihood exponent of a power law truncated to each (errors by jackknife over 16 groups of "
         f"silos); their limits {pm2(*limits[main][:3])} on [{main[0]:g}, {main[1]:g}) and "
         f"{pm2(*limits[other][:3])} on [{other[0]:g}, {other[1]:g}). Between the last two L the exponents still move by "
