@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from sam_cli import spec as specs
-from sam_cli.limits import SIGMAS, agrees, bound_verdict, total, verdict_over
+from sam_cli.limits import P_MIN, SIGMAS, agrees, bound_verdict, chi2_sf, total, verdict_over
 from benchmarks.claims.common import Claim, pm, pm2, ranges, table, value_of
 
 
@@ -129,26 +129,30 @@ def monotone(values, sign):
 
 
 def fit_line(x, y, err):
-    """Slope of a weighted straight line and its error (NaN with fewer than 3 points)."""
+    """Slope of a weighted straight line, its error and the line's chi^2 and degrees of freedom (NaN with
+    fewer than 3 points)."""
     x, y, err = map(np.asarray, (x, y, err))
     if x.size < 3:
-        return np.nan, np.nan
+        return np.nan, np.nan, np.nan, 0
     w = 1 / err ** 2
     sw, sx, sy, sxx, sxy = w.sum(), (w * x).sum(), (w * y).sum(), (w * x * x).sum(), (w * x * y).sum()
     det = sw * sxx - sx * sx
-    return float((sw * sxy - sx * sy) / det), float(math.sqrt(sw / det))
+    slope = (sw * sxy - sx * sy) / det
+    chi2 = float((w * (y - (sy - slope * sx) / sw - slope * x) ** 2).sum())
+    return float(slope), float(math.sqrt(sw / det)), chi2, int(x.size - 2)
 
 
-def slope_of(xs, cells):
-    """dalpha_c/dx over the finite cells, stat from the fit, syst: the same slope of the drift's zeros."""
-    pts = [(x, c) for x, c in zip(xs, cells) if np.isfinite(alpha_c_of(c)[0])]
+def slope_of(xs, cells, log=False):
+    """dalpha_c/dx (dalpha_c/d ln x with `log`) over the finite cells, stat from the fit, syst: the same slope
+    of the drift's zeros; and the line's (chi^2, dof)."""
+    pts = [(math.log(x) if log else x, c) for x, c in zip(xs, cells) if np.isfinite(alpha_c_of(c)[0])]
     if len(pts) < 3:
-        return np.nan, np.nan, np.nan
+        return (np.nan, np.nan, np.nan), (np.nan, 0)
     a = [alpha_c_of(c) for _, c in pts]
-    slope, err = fit_line([x for x, _ in pts], [v[0] for v in a], [v[1] for v in a])
+    slope, err, chi2, dof = fit_line([x for x, _ in pts], [v[0] for v in a], [v[1] for v in a])
     dyn = [(x, float(c["alpha_c_dynamics"]), float(c["alpha_c_dynamics_err"])) for x, c in pts]
     other = fit_line(*zip(*dyn))[0] if all(np.isfinite(v) for _, v, _ in dyn) else np.nan
-    return slope, err, abs(other - slope) if np.isfinite(other) else np.nan
+    return (slope, err, abs(other - slope) if np.isfinite(other) else np.nan), (chi2, dof)
 
 
 def draw_alpha_c(ax, xs, curves, alpha_min, xlabel):
@@ -189,7 +193,7 @@ def measure_phases(brows, rrows, trows):
     # P5: alpha_c falls with b at every p; the smallest b slips
     by_b = {p: [alpha_c_of(A[(b, p)]) for b in bs] for p in ps}
     ok_b = {p: monotone(by_b[p], -1) and by_b[p][0][0] > by_b[p][-1][0] for p in ps}
-    m["P5"] = dict(slope=slope_of(bs, [A[(b, p0)] for b in bs]), word="holds" if all(ok_b.values()) else (
+    m["P5"] = dict(slope=slope_of(bs, [A[(b, p0)] for b in bs])[0], word="holds" if all(ok_b.values()) else (
         "holds only where p = " + ", ".join(f"{p:g}" for p in ps if ok_b[p]) if any(ok_b.values()) else "contradicted"))
     # P6: the critical curves alpha_c(p) and alpha_c(R_c) at fixed b
     two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
@@ -198,22 +202,28 @@ def measure_phases(brows, rrows, trows):
     # (beyond alpha = 1, or below alpha_min): not a failure of the statement, which is about the curves
     every = [alpha_c_of(A[(b0, p)])[0] for p in ps] + [alpha_c_of(R[(p, r)])[0] for p in rps for r in rcs]
     unknown, outside = [v for v in every if np.isnan(v)], [v for v in every if np.isinf(v)]
-    beyond = (f"; at {len(outside)} of {len(every)} cells α_c lies outside the measured α range (the cell slips at "
-              "every α ≤ 1 or sticks at every α of the grid): not a failure, the curve is beyond the scan" if outside else "")
+    beyond = (f"; at {len(outside)} of the {len(every)} cells of the two curves at b = {b0:g} (α_c(p): {len(ps)}, "
+              f"α_c(R_c): {len(rps) * len(rcs)}) α_c lies outside the measured α range (the cell slips at every α ≤ 1 "
+              "or sticks at every α of the grid): not a failure, the curve is beyond the scan" if outside else "")
     if not unknown and all(two):
         word = "holds" + (f" (within the measured α range{beyond})" if outside else "")
     elif not unknown:
-        word = f"holds only where the two estimators of α_c agree ({sum(two)} of {len(two)} cells with a crossing){beyond}"
+        word = (f"holds only where the two estimators of α_c agree ({sum(two)} of the {len(two)} cells of both scans "
+                f"where both have a value){beyond}")
     else:
         word = f"undecided: {len(unknown)} cells without an α_c for another reason{beyond}"
     m["P6"] = dict(word=word, agree=sum(two), of=len(two), value=alpha_c_of(A[(b0, p0)]))
     # B4: alpha_c rises with p
     ok_p = {b: monotone([alpha_c_of(A[(b, p)]) for p in ps], +1) for b in bs}
-    m["B4"] = dict(slope=slope_of(ps, [A[(b0, p)] for p in ps]), word="holds" if all(ok_p.values()) else
+    # alpha_c(p) is concave: a line in p is refused by its chi^2 where a line in ln p is not; the slope quoted
+    # is the one whose line fits (in ln p where both do not)
+    line, line_fit = slope_of(ps, [A[(b0, p)] for p in ps])
+    log_line, log_fit = slope_of(ps, [A[(b0, p)] for p in ps], log=True)
+    m["B4"] = dict(line=line, line_fit=line_fit, log_line=log_line, log_fit=log_fit, word="holds" if all(ok_p.values()) else
                    "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b]))
     # B5: alpha_c rises with R_c, and a critical point at every R_c?
     ok_r = {p: monotone([alpha_c_of(R[(p, r)]) for r in rcs], +1) for p in rps}
-    m["B5"] = dict(slopes={p: slope_of(rcs, [R[(p, r)] for r in rcs]) for p in rps}, word="holds" if all(ok_r.values())
+    m["B5"] = dict(slopes={p: slope_of(rcs, [R[(p, r)] for r in rcs])[0] for p in rps}, word="holds" if all(ok_r.values())
                    else "holds only where p = " + ", ".join(f"{p:g}" for p in rps if ok_r[p]))
     return m
 
@@ -240,6 +250,16 @@ def draw_phases(plt, m):
     figures["P6_critical_curves"] = fig
     fig, ax = plt.subplots(figsize=(5.5, 4))
     draw_alpha_c(ax, ps, [(f"b = {b:g}", [A[(b, p)] for p in ps]) for b in bs], alpha_min, "$p$")
+    slope = m["B4"]["log_line"][0]
+    pts = [(math.log(p), *alpha_c_of(A[(b0, p)])[:2]) for p in ps if np.isfinite(alpha_c_of(A[(b0, p)])[0])]
+    if len(pts) >= 3 and np.isfinite(slope):  # the line in ln p whose slope is quoted
+        x, y, e = (np.array(v) for v in zip(*pts))
+        w = 1 / e ** 2
+        grid = np.linspace(x.min(), x.max(), 50)
+        ax.plot(np.exp(grid), np.sum(w * (y - slope * x)) / w.sum() + slope * grid, ":", color="0.4", lw=0.8,
+                label=f"b = {b0:g}: a line in ln p")
+        ax.legend(fontsize=7)
+    ax.set_xscale("log")
     figures["B4_alpha_c_p"] = fig
     fig, ax = plt.subplots(figsize=(5.5, 4))
     draw_alpha_c(ax, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")
@@ -282,15 +302,22 @@ def write_phases(m, figures):
         f"The critical curves at b = {b0:g}: α_c against p (left) and against R_c at three p (right). {PHASE_NOTE}",
         f"Campaigns `scan_b_p` and `scan_rc` (L = {L:g}). A critical curve exists where π crosses p/(1+p) inside "
         f"α ≤ 1; that it separates the phases is checked by the second estimator, the zero of the drift of F in the "
-        f"dynamics: the two agree within {SIGMAS:g} total errors at {m['P6']['agree']} of {m['P6']['of']} cells. The "
+        f"dynamics: the two agree within {SIGMAS:g} total errors at {m['P6']['agree']} of the {m['P6']['of']} cells of "
+        "both scans (every b, p and R_c) where both have a value. The "
         "decisive value is α_c of the shipped cell from π (systematic error: the distance to the drift's zero).\n\n"
         f"α_c against R_c (b = {b0:g}):\n\n" + table(["R_c"] + [f"p = {p:g}" for p in rps], rcells)), Claim(
         "B4", None, "none: §3 names the curves α_c(p), not their direction", "α_c rises with p",
-        f"dα_c/dp at b = {b0:g}", *m["B4"]["slope"], None, m["B4"]["word"], ["scan_b_p"], figures["B4_alpha_c_p"],
+        f"dα_c/d ln p at b = {b0:g}", *m["B4"]["log_line"], None, m["B4"]["word"], ["scan_b_p"], figures["B4_alpha_c_p"],
         f"α_c against p at every b. {PHASE_NOTE}",
         f"α_c non-decreasing in p within {SIGMAS:g} total errors at each b (cells that slip or stick everywhere "
-        f"order as ±∞); the decisive value is the slope at b = {b0:g} (systematic: the same slope of the drift's "
-        "zeros)."), Claim(
+        f"order as ±∞). " + (
+            f"At b = {b0:g} a straight line in p has χ² = {m['B4']['line_fit'][0]:.3g} on {m['B4']['line_fit'][1]} "
+            f"degree(s) of freedom (p-value {chi2_sf(*m['B4']['line_fit']):.2g}; slope {pm2(*m['B4']['line'])}), a "
+            f"straight line in ln p χ² = {m['B4']['log_fit'][0]:.3g} (p-value {chi2_sf(*m['B4']['log_fit']):.2g})"
+            + (": α_c(p) is concave, and the decisive value is the slope in ln p" if chi2_sf(*m['B4']['line_fit']) < P_MIN
+               <= chi2_sf(*m['B4']['log_fit']) else "; the decisive value is the slope in ln p")
+            if m['B4']['line_fit'][1] > 0 else f"Fewer than 3 p have an α_c at b = {b0:g}: no line is tested")
+        + " (systematic: the same slope of the drift's zeros)."), Claim(
         "B5", None, "none: §3 names the curves α_c(R_c), not their direction or extent",
         "α_c rises with R_c", f"dα_c/dR_c at p = {max(rps):g}, b = {b0:g}", *slopes[max(rps)], None, m["B5"]["word"],
         ["scan_rc"], figures["B5_alpha_c_Rc"], f"α_c against R_c at b = {b0:g} for each p, with the weighted straight "
