@@ -52,7 +52,7 @@ def measure(report, rows, plans, only=None):
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
     claim_critical(report, rows["critical"], rows["critical_deep"])
     claim_irregular(report, rows["traces"])
-    claim_random_walk(report, rows["traces"])
+    claim_random_walk(report, rows["traces"], rows["critical_deep"])
     claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])
     claim_dimension(report, rows["dimension"], rows["dimension_sweep"])
     network(report, rows["silo_rc_L"])

@@ -46,7 +46,7 @@ STATEMENTS = [
     Statement("P12", "§1 (Introduction), the stick-slip experiments; §3 (Stick-slip motion), the piston's F(t)",
               ("traces",), "P5_phases_b"),
     Statement("P13", "§3 (Stick-slip motion), last paragraph",
-              ("traces",), "P13_random_walk"),
+              ("traces", "critical_deep"), "P13_random_walk"),
     Statement("P14", "§2 (The SAM), first paragraph (where the model is kept to two dimensions)",
               ("dimension", "dimension_sweep"), "P14_dimension"),
     Statement("B1", "none: §1 recalls Janssen's effect as the known background",

@@ -10,7 +10,7 @@ from sam_cli import spec as specs
 from sam_cli.estimators import jackknife_groups, unit_groups
 from sam_cli.experiments.stickslip import two_state_errors, two_state_free_slope, two_state_tau
 from sam_cli.experiments.stickslip.scan import critical_exponent
-from sam_cli.limits import chi2_sf, total, verdict, verdict_over
+from sam_cli.limits import chi2_sf, limit, total, verdict, verdict_of, verdict_over
 from benchmarks.claims.common import Claim, asymptotic_verdict, extrapolate, pm, pm2, table, value_of, verdict_word
 from benchmarks.claims.phases import scan_cells
 
@@ -29,54 +29,155 @@ def combine(cells, label, shown):
 
 # P13 ------------------------------------------------------------------------------------------------------
 
-def measure_random_walk(rows):
-    """The exponent of Var F over runs against steps, over the last decade of steps, at the traces'
-    point with the most runs (alpha_c), its error by jackknife over 16 groups of runs."""
+LAGS = 40  # P13: lags of the increments, geometric from 1 to a twentieth of the run
+LADDER = 8  # P13: lags of the local exponents, geometric from 16 to a twentieth of the run
+
+
+def measure_random_walk(rows, drows):
+    """P13: F at the traces' point with the most runs, placed against alpha_c of the deep campaign's cell
+    (its distance in sigma(alpha_c)), and tested as a walk. Var F ~ steps holds for a walk with a drift
+    too, and F is reflected at 0, so the free process is tested: the steps taken at F > 0, in their order,
+    the mean free step v taken out. The rule, fixed before this analysis ran:
+    - their running sum's increments over l steps have a variance that grows like l in the limit of long
+      lags (the law is about a limit: neighbouring steps are correlated over about 1/p of them, so the
+      local exponent approaches 1 as 1/l): the local exponents between the lags of a geometric ladder
+      from 16 to a twentieth of the run, their covariance by jackknife over 16 groups of runs,
+      extrapolated by sam_cli.limits to 1/l -> 0 and judged by its verdict against 1;
+    - two free steps are uncorrelated beyond the correlation time: the correlation at the lag of a 200th
+      of the run within SIGMAS total errors of 0, judged against the scale 1 of a correlation
+      coefficient (systematic: its change from there to a 20th of the run).
+    The exponent of Var F against steps is shown beside."""
     point, _, d = max(rows, key=lambda row: row[2]["traces/F"].shape[0])
     F = np.asarray(d["traces/F"], dtype=float)
     runs, n = F.shape
     ks = np.unique(np.geomspace(10, n - 1, 30).astype(int))
     late = ks >= ks[-1] / 10
+    top = int((n - 1) / 20)
+    ladder = np.unique(np.geomspace(16, top, LADDER).astype(int))
+    lags = np.unique(np.r_[np.geomspace(1, top, LAGS).astype(int), ladder])
+    steps = np.diff(F, axis=1)
+    # per run and lag the sums of squared increments of the free process's running sum and of products of
+    # two free steps l apart (a step at F = 0 is a stick whatever the configuration: the reflection)
+    free = [steps[r][F[r, :-1] > 0] for r in range(runs)]
+    v = np.concatenate(free).mean()
+    squares, products, pairs = (np.zeros((runs, lags.size)) for _ in range(3))
+    single, counts = np.zeros(runs), np.zeros(runs)
+    for r, x in enumerate(free):
+        z = x - v
+        y = np.r_[0.0, np.cumsum(z)]
+        single[r], counts[r] = (z * z).sum(), z.size
+        for j, l in enumerate(lags):
+            if z.size > l:
+                squares[r, j] = ((y[l:] - y[:-l]) ** 2).sum()
+                products[r, j] = (z[l:] * z[:-l]).sum()
+                pairs[r, j] = z.size - l
 
-    def exponent(keep):
-        var = F[keep][:, ks].var(axis=0, ddof=1)
-        return float(np.polyfit(np.log(ks[late]), np.log(var[late]), 1)[0])
+    def increments(keep):
+        """Var of the free process's increments at every lag, and the correlation of two free steps."""
+        return (squares[keep].sum(axis=0) / pairs[keep].sum(axis=0),
+                products[keep].sum(axis=0) / pairs[keep].sum(axis=0) / (single[keep].sum() / counts[keep].sum()))
 
-    e = exponent(np.ones(runs, bool))
-    err = float(jackknife_groups(exponent, unit_groups(np.arange(runs)), e))
+    rung = np.searchsorted(lags, ladder)
+
+    def local(keep):
+        var = increments(keep)[0][rung]
+        return np.log(var[1:] / var[:-1]) / np.log(ladder[1:] / ladder[:-1])
+
+    everyone = np.ones(runs, bool)
+    var, corr = increments(everyone)
+    groups = unit_groups(np.arange(runs))
+    e_local = local(everyone)
+    out = np.array([local(groups != g) for g in range(int(groups.max()) + 1)])
+    G = out.shape[0]
+    cov = (G - 1) / G * (out - out.mean(axis=0)).T @ (out - out.mean(axis=0))
+    at = np.sqrt(ladder[1:] * ladder[:-1].astype(float))
+    found = limit(at.tolist(), e_local.tolist(), cov.tolist())
+    start = int(np.searchsorted(lags, top / 10))
+    c0 = float(corr[start])
+    c_err = float(jackknife_groups(lambda keep: float(increments(keep)[1][start]), groups, c0))
+    words = {"Var(ΔF) ~ lag": verdict_of(found, 1.0, list(zip(e_local, np.sqrt(np.diag(cov))))),
+             "free steps uncorrelated": verdict(c0, c_err, abs(c0 - float(corr[-1])), 0.0, scale=1.0)}
+    e = float(np.polyfit(np.log(ks[late]), np.log(F[:, ks].var(axis=0, ddof=1)[late]), 1)[0])
+    err = float(jackknife_groups(lambda keep: float(np.polyfit(np.log(ks[late]), np.log(F[keep][:, ks].var(axis=0, ddof=1)[late]), 1)[0]),
+                                 groups, e))
+    key = (float(value_of(point, "lattice.b")), float(value_of(point, "piston.p")))
+    deep = deep_cells(drows).get(key) if drows else None
+    placed = ((float(deep["alpha_c_dynamics"]), float(deep["alpha_c_dynamics_err"])) if deep is not None
+              else (np.nan, np.nan))
     return dict(alpha=float(value_of(point, "piston.alpha")), runs=runs, steps=n - 1, ks=ks,
-                var=F[:, ks].var(axis=0, ddof=1), e=e, err=err, word=verdict(e, err, 0.0, 1.0, True, (), ""))
+                var=F[:, ks].var(axis=0, ddof=1), e=e, err=err, lags=lags, inc_var=var, corr=corr, at=at,
+                e_local=e_local, e_local_err=np.sqrt(np.diag(cov)), limit=(found.value, found.stat, found.syst),
+                found=found, ladder=(int(ladder[0]), int(ladder[-1])), c0=c0, c0_err=c_err,
+                c0_syst=abs(c0 - float(corr[-1])), c0_lag=int(lags[start]), alpha_c=placed, words=words,
+                word=verdict_over(words), key=key)
 
 
 def draw_random_walk(plt, m):
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, (ax, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 4))
     ks, var = m["ks"], m["var"]
     ax.plot(ks, var, "o", ms=3, label=f"Var F over {m['runs']} runs, α = {m['alpha']:g}")
     ax.plot(ks, var[-1] * ks / ks[-1], "k--", lw=0.8, label="∝ steps")
+    lags, inc = m["lags"], m["inc_var"]
+    ax.plot(lags, inc, "s", ms=3, mfc="none", label="free process: Var of its increments over l steps")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("steps")
-    ax.set_ylabel(r"Var $F$ ($dF^2$)")
+    ax.set_xlabel("steps, or lag l")
+    ax.set_ylabel(r"variance ($dF^2$)")
     ax.legend(fontsize=7)
+    ax2.errorbar(1 / m["at"], m["e_local"], yerr=m["e_local_err"], fmt="o", ms=3, capsize=2,
+                 label="local exponent of Var(increments) against l")
+    value, stat, syst = m["limit"]
+    if np.isfinite(value):
+        ax2.errorbar([0], [value], yerr=[total(stat, syst)], fmt="s", color="k", capsize=3,
+                     label=f"limit l → ∞: {pm2(value, stat, syst)}")
+    ax2.axhline(1.0, color="k", lw=0.6, ls="--", label="a random walk: 1")
+    ax2.set_xlabel("1 / l")
+    ax2.set_ylabel("local exponent")
+    ax2.legend(fontsize=7)
+    ax3.plot(lags, m["corr"], "o-", ms=3, label="correlation of two free steps l apart")
+    ax3.axhline(0, color="k", lw=0.6)
+    ax3.axvline(m["c0_lag"], color="0.6", lw=0.8, ls=":", label=f"judged from l = {m['c0_lag']}")
+    ax3.set_xscale("log")
+    ax3.set_xlabel("lag l (free steps)")
+    ax3.set_ylabel("correlation")
+    ax3.legend(fontsize=7)
+    fig.tight_layout()
     return fig
 
 
 def write_random_walk(m, figure):
+    a_c, a_err = m["alpha_c"]
+    placed = (f"α = {m['alpha']:g} lies {a_c - m['alpha']:.4f} below α_c = {pm(a_c, a_err)} of the deep campaign's "
+              f"cell (b = {m['key'][0]:g}, p = {m['key'][1]:g}), {(a_c - m['alpha']) / a_err:.0f} of its errors: just "
+              "below the critical point, as the paper's sentence reads" if np.isfinite(a_c) else
+              "the deep campaign has no α_c for this cell")
+    lo, hi = m["ladder"]
     return Claim(
-        "P13", "At the critical point the force F on the piston wanders like a random walk.",
-        "§3 (Stick-slip motion), last paragraph", "At α_c, F behaves like a random walk",
-        f"exponent of Var F against steps at α = {m['alpha']:g}", m["e"], m["err"], np.nan, 1.0, m["word"], ["traces"],
-        figure, "The variance of F over the runs against the number of steps at α_c (drift), with the slope of a "
-        "random walk.",
-        f"Campaign `traces`, its point at α = {m['alpha']:g} (the drift's zero of campaign `critical` for this cell, "
-        f"known to about 0.0007), {m['runs']} runs of {m['steps']} steps, F after every step. A random walk, reflected "
-        "at F = 0 or not, has Var F ∝ steps: the exponent of Var F over the last decade of steps (a straight line in "
-        "log-log), its error by jackknife over 16 groups of runs. Steps count sticks and slips; time advances on "
-        "sticks, about half the steps at α_c.")
+        "P13", "Just below the critical point F behaves like a random walk (the paper reads the return times' "
+        "exponent 3/2 so).", "§3 (Stick-slip motion), last paragraph", "At α_c, F behaves like a random walk",
+        f"exponent of the variance of the free process's increments against their lag, l → ∞, α = {m['alpha']:g}",
+        *m["limit"], 1.0, m["word"], ["traces", "critical_deep"], figure,
+        "Left: the variance of F over the runs against the number of steps, and that of the free process's "
+        "increments (steps at F > 0, drift taken out) against their lag, with the slope of a random walk. Middle: "
+        "the local exponents of the latter against 1/l and their limit. Right: the correlation of two free steps "
+        "l apart.",
+        f"Campaign `traces`, its point at α = {m['alpha']:g} ({placed}), {m['runs']} runs of {m['steps']} steps, F "
+        "after every step. Var F ∝ steps holds for a walk with a drift as well (Var F over the last decade of "
+        f"steps: exponent {pm(m['e'], m['err'])}), and F is reflected at 0, so the free process is tested: the "
+        "steps taken at F > 0 in their order, the mean free step taken out. Its increments over l steps: the "
+        f"local exponents of their variance between the lags {lo}..{hi} (geometric ladder), "
+        + ", ".join(f"{x:.3g}: {pm(v, e)}" for x, v, e in zip(m["at"], m["e_local"], m["e_local_err"]))
+        + f", extrapolated to 1/l → 0 by sam_cli.limits (jackknife covariance over 16 groups of runs): "
+        f"{pm2(*m['limit'])} ({m['found'].best or m['found'].reason}): {m['words']['Var(ΔF) ~ lag']}. Two free "
+        f"steps {m['c0_lag']} apart are uncorrelated (correlation {pm2(m['c0'], m['c0_err'], m['c0_syst'])}, "
+        f"against the scale 1 of a correlation; systematic: its change to the lag {m['lags'][-1]}): "
+        f"{m['words']['free steps uncorrelated']}. A jammed configuration is kept with probability 1 - p a "
+        "stick, which correlates neighbouring steps over about 1/p of them: the local exponents approach 1 from "
+        "above as 1/l.")
 
 
-def claim_random_walk(report, rows):
-    m = measure_random_walk(rows)
+def claim_random_walk(report, rows, drows=None):
+    m = measure_random_walk(rows, drows)
     report.add(write_random_walk(m, report.save(draw_random_walk(report.plt, m), "P13_random_walk")))
 
 
