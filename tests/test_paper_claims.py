@@ -142,30 +142,34 @@ def _janssen_points(lengths, Ls, Rcs=(0.5, 1.0)):
     return rows
 
 
-@pytest.mark.parametrize("arching_3d, rho, word", [(0.4, 0.8, "contradicted"), (0.625, 1.25, "holds")])
+@pytest.mark.parametrize("arching_3d, rho, word", [(0.3, 0.6, "contradicted"), (0.625, 1.25, "holds at L = 8–128")])
 def test_the_dimension_statement_recomputes_rho_and_judges_it(arching_3d, rho, word):
-    """P14 (benchmarks/claims/dimension.py) on points of known lengths: A = lambda_q / lambda(R_c) in each
-    dimension, rho = A_2D / A_3D at every L with the propagated error, its limit, and the verdict by the
-    rule (above 1 beyond 4 sigma: holds; below: contradicted). The 3D length carries a small correction
-    (1 + 0.01/L), so that rho approaches its limit and the correction forms' spread, the systematic error,
-    is measured (a sequence that is exactly constant has none, and no limit)."""
+    """P14 (benchmarks/claims/dimension.py) on points of known lengths. The rule: rho = 2 lambda_3D /
+    lambda_2D (A_2D / A_3D with the q-model's exact lambda_L, lambda_L(3D) = lambda_L(2D) / 2) at every L,
+    its error from the two lengths' (1e-3 each), its systematic error the change with the 1 - 1/e
+    crossing's lengths, judged against 1 point by point (above beyond 4 sigma: holds; below: contradicted).
+    The old reading beside it: A from the R_c = 1 points and rho's limit in L. The 3D length carries a
+    small correction (1 + 0.01/L), so that rho approaches its limit and the correction forms' spread is
+    measured (a sequence that is exactly constant has none, and no limit)."""
     import math
 
     from benchmarks.claims.dimension import measure_dimension
 
-    Ls = [4, 8, 16, 32, 64]  # from L = 4: at L = 2 the 1 - 1/e crossing of the check beside the rule has no value
+    Ls = [8, 16, 32, 64, 128]
     lengths = {(2, 1.0): lambda L: 2.0 * L * L, (3, 1.0): lambda L: 1.0 * L * L,
                (2, 0.5): lambda L: 1.0 * L, (3, 0.5): lambda L: arching_3d * L * (1 + 0.01 / L)}
     m = measure_dimension(_janssen_points(lengths, Ls), [])
-    for L, (value, err) in zip(Ls, m["rho"][0.5]):
+    for L, (value, err, syst) in zip(Ls, m["primary"][0.5]):
+        assert value == pytest.approx(2 * arching_3d * (1 + 0.01 / L), rel=1e-12)
+        assert err == pytest.approx(value * math.sqrt(2) * 1e-3, rel=1e-9) and syst < 0.05 * value
+    assert m["word"].startswith(word)
+    for L, (value, err) in zip(Ls, m["rho"][0.5]):  # the old reading: A from the R_c = 1 points
         expected = (2.0 * L * L / L) / (L * L / (arching_3d * L * (1 + 0.01 / L)))
         assert value == pytest.approx(expected, rel=1e-12) and value == pytest.approx(rho, rel=0.01)
         assert err == pytest.approx(value * 2e-3, rel=1e-9)  # four independent relative errors of 1e-3
     value, stat, syst, converged = m["limits"][0.5][:4]
     assert converged and value == pytest.approx(rho, rel=1e-4) and math.isfinite(syst) and syst > 0
-    assert m["word"] == word and m["verdicts"][0.5] == word
-    # the check with the exact lambda_L: lambda_L(3D) = lambda_L(2D) / 2, so rho = 2 lambda_3D / lambda_2D
-    assert m["exact"][0.5] == pytest.approx([2 * arching_3d * (1 + 0.01 / L) for L in Ls], rel=1e-12)
+    assert m["verdicts"][0.5] == word.split(" at")[0]
 
 
 def test_the_dimension_statement_gives_lambda_over_L_and_its_exponent():

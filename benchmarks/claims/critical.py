@@ -194,7 +194,7 @@ def pooled_limit(cells, law, decide):
     counted = [c for c in cells.values() if c[2] and np.isfinite(c[0][0]) and np.isfinite(c[0][1]) and c[0][1] > 0]
     use = [c[0] for c in counted]
     if not use:
-        return (np.nan, np.nan, np.nan), f"undecided: no cell below α_c with a converged limit; {decide}", 0
+        return (np.nan, np.nan, np.nan), f"undecided: no cell that counts has a converged limit; {decide}", 0
     w = np.array([1 / u[1] ** 2 for u in use])
     value = float(np.sum(w * [u[0] for u in use]) / w.sum())
     syst = float(np.sum(w * [u[2] for u in use]) / w.sum())  # NaN where one is not measured: no verdict
@@ -513,9 +513,11 @@ def measure_mean_laws(D, C, base):
                 nearest=float(np.min(d[mine & rec["counts"]])) if np.any(mine & rec["counts"]) else np.nan))
         old = [(key, requirements(rec, side, base["steps"])) for key, rec in sorted(C.items())]
         shown = min((c["key"] for c in cells), key=lambda k: (abs(k[0] - 0.75), -k[1]))
-        word = combine({c["key"]: c["verdict"] for c in cells}, cell_label, shown)
-        laws[ident] = dict(cells=cells, old=old, shown=shown, word=word,
-                           value=next(c["limit"] for c in cells if c["key"] == shown))
+        # one rule for P7, P8 and P9: the cells' converged limits pooled (pooled_limit), judged together
+        pooled, word, used = pooled_limit({c["key"]: (c["limit"], c["verdict"], True,
+                                                      [(e, err) for _, e, err in c["windows"]]) for c in cells},
+                                          1.0, "points nearer α_c with longer runs and more of them")
+        laws[ident] = dict(cells=cells, old=old, shown=shown, word=word, value=pooled, used=used)
     return laws
 
 
@@ -570,6 +572,21 @@ def draw_mean_law(plt, m, name, side, symbol, ylabel, base):
     return fig
 
 
+def capped(m):
+    """Where a window holds the same points as a wider one (alpha <= 1 caps the distance above alpha_c at
+    1 - alpha_c), it is the same measurement, shown once: say which."""
+    notes = []
+    for c in m["cells"]:
+        shown = {w for w, _, _ in c["windows"]}
+        dropped = [w for w in WINDOWS if w not in shown and c["windows"]]
+        if dropped:
+            notes.append(f"at {cell_label(c['key'])} the window{'s' if len(dropped) > 1 else ''} "
+                         f"{', '.join(f'{w:g}' for w in dropped)} hold{'' if len(dropped) > 1 else 's'} the same "
+                         "points as the wider one before (α ≤ 1 caps the distance above α_c at "
+                         f"{1 - float(c['rec']['alpha_c_dynamics']):.3g}), shown once")
+    return ("; ".join(notes).capitalize() + ". ") if notes else ""
+
+
 def write_mean_law(m, law, figure, base):
     ident, name, side, paper, title, symbol, _, plain, _ = law
     rows = []
@@ -584,7 +601,7 @@ def write_mean_law(m, law, figure, base):
     old = [[cell_label(key), f"{d:.4f}", f"{s:.4f}", f"×{runs:.3g}", f"×{longer:.3g}"] for key, (d, s, runs, longer) in m["old"]]
     return Claim(
         ident, paper, "§3 (Stick-slip motion), last paragraph", title,
-        f"{symbol} extrapolated to a zero window, {cell_label(m['shown'])}", *m["value"], 1.0, m["word"],
+        f"{symbol} extrapolated to a zero window, pooled over {m['used']} cells", *m["value"], 1.0, m["word"],
         ["critical", "critical_deep"], figure,
         f"Left: {plain} against the distance to α_c for each cell of campaign `critical_deep` (points: those that "
         "count; crosses: those nearer α_c than its error allows or with runs too short for their distance; lines: "
@@ -615,7 +632,9 @@ def write_mean_law(m, law, figure, base):
         "correction, " + ("<τ> = a + C (α_c - α)^-x" if side < 0 else "<s> = C (α - α_c)^y (1 + k (α - α_c))")
         + ", on the window 0.1. The direct test beside it: χ² of the measured " + plain + " at the counted points "
         "within 0.2 of α_c against the two-state chain's curve from the measured π (both errors; the chain's exponent "
-        "is exactly 1), with its p-value. The verdict combines the cells. On a cluster each point is one array "
+        "is exactly 1), with its p-value. The verdict is the pooled limit's, by the rule of P7: the cells' "
+        "converged limits weighted by 1/stat², their systematic errors taken as fully correlated (their weighted "
+        f"mean): {pm2(*m['value'])} over {m['used']} cells. " + capped(m) + "On a cluster each point is one array "
         "task (`scripts/slurm/campaign.sh configs/paper/critical_deep.toml` submits the array of 101 tasks and "
         "the gather after it); its longest point is about a sixteenth of the whole (6 % of the steps).\n\n"
         + table(["cell", "α_c (drift) ± stat ± syst", "points counted", "nearest counted d", f"plain {symbol} by window",
