@@ -51,15 +51,26 @@ def measure_delta(rows):
     Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
     fits = {w: [window_exponent(*jumps(d), *w) for _, _, d in rows] for w in WINDOWS_DELTA}
     limits = {w: extrapolate(Ls, [v for v, _ in fits[w]], [e for _, e in fits[w]]) for w in WINDOWS_DELTA}
-    main, other = WINDOWS_DELTA
-    # the law judged per L on the decades where the local exponent is flat, and in the limit of those exponents
+    # the decades where the local exponent is flat, and the limit of the exponent there (shown beside)
     flat = [flat_decades(d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"])
             for _, _, d in rows]
     have = [k for k, f in enumerate(flat) if f is not None]
     flat_limit = extrapolate([Ls[k] for k in have], [flat[k][4] for k in have], [flat[k][5] for k in have])
     e_inf, stat, syst, chi2, _, found = flat_limit
-    word = asymptotic_verdict([(flat[k][4], flat[k][5]) for k in have], found, 1.0,
-                              f"L beyond {Ls[-1]:g}, and a flat range that holds its place")
+    # the rule: per window, the exponent's limit in L judged against 1 (sam_cli.limits); the sentence is about
+    # the large rearrangements ("as probable as small ones"), so the window [1e-6, 0.1) is the one it is
+    # about and its limit the decisive value; the lower window [1e-9, 1e-4) reads it at small Delta; where
+    # the two disagree, undecided with both. The flat decades (far below, down to 1e-16) are shown beside.
+    words = {w: asymptotic_verdict(list(fits[w]), limits[w][5], 1.0, f"L beyond {Ls[-1]:g}") for w in WINDOWS_DELTA}
+    flat_word = asymptotic_verdict([(flat[k][4], flat[k][5]) for k in have], found, 1.0,
+                                   f"L beyond {Ls[-1]:g}, and a flat range that holds its place")
+    main, other = WINDOWS_DELTA
+    if words[main].split(":")[0].split(";")[0] == words[other].split(":")[0].split(";")[0]:
+        word = words[main]
+    else:
+        word = (f"undecided: the windows disagree: on [{main[0]:g}, {main[1]:g}) (the large rearrangements the "
+                f"sentence is about) {words[main].split(';')[0]} ({pm2(*limits[main][:3])}), on [{other[0]:g}, "
+                f"{other[1]:g}) {words[other].split(';')[0]} ({pm2(*limits[other][:3])})")
     steps = [fits[w][-1][0] - fits[w][-2][0] if len(Ls) > 1 else np.nan for w in WINDOWS_DELTA]
     one_law = [agrees(a[0] - b[0], a[1], b[1], 0.0) for a, b in zip(fits[main], fits[other])]
     curves = []
@@ -81,6 +92,7 @@ def measure_delta(rows):
         ok = np.isfinite(xx) & np.isfinite(xe)
         local.append([f"{L:g}", "; ".join(f"{dec[k]:.0e}: {pm(xx[k], xe[k])}" for k in range(xx.size) if ok[k])])
     return dict(Ls=Ls, fits=fits, limits=limits, flat=flat, have=have, limit=(e_inf, stat, syst), word=word,
+                words=words, flat_word=flat_word,
                 steps=steps, one_law=one_law, curves=curves, cells=cells, local=local)
 
 
@@ -120,27 +132,32 @@ def write_delta(m, figure):
     Ls, limits, steps, one_law, cells, local, word = (m[k] for k in ("Ls", "limits", "steps", "one_law", "cells",
                                                                     "local", "word"))
     e_inf, stat, syst = m["limit"]
+    words = m["words"]
     main, other = WINDOWS_DELTA
     return Claim(
         "P4", "The relative jumps Δ of W at the rearrangements are distributed as P(Δ) ~ 1/Δ: large rearrangements "
         "are as likely as small ones (per decade).", "§2 (The SAM), paragraph on perturbing R_c",
-        "P(Δ) ~ 1/Δ", "exponent of P(Δ) on each L's flat decades, L → ∞", e_inf, stat, syst, 1.0, word,
+        "P(Δ) ~ 1/Δ", f"exponent of P(Δ) on [{main[0]:g}, {main[1]:g}), L → ∞", *limits[main][:3], 1.0, word,
         ["sweep_L"], figure,
         "Left: Δ P(Δ) (compensated: flat for 1/Δ) of every rearrangement of W(R_c) on R_c = 0.3–0.6 (b = 5) over "
         "the whole observed range, each L's flat decades shaded, the declared window dotted. Right: the exponent on "
-        "each L's flat decades (diamonds) and on the two fixed windows against 1/L, with their limits (open symbols "
+        "the two fixed windows and on each L's flat decades (diamonds) against 1/L, with their limits (open symbols "
         "at 1/L = 0) where the sequences converged.",
-        "Every breakpoint of W(R_c) on [0.3, 0.6] found exactly (campaign `sweep_L`, b = 5). The distribution's "
-        "features move with L, so the law is judged per L where it can hold: on the longest run of decades whose "
-        "local exponents (maximum likelihood per decade, jackknife errors) are one constant (χ² p ≥ 0.01 of their "
-        "weighted mean), that constant; then the limit of those exponents in L (docs/accuracy.md section 7: "
-        f"{pm2(e_inf, stat, syst)}; n/a where the sequence has not converged). The fixed windows, for comparison: "
-        "the maximum-likelihood exponent of a power law truncated to each (errors by jackknife over 16 groups of "
-        f"silos); their limits {pm2(*limits[main][:3])} on [{main[0]:g}, {main[1]:g}) and "
-        f"{pm2(*limits[other][:3])} on [{other[0]:g}, {other[1]:g}). Between the last two L the exponents still move by "
+        "Every breakpoint of W(R_c) on [0.3, 0.6] found exactly (campaign `sweep_L`, b = 5). The rule (fixed before "
+        "this report's rerun): on each fixed window, the maximum-likelihood exponent of a power law truncated to it "
+        "(errors by jackknife over 16 groups of silos) at every L, and its limit in L (docs/accuracy.md section 7), "
+        "judged against 1. The sentence reads 1/Δ as \"large rearrangements as probable as small ones\" (§2): it "
+        f"is about the large Δ, so the window [{main[0]:g}, {main[1]:g}) is the one it is about and its limit the "
+        f"decisive value ({pm2(*limits[main][:3])}: {words[main]}); the window [{other[0]:g}, {other[1]:g}) reads the "
+        f"law at small Δ ({pm2(*limits[other][:3])}: {words[other]}); where the two windows' verdicts differ, the "
+        "verdict is undecided with both. Between the last two L the exponents still move by "
         f"{steps[0]:+.3f} and {steps[1]:+.3f}; the two windows' exponents agree within {SIGMAS:g} σ (one power law "
-        f"over both) at L = {', '.join(f'{L:g}' for L, same in zip(Ls, one_law) if same) or 'none'}. The local "
-        "exponent per decade is in the appendix.\n\n"
+        f"over both) at L = {', '.join(f'{L:g}' for L, same in zip(Ls, one_law) if same) or 'none'}. Beside it, not "
+        "judged (the first rule of this statement): the longest run of decades whose local exponents (maximum "
+        "likelihood per decade, jackknife errors) are one constant (χ² p ≥ 0.01 of their weighted mean), that "
+        f"constant, and its limit in L ({pm2(e_inf, stat, syst)}; n/a where the sequence has not converged: "
+        f"{m['flat_word']}); those decades lie far below the large rearrangements. The local exponent per decade is "
+        "in the appendix.\n\n"
         + table(["L", "silos", "rearrangements", "smallest Δ", "flat decades", "exponent there",
                  f"on [{main[0]:g}, {main[1]:g})", f"on [{other[0]:g}, {other[1]:g})"], cells),
         "#### P4: the local exponent of P(Δ) per decade (decade from)\n\n" + table(["L", "local exponents"], local))
