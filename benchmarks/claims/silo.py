@@ -141,9 +141,46 @@ def crossover(Rcs, R):
     return Rcs[k], step / 3
 
 
+SLOPE_BINS = 5  # P2: the local slope of P(v) on pieces of this many log bins (half a decade at 10 a decade)
+
+
+def local_slopes(counts, edges):
+    """P2: the exponent of P(v) ~ v^-gamma fitted by maximum likelihood on each piece of SLOPE_BINS bins of
+    the tail, from the first bin above the histogram's mean to the data's end (fit_power_tail; pieces with
+    fewer than 20 counts or 3 non-empty bins end it), and the longest run of pieces whose exponents are one
+    constant (flat_decades' chi^2 rule). Returns (piece edges, exponents, errors, the run or None)."""
+    from benchmarks.claims.sweep import flat_decades
+    from sam_cli.estimators import fit_power_tail, histogram_mean
+
+    start = int(np.searchsorted(edges, histogram_mean(counts, edges) * (1 + 1e-12)))
+    cuts, x, err = [edges[start]], [], []
+    for first in range(start, counts.size - SLOPE_BINS + 1, SLOPE_BINS):
+        gamma, gamma_err, _, _, status = fit_power_tail(np.where(np.arange(counts.size) < first + SLOPE_BINS, counts, 0.0),
+                                                        edges, edges[first], edges[first + SLOPE_BINS])
+        if status != "ok":
+            break
+        cuts.append(edges[first + SLOPE_BINS])
+        x.append(gamma)
+        err.append(gamma_err)
+    x, err = np.array(x), np.array(err)
+    return np.array(cuts), x, err, flat_decades(np.array(cuts), x, err) if x.size >= 2 else None
+
+
 def measure_tail(at, Rcs, Ls, n_boot):
     """P2: the tail of P(w(i,H)) at every point (likelihood ratios; the bootstrap goodness of fit where the
-    power law is favoured), its exponent's limit in L where it is plausible, and the crossover R_c*(L)."""
+    power law is favoured; the span of a constant local slope), its exponent's limit in L where it is
+    plausible, and the crossover R_c*(L).
+
+    The rule (fixed before this report's rerun): the paper found the p.d.f. of w(i, H) "to be a power-law,
+    meaning that extremely large values are expected", at its own sizes. Each point is read three ways:
+    heavier than exponential (Vuong's R of the power law against an exponential above SIGMAS on the KS
+    window); a pure power law (that, a plausible bootstrap goodness of fit, p >= 0.1, and gamma below the
+    cap); and the span, in decades of v, of the longest run of half-decades whose local exponents are one
+    constant (local_slopes), as P4 reads its decades. At the largest L: holds where every arching R_c has
+    a pure power law, holds only where some do; where none does but some R_c is heavier than exponential,
+    "holds only where R_c = ... as a tail heavier than exponential, not a pure power law", with the
+    goodness of fit and the span; contradicted where every R_c is exponential (R below -SIGMAS); else
+    undecided. How the span moves with L is shown beside."""
     tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
     for i, (k, (_, d)) in enumerate(sorted(at.items())):
         # the window's systematic error where there is a tail; the bootstrap where the power law is favoured
@@ -157,23 +194,31 @@ def measure_tail(at, Rcs, Ls, n_boot):
     favoured = [r for r in Rcs if power[(r, big)]]
     where = ranges(Rcs, [power[(r, big)] for r in Rcs])
     best = max(favoured, key=lambda r: sum(power[(r, L)] for L in Ls)) if favoured else None
+    heavy = {k: t["lr_normalised"] > SIGMAS and not t["status"].startswith(("no tail", "fewer", "no counts"))
+             for k, t in tails.items()}
+    slopes = {k: local_slopes(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
+    span = {k: (math.log10(run[3] / run[2]) if run is not None else 0.0) for k, (_, _, _, run) in slopes.items()}
+    arching_big = [r for r in Rcs if r < 1]
     if best is not None:
         series = [(L, tails[(best, L)]) for L in Ls if power[(best, L)]]
         e_inf, stat, syst, chi2, c, _ = extrapolate([L for L, _ in series], [t["gamma"] for _, t in series],
                                                     [total(t["gamma_err"], t["gamma_syst"]) for _, t in series])
-        word = ("holds" if all(power.values()) else
-                f"holds only where R_c = {where} (power law favoured at L = {big:g}; exponential elsewhere)")
+        word = ("holds" if all(power[(r, big)] for r in arching_big) else
+                f"holds only where R_c = {where} (a plausible power law at L = {big:g})")
     else:
         series, e_inf, stat, syst, chi2, c = [], np.nan, np.nan, np.nan, np.nan, np.nan
-        refused = {r: tails[(r, big)]["lr_normalised"] < -SIGMAS or
-                   (tails[(r, big)]["lr_normalised"] > SIGMAS and not tails[(r, big)]["plausible"]) for r in Rcs}
-        implausible = [r for r in Rcs if tails[(r, big)]["lr_normalised"] > SIGMAS and not tails[(r, big)]["plausible"]]
-        word = (("contradicted" + (f" (at L = {big:g} the power law is favoured over an exponential at R_c = "
-                                   f"{ranges(Rcs, [r in implausible for r in Rcs])} but fails its goodness of fit, "
-                                   "p < 0.1; the exponential is favoured elsewhere)" if implausible else ""))
-                if all(refused.values()) else
-                "undecided: neither law favoured at the largest L at R_c = "
-                + ranges(Rcs, [not refused[r] for r in Rcs]) + " (larger L would decide)")
+        heavier = [r for r in Rcs if heavy[(r, big)]]
+        if heavier:
+            word = (f"holds only where R_c = {ranges(Rcs, [r in heavier for r in Rcs])} as a tail heavier than "
+                    f"exponential, not a pure power law (at L = {big:g}: R = "
+                    + ", ".join(f"{tails[(r, big)]['lr_normalised']:+.0f}" for r in heavier) + "; goodness of fit p = "
+                    + ", ".join(f"{tails[(r, big)]['gof_p']:.2g}" for r in heavier) + "; a constant local slope over "
+                    + ", ".join(f"{span[(r, big)]:.1f}" for r in heavier) + " decades)")
+        elif all(tails[(r, big)]["lr_normalised"] < -SIGMAS for r in Rcs):
+            word = "contradicted: the exponential is favoured at every R_c at the largest L"
+        else:
+            word = ("undecided: neither law favoured at the largest L at R_c = "
+                    + ranges(Rcs, [abs(tails[(r, big)]["lr_normalised"]) <= SIGMAS for r in Rcs]) + " (larger L would decide)")
     # the tail at fixed R_c as L grows, and the crossover R_c*(L) where it is most power-law-like
     arching = [r for r in Rcs if r < 1]
     lost = [r for r in arching if any(power[(r, L)] for L in Ls) and not power[(r, big)]]
@@ -199,12 +244,13 @@ def measure_tail(at, Rcs, Ls, n_boot):
     jumps = {(r, L): abs(math.log10(tails[(r, L)]["v_min"] / tails[(r, before)]["v_min"])) >= 1
              for r in Rcs for before, L in zip(Ls, Ls[1:]) if np.isfinite(tails[(r, L)]["v_min"] * tails[(r, before)]["v_min"])}
     for (r, L), t in sorted(tails.items()):
-        law = (f"no tail (γ above {GAMMA_CAP:g})" if t["status"].startswith("no tail") else
-               ("power law" if power[(r, L)] else "favoured, not plausible" if t["lr_normalised"] > SIGMAS
+        law = (f"no tail (γ above {GAMMA_CAP:g})" if "no tail" in t["status"] else
+               ("power law" if power[(r, L)] else "heavier than exponential, not a power law" if heavy[(r, L)]
                 else "exponential" if t["lr_normalised"] < -SIGMAS
                 else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)"))
         window = f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—"
         cells.append([f"{r:g}", f"{L:g}", window + (" (v_min moved a decade)" if jumps.get((r, L)) else ""),
+                      f"{span[(r, L)]:.1f}",
                       pm2(t["gamma"], t["gamma_err"], t["gamma_syst"]) if np.isfinite(t["gamma_syst"]) else pm(t["gamma"], t["gamma_err"]),
                       f"{t['gamma_hill']:.3g}" if np.isfinite(t["gamma_hill"]) else "—",
                       ", ".join(f"{v:.3g}" for v in t["v_min_admissible"]) or "—", f"{t['deviance_per_dof']:.3g}",
@@ -231,7 +277,10 @@ def measure_tail(at, Rcs, Ls, n_boot):
            f"{min(t['deviance_per_dof'] for _, t in series):.3g}–{max(t['deviance_per_dof'] for _, t in series):.3g} "
            "(1 for counts drawn from that power law): γ is the slope of the tail over its window. " if series else ". ")
         + "The limit and its errors follow docs/accuracy.md section 7 (several correction forms; none where the "
-          "sequence has not converged). " + crossover_text)
+          "sequence has not converged). The span of v over which the local slope is one constant (half-decades, "
+          "P4's χ² rule), in decades, by L: "
+        + "; ".join(f"R_c = {r:g}: " + ", ".join(f"{span[(r, L)]:.1f}" for L in Ls) for r in Rcs if r < 1)
+        + f" (L = {', '.join(f'{L:g}' for L in Ls)}). " + crossover_text)
     return dict(at=at, Ls=Ls, big=big, tails=tails, best=best, drawn=drawn, series=series, e_inf=e_inf, stat=stat,
                 syst=syst, c=c, word=word, details=details, cells=cells)
 
@@ -291,8 +340,8 @@ def write_tail(m, figure):
         + ", with the power law fitted on its window; R > "
         f"{SIGMAS:g} favours the power law over an exponential. Right: γ against 1/L and its extrapolation.",
         details, "#### P2: the tail at every point\n\n" + table(
-            ["R_c", "L", "window", "γ ± stat ± syst", "Hill's γ", "admissible v_min", "deviance/dof", "R", "R_ln",
-             "p (bootstrap)", "favoured"], cells))
+            ["R_c", "L", "window", "constant slope (decades)", "γ ± stat ± syst", "Hill's γ", "admissible v_min",
+             "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells))
 
 
 def claim_tail(report, at, Rcs, Ls):
