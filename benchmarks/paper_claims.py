@@ -29,9 +29,9 @@ from benchmarks.claims import SEPARATE, STATEMENTS  # noqa: E402
 from benchmarks.claims.common import CAMPAIGNS, Report, prepare, run_campaign  # noqa: E402
 from benchmarks.claims.critical import claim_critical, claim_random_walk  # noqa: E402
 from benchmarks.claims.dimension import claim_dimension  # noqa: E402
-from benchmarks.claims.phases import claim_irregular, claim_phases  # noqa: E402
-from benchmarks.claims.silo import claim_avalanche, claim_janssen, claim_relstd, claim_tail  # noqa: E402
-from benchmarks.claims.sweep import claim_delta, claim_perturb, claim_sometimes  # noqa: E402
+from benchmarks.claims.phases import claim_irregular, claim_jamming, claim_phases  # noqa: E402
+from benchmarks.claims.silo import claim_avalanche, claim_janssen, claim_paths, claim_relstd, claim_tail  # noqa: E402
+from benchmarks.claims.sweep import claim_delta, claim_likely, claim_perturb, claim_sometimes  # noqa: E402
 from benchmarks.claims.write import network, update_readme, write_report  # noqa: E402
 from sam_cli import api  # noqa: E402
 
@@ -47,11 +47,14 @@ def measure(report, rows, plans, only=None):
     claim_tail(report, at, Rcs, Ls)
     claim_perturb(report, rows["sweep_L"])
     claim_sometimes(report, rows["sweep_L"])
+    claim_likely(report, rows["sweep_L"])
     claim_avalanche(report, rows["silo_rc_L"])
+    claim_paths(report, rows["silo_rc_L"])
     claim_delta(report, rows["sweep_L"])
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
     claim_critical(report, rows["critical"], rows["critical_deep"])
     claim_irregular(report, rows["traces"])
+    claim_jamming(report, rows["jamming"])
     claim_random_walk(report, rows["traces"], rows["critical_deep"])
     claim_janssen(report, at, Rcs, Ls, rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"])
     claim_dimension(report, rows["dimension"], rows["dimension_sweep"])

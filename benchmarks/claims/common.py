@@ -31,7 +31,7 @@ def verdict_word(text):
 
 
 CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "critical", "critical_deep", "traces",
-             "dimension", "dimension_sweep")
+             "dimension", "dimension_sweep", "jamming")
 
 # --quick: the same campaigns on fewer points and samples (overrides of the base, replaced grid lists).
 QUICK_PISTON = {"piston.steps": 5000, "piston.n_runs": 4, "piston.n_fresh": 4000, "scan.n_alpha": 21}
@@ -51,6 +51,7 @@ QUICK = {
     "dimension": ({}, {"lattice.dimension": [2] * 6 + [3] * 6, "arching.R_c": [0.5, 0.5, 0.5, 1.0, 1.0, 1.0] * 2,
                        "lattice.L": [4, 8, 16] * 4, "ensemble.n_silos": [2000] * 6 + [2000, 1000, 300] * 2}),
     "dimension_sweep": ({}, {"lattice.dimension": [2, 3], "lattice.L": [4, 4], "ensemble.n_silos": [40, 10]}),
+    "jamming": ({"piston.n_fresh": 100000}, {}),
 }
 README_BEGIN = "<!-- paper-claims summary: written by benchmarks/paper_claims.py -->"
 README_END = "<!-- end of the paper-claims summary -->"

@@ -334,3 +334,76 @@ def claim_phases(report, brows, rrows, trows):
     figures = {name: report.save(fig, name) for name, fig in draw_phases(report.plt, m).items()}
     for claim in write_phases(m, figures):
         report.add(claim)
+
+
+# P16 -----------------------------------------------------------------------------------------------------
+
+def measure_jamming(rows):
+    """P16: the walls' anchored sites "are essential to get the system jammed" (§3). The rule (fixed before
+    the campaign `jamming` ran): essential is read as necessary; it holds where no fresh configuration of
+    the alpha = 0 point jams (of its n_fresh) while the jam probability at the largest alpha lies above 0
+    by SIGMAS errors (anchors do jam the piston), and is contradicted where a configuration jams at
+    alpha = 0. Beside it: how pi vanishes as alpha -> 0, the local exponent d ln pi / d ln alpha between
+    consecutive alpha."""
+    points = sorted(((float(value_of(p, "piston.alpha")), s) for p, s, _ in rows), key=lambda t: t[0])
+    alphas = [a for a, _ in points]
+    pi = [(float(s["pi"]), float(s["pi_err"])) for _, s in points]
+    n_fresh = int(specs.spec_dict(rows[0][0].spec)["piston"]["n_fresh"])
+    zero = dict(points).get(0.0)
+    jammed_at_zero = int(round(float(zero["pi"]) * n_fresh)) if zero is not None else None
+    top = bound_verdict(*pi[-1], 0.0, 0.0, "above")
+    if jammed_at_zero is None:
+        word = "undecided: no point at α = 0"
+    elif jammed_at_zero > 0:
+        word = f"contradicted: {jammed_at_zero} of {n_fresh} fresh configurations jam at α = 0"
+    elif top == "holds":
+        word = "holds"
+    else:
+        word = f"undecided: π at α = {alphas[-1]:g} is not above 0 ({top})"
+    local = [(math.sqrt(a * b), math.log(q / p) / math.log(b / a),
+              math.hypot(ep / p, eq / q) / math.log(b / a))
+             for (a, (p, ep)), (b, (q, eq)) in zip(zip(alphas, pi), zip(alphas[1:], pi[1:])) if a > 0 and p > 0 and q > 0]
+    spec = specs.spec_dict(rows[0][0].spec)
+    return dict(alphas=alphas, pi=pi, n_fresh=n_fresh, jammed_at_zero=jammed_at_zero, word=word, local=local,
+                L=spec["lattice"]["L"], b=spec["lattice"]["b"], R_c=spec["arching"]["R_c"], p=spec["piston"]["p"])
+
+
+def draw_jamming(plt, m):
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    shown = [(a, p, e) for a, (p, e) in zip(m["alphas"], m["pi"]) if a > 0]
+    ax.errorbar([a for a, _, _ in shown], [p for _, p, _ in shown], yerr=[e for _, _, e in shown], fmt="o-", ms=4,
+                capsize=2, label=f"π(α) of fresh configurations ({m['n_fresh']:.0e} a point)")
+    a = np.array([s[0] for s in shown])
+    ax.plot(a, shown[0][1] * (a / a[0]) ** 2, "k:", lw=0.8, label=r"$\propto \alpha^2$ (guide)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\alpha$ (the walls' jamming ability)")
+    ax.set_ylabel(r"jam probability $\pi$")
+    ax.set_title(f"L = {m['L']:g}, b = {m['b']:g}, R_c = {m['R_c']:g}; at α = 0: {m['jammed_at_zero']} of "
+                 f"{m['n_fresh']} jam", fontsize=8)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def write_jamming(m, figure):
+    rows = [[f"{a:g}", pm(p, e) if p > 0 else f"0 of {m['n_fresh']}"] for a, (p, e) in zip(m["alphas"], m["pi"])]
+    return Claim(
+        "P16", "A local arch anchored on a wall (probability α a wall site) is essential to get the piston jammed.",
+        "§3 (Stick-slip motion), paragraph on the walls' jamming ability", "Anchored walls are essential to jam",
+        f"π at the largest α ({m['alphas'][-1]:g})", *m["pi"][-1], 0.0, None, m["word"], ["jamming"], figure,
+        "The jam probability of fresh configurations against the walls' jamming ability α (log-log), with an α² "
+        "guide; at α = 0 no configuration jams.",
+        f"Campaign `jamming` (L = {m['L']:g}, b = {m['b']:g}, R_c = {m['R_c']:g}): the jam probability π of "
+        f"{m['n_fresh']} fresh configurations a point as α → 0. \"Essential\" is read as necessary: the statement "
+        "holds where no configuration jams at α = 0 while anchored sites do jam it at α > 0 (π above 0 by "
+        f"{SIGMAS:g} errors at the largest α), and is contradicted by any jammed configuration at α = 0. At α = 0: "
+        f"{m['jammed_at_zero']} of {m['n_fresh']} jam. How π vanishes: the local exponent d ln π / d ln α is "
+        + ", ".join(f"{pm(e, s)} at α = {x:.3g}" for x, e, s in m["local"])
+        + ": an exponent of 2, where the smallest α tend, is what a jam that needs an anchored site on each wall "
+        "(each with probability ∝ α) would give.\n\n"
+        + table(["α", "π"], rows))
+
+
+def claim_jamming(report, rows):
+    m = measure_jamming(rows)
+    report.add(write_jamming(m, report.save(draw_jamming(report.plt, m), "P16_jamming")))

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from sam_cli.estimators import GAMMA_CAP, compare_tails, fit_janssen
+from sam_cli.estimators import GAMMA_CAP, compare_tails, fit_janssen, jackknife_groups, unit_groups
 from sam_cli.finite_size import local_exponents, scale
 from sam_cli.lattice import mean_field_profile, q_model_screening_length
 from sam_cli.limits import SIGMAS, bound_verdict, total, verdict_over
@@ -686,3 +686,98 @@ def write_avalanche(m, figure):
 def claim_avalanche(report, rows):
     m = measure_avalanche(rows)
     report.add(write_avalanche(m, report.save(draw_avalanche(report.plt, m), "P10_static_avalanche")))
+
+
+# P17 -----------------------------------------------------------------------------------------------------
+
+TOP = 0.05  # P17: the heaviest links, as a fraction of all
+
+
+def heavy_share(w, q, keep=None):
+    """The share of the load carried down by the heaviest TOP of links in the lower half of a silo's fields
+    (each grain's two links carry w q+ and w (1 - q+); wall columns left out), over the rows `keep` (a mask
+    of the lower half's rows; all where None)."""
+    H = w.shape[0]
+    w, q = w[H // 2:, 1:-1], q[H // 2:, 1:-1]
+    if keep is not None:
+        w, q = w[keep], q[keep]
+    on = w > 0
+    links = np.sort(np.r_[(w * q)[on], (w * (1 - q))[on]])[::-1]
+    return float(links[:max(1, int(TOP * links.size))].sum() / links.sum())
+
+
+def measure_paths(rows):
+    """P17: "clear stress paths are present and carry an important part of the total weight" (§1). The
+    rule (fixed before this report's rerun): in the first silo of each point of campaign `silo_rc_L`, the
+    share of the load carried by the heaviest TOP of links (lower half of the silo), against the same share
+    in the q-model silo of the same L (R_c = 1, common random numbers); the error of their difference by
+    jackknife over 16 blocks of rows. Paths carry more than the q-model's inhomogeneity where the
+    difference is above 0 by SIGMAS total errors (sam_cli.limits.bound_verdict); judged at the largest L,
+    the R_c combined as sam_cli.limits.verdict_over does."""
+    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows if "fields/q" in d}
+    Rcs, Ls = sorted({r for r, _ in at}), sorted({L for _, L in at})
+    arching, big = [r for r in Rcs if r < 1], Ls[-1]
+    share, excess = {}, {}
+    for (r, L), d in at.items():
+        w, q = d["fields/w"][0], d["fields/q"][0]
+        share[(r, L)] = heavy_share(w, q)
+    for r in arching:
+        for L in Ls:
+            d, base = at[(r, L)], at[(1.0, L)]
+            n = d["fields/w"].shape[1] - d["fields/w"].shape[1] // 2
+            group = unit_groups(np.arange(n))
+
+            def diff(keep):
+                return (heavy_share(d["fields/w"][0], d["fields/q"][0], keep)
+                        - heavy_share(base["fields/w"][0], base["fields/q"][0], keep))
+
+            value = share[(r, L)] - share[(1.0, L)]
+            excess[(r, L)] = (value, float(jackknife_groups(diff, group, value)))
+    words = {r: bound_verdict(*excess[(r, big)], 0.0, 0.0, "above") for r in arching}
+    named = {f"R_c = {r:g}": words[r] for r in arching}
+    word = verdict_over(named)
+    strongest = max(arching, key=lambda r: excess[(r, big)][0])
+    cells = [[f"{r:g}" + (" (q-model)" if r >= 1 else "")] + [f"{share[(r, L)]:.3f}" for L in Ls]
+             + ([pm(*excess[(r, big)]), words[r]] if r < 1 else ["—", "—"]) for r in Rcs]
+    return dict(Rcs=Rcs, Ls=Ls, big=big, share=share, excess=excess, words=words, word=word, strongest=strongest,
+                cells=cells, arching=arching)
+
+
+def draw_paths(plt, m):
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for r in m["Rcs"]:
+        ax.plot(m["Ls"], [m["share"][(r, L)] for L in m["Ls"]], "o-" if r < 1 else "s-k", ms=3,
+                label=f"R_c = {r:g}" + (" (q-model)" if r >= 1 else ""))
+    ax.set_xscale("log")
+    ax.set_xticks(m["Ls"], [f"{L:g}" for L in m["Ls"]])
+    ax.minorticks_off()
+    ax.set_xlabel("$L$ (b = 5)")
+    ax.set_ylabel(f"share of the load on the heaviest {100 * TOP:g} % of links")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=6, ncol=2)
+    return fig
+
+
+def write_paths(m, figure):
+    big, r = m["big"], m["strongest"]
+    return Claim(
+        "P17", "Stress propagation in granular media is strongly inhomogeneous: clear stress paths are present and "
+        "carry an important part of the total weight (the paper's picture of arching, which the model is built to "
+        "reproduce).", "§1 (Introduction), paragraph on arching", "Clear stress paths carry much of the weight",
+        f"share of the load on the heaviest {100 * TOP:g} % of links, arching less q-model, R_c = {r:g}, L = {big:g}",
+        *m["excess"][(r, big)], 0.0, 0.0, m["word"], ["silo_rc_L"], figure,
+        f"The share of the load carried down by the heaviest {100 * TOP:g} % of links (lower half of the first silo of "
+        "each point) against L at each R_c; black: the q-model (R_c = 1), whose loads are inhomogeneous too.",
+        f"From the kept fields w(i, n) and q+(i, n) of each point's first silo (campaign `silo_rc_L`): each grain's "
+        f"two links carry w q+ and w (1 - q+) down; the share of the lower half's load carried by its heaviest "
+        f"{100 * TOP:g} % of links, at every point, and at the largest L the difference to the q-model silo of the "
+        "same L (the same random numbers: a paired comparison), with its error by jackknife over 16 blocks of rows. "
+        f"Paths carry more of the weight than the q-model's own inhomogeneity where that difference is above 0 by "
+        f"{SIGMAS:g} total errors: "
+        + "; ".join(f"R_c = {q:g}: {pm(*m['excess'][(q, big)])} ({m['words'][q]})" for q in m["arching"]) + ".\n\n"
+        + table(["R_c"] + [f"L = {L:g}" for L in m["Ls"]] + [f"less the q-model, L = {big:g}", "verdict"], m["cells"]))
+
+
+def claim_paths(report, rows):
+    m = measure_paths(rows)
+    report.add(write_paths(m, report.save(draw_paths(report.plt, m), "P17_stress_paths")))

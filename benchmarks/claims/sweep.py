@@ -204,6 +204,63 @@ def write_sometimes(m):
         "a ✓; the decisive value is the smallest such decade at the largest L.\n\n" + table(["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], cells))
 
 
+LIKELY = (1e-3, 1e-2)  # P15: the decade of dR_c read as "small perturbations" (the largest the experiment makes)
+
+
+def measure_likely(rows):
+    """P15: the network is "very likely to rearrange under small perturbations" (§2). The rule (fixed before
+    this report's rerun): the probability that a change of R_c in the decade LIKELY rearranges the network
+    (the perturbation experiment's, jackknife errors), above 1/2 by SIGMAS total errors at an L (the
+    statement holds there), below it by as much (contradicted there); and its limit in L by sam_cli.limits,
+    judged the same way: holds where every L from some L on and the limit are above 1/2, holds
+    asymptotically where the limit is and some smaller L are not, undecided without a limit (with the
+    finite-L reading said)."""
+    Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
+    values = []
+    for _, _, d in rows:
+        k = int(np.argmin(np.abs(np.log10(d["perturb/decade_edges"][:-1] / LIKELY[0]))))
+        values.append((float(d["perturb/probability"][k]), float(d["perturb/probability_err"][k])))
+    words = {L: bound_verdict(v, e, 0.0, 0.5, "above") for L, (v, e) in zip(Ls, values)}
+    e_inf, stat, syst, _, _, found = extrapolate(Ls, [v for v, _ in values], [e for _, e in values])
+    limit_word = (bound_verdict(e_inf, stat, syst, 0.5, "above") if found.converged
+                  else f"undecided: no limit in L ({found.reason})")
+    held = [L for L in Ls if words[L] == "holds"]
+    from_on = next((L for L in Ls if all(words[M] == "holds" for M in Ls if M >= L)), None)
+    if limit_word == "holds":
+        word = "holds" if len(held) == len(Ls) else "holds asymptotically"
+    elif limit_word == "contradicted":
+        word = "contradicted"
+    elif from_on is not None:
+        word = (f"undecided: above 1/2 by {SIGMAS:g} σ at L = {from_on:g}–{Ls[-1]:g} (" + ", ".join(
+            f"{v:.3f}" for L, (v, _) in zip(Ls, values) if L >= from_on) + f"), rising with L; its limit in L: "
+                + limit_word.removeprefix("undecided: "))
+    else:
+        word = f"undecided: {limit_word.removeprefix('undecided: ')}"
+    return dict(Ls=Ls, values=values, words=words, limit=(e_inf, stat, syst), found=found, limit_word=limit_word,
+                word=word)
+
+
+def write_likely(m):
+    Ls, values, words = m["Ls"], m["values"], m["words"]
+    rows = [[f"{L:g}", pm(v, e), words[L]] for L, (v, e) in zip(Ls, values)]
+    return Claim(
+        "P15", "The stress-path network is very likely to rearrange under small perturbations of R_c.",
+        "§2 (The SAM), paragraph on the stress-path network (before perturbing R_c)",
+        "The network very likely rearranges under small perturbations",
+        f"P(rearrangement) for dR_c in [{LIKELY[0]:.0e}, {LIKELY[1]:.0e}), L → ∞", *m["limit"], None, m["word"],
+        ["sweep_L"], "P3_delta_vs_dRc", "As P3: the perturbation experiment.",
+        "The perturbation experiment of campaign `sweep_L` (R_c uniform in [0.3, 0.6], dR_c log-uniform over six "
+        f"decades from 1e-8): the probability that a change of R_c in [{LIKELY[0]:.0e}, {LIKELY[1]:.0e}) rearranges "
+        "the network (the largest changes of the experiment, 0.1-1 % of R_c: small perturbations by the paper's "
+        f"reading), per L (jackknife errors over groups of silos). \"Very likely\" is read as above 1/2 by "
+        f"{SIGMAS:g} total errors; the probability rises with L, so its limit in L (sam_cli.limits: "
+        f"{pm2(*m['limit'])}; {m['limit_word']}) is judged too.\n\n" + table(["L", "P(rearrangement)", "verdict at L"], rows))
+
+
+def claim_likely(report, rows):
+    report.add(write_likely(measure_likely(rows)))
+
+
 def claim_sometimes(report, rows):
     report.add(write_sometimes(measure_sometimes(rows)))
 

@@ -13,7 +13,10 @@ from benchmarks.claims.common import PAPER, README_BEGIN, README_END, ROOT, RULE
 
 
 NOT_JUDGED = """- **The model is close in spirit to self-organised criticality** (§2, after P4): an analogy, not a
-  measurable statement."""
+  measurable statement.
+- **Granular matter is extremely 'fragile', i.e. sensitive to small perturbations, and the model
+  captures it** (§2, after P4): the paper's summary of P3, P4, P11 and P15 ("in that sense"), not a
+  measurement of its own; those four statements are its parts, each judged."""
 
 
 def network(report, rows):
