@@ -52,7 +52,7 @@ def measure(report, rows, plans, only=None):
     claim_paths(report, rows["silo_rc_L"])
     claim_delta(report, rows["sweep_L"])
     claim_phases(report, rows["scan_b_p"], rows["scan_rc"], rows["traces"])
-    claim_critical(report, rows["critical"], rows["critical_deep"])
+    claim_critical(report, rows["critical"], rows["critical_deep"] + rows["critical_third"])
     claim_irregular(report, rows["traces"])
     claim_jamming(report, rows["jamming"])
     claim_random_walk(report, rows["traces"], rows["critical_deep"])

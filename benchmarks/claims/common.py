@@ -30,8 +30,8 @@ def verdict_word(text):
     return max((w for w in VERDICTS if text.startswith(w)), key=len)
 
 
-CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "critical", "critical_deep", "traces",
-             "dimension", "dimension_sweep", "jamming")
+CAMPAIGNS = ("silo_rc_L", "janssen_qmodel", "sweep_L", "scan_b_p", "scan_rc", "critical", "critical_deep",
+             "critical_third", "traces", "dimension", "dimension_sweep", "jamming")
 
 # --quick: the same campaigns on fewer points and samples (overrides of the base, replaced grid lists).
 QUICK_PISTON = {"piston.steps": 5000, "piston.n_runs": 4, "piston.n_fresh": 4000, "scan.n_alpha": 21}
@@ -52,6 +52,9 @@ QUICK = {
                        "lattice.L": [4, 8, 16] * 4, "ensemble.n_silos": [2000] * 6 + [2000, 1000, 300] * 2}),
     "dimension_sweep": ({}, {"lattice.dimension": [2, 3], "lattice.L": [4, 4], "ensemble.n_silos": [40, 10]}),
     "jamming": ({"piston.n_fresh": 100000}, {}),
+    "critical_third": ({"piston.n_runs": 4, "piston.n_fresh": 4000},
+                       {"lattice.b": [0.875] * 2, "piston.p": [0.05, 0.1], "piston.steps": [5000] * 2,
+                        "piston.alpha": [0.6749, 0.7668]}),
 }
 README_BEGIN = "<!-- paper-claims summary: written by benchmarks/paper_claims.py -->"
 README_END = "<!-- end of the paper-claims summary -->"
@@ -128,7 +131,7 @@ def prepare(name, quick, out):
     return campaigns.load_campaign(copy)
 
 
-SUMMARIES_ONLY = {"critical_deep"}  # campaigns whose statements use the points' summaries alone (their return
+SUMMARIES_ONLY = {"critical_deep", "critical_third"}  # campaigns whose statements use the points' summaries alone (their return
 # times, tens of millions a file, are not read: all of them would not fit in memory)
 
 

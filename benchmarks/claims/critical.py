@@ -602,7 +602,7 @@ def write_mean_law(m, law, figure, base):
     return Claim(
         ident, paper, "§3 (Stick-slip motion), last paragraph", title,
         f"{symbol} extrapolated to a zero window, pooled over {m['used']} cells", *m["value"], 1.0, m["word"],
-        ["critical", "critical_deep"], figure,
+        ["critical", "critical_deep", "critical_third"], figure,
         f"Left: {plain} against the distance to α_c for each cell of campaign `critical_deep` (points: those that "
         "count; crosses: those nearer α_c than its error allows or with runs too short for their distance; lines: "
         "the two-state chain's prediction from the measured π(α), docs/model.md section 6.1; dashed: the paper's "
@@ -619,7 +619,11 @@ def write_mean_law(m, law, figure, base):
         f"own seeds, runs of T = max(10⁵, {MARGIN:g} × the steps the bias needs) steps, so T grows like d⁻²; a second "
         f"stage adds, on each side of a cell that kept fewer than 3 counted points within {WINDOWS[-1]:g} of the α_c "
         f"the first stage measured (the old α_c was off by more than the nearest distances), the distances "
-        f"{', '.join(f'{x:g}' for x in SECOND)} from that α_c (`second_stage`). α_c is measured again from all these "
+        f"{', '.join(f'{x:g}' for x in SECOND)} from that α_c (`second_stage`). A third stage (campaign "
+        "`critical_third`) adds at the two b = 0.875 cells, whose P8 limits had a systematic error that decided "
+        "their verdicts, four distances below α_c between 0.002 and 0.01, interleaved with the counted points, "
+        "64 runs each (a run factor of 2: errors 1/√2 of a first-stage point's at the same distance; σ(α_c) "
+        "needs no more), with the steps of the same rule. α_c is measured again from all these "
         f"runs: the zero of a weighted line through the drift of the points within "
         f"{ZERO:g} of its sign change (the line's p-value in the table), its systematic error the distance to a "
         f"parabola's zero. A point counts only where it lies more than {RESOLVE:g} σ(α_c) from α_c and its runs meet "
