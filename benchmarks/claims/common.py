@@ -77,15 +77,21 @@ listed at the end, with why. No fit range, window or tolerance was moved.
 - **contradicted**: false beyond {SIGMAS:g} σ in every case, or the extrapolation to the limit
   disagrees with the law beyond {SIGMAS:g} σ.
 - **undecided**: the total error is too large to tell ({SIGMAS:g} σ above {100 * RESOLUTION:g} % of the
-  law's own number), or the limit cannot be extrapolated; the verdict says what would decide.
+  law's own number, or of the scale named for a law whose number is 0), an error was not measured
+  (never taken as 0), or the limit cannot be extrapolated; the verdict says what would decide. A
+  value beyond {SIGMAS:g} σ of the law is contradicted whatever the resolution. A bound (above or below a
+  number) holds beyond {SIGMAS:g} σ on its side and is contradicted beyond {SIGMAS:g} σ on the other
+  (`sam_cli.limits.bound_verdict`).
 - Limits follow `sam_cli.limits` (docs/accuracy.md section 7), for extrapolations in L (`sam
   scaling` for power laws of a campaign table) and of exponents measured on shrinking windows (in α,
   or from τ_min upwards, in the window's width, with the covariance of nested samples): several
   correction forms (c/x, c/x + c₂/x², c x^-ω with ω in [0.5, 3], and each without the smallest x),
-  those with a χ² p-value of at least 0.01 acceptable; the limit is the simplest acceptable form's,
-  its systematic error half the spread over all acceptable forms; no error is scaled by √(χ²/dof); a
-  sequence with no acceptable form, or whose last three values do not approach monotonically, has no
-  limit and its verdict is undecided.
+  those with a χ² p-value of at least 0.01 acceptable; the limit is the simplest acceptable form's
+  with two degrees of freedom at least, its systematic error half the spread over all acceptable
+  forms; no error is scaled by √(χ²/dof); a sequence with no such form, with only one acceptable
+  form (no systematic error measured), or whose values do not approach monotonically over the
+  points the form uses, has no limit and its verdict is undecided; a verdict that changes when the
+  threshold 0.01 moves to 0.005 or 0.02 is "undecided (fragile)", with both readings.
 - Statement-specific readings, fixed with the rules: the paper's "as large as 20 %, as found
   experimentally" is judged against the range its introduction gives for experiments,
   {100 * BAND[0]:g}–{100 * BAND[1]:g} %, at the largest L, the change since the L before counting as the
@@ -97,9 +103,18 @@ listed at the end, with why. No fit range, window or tolerance was moved.
   changes: decades of δR_c where at most {100 * SINGLE:g} % of the perturbations rearrange the network.
 - A power-law tail (P2) is judged at the largest L by Vuong's likelihood-ratio test of a power law
   against an exponential on the window the KS distance selects (Clauset, Shalizi and Newman), its
-  v_min above the mean: R > {SIGMAS:g} favours the power law, R < -{SIGMAS:g} the exponential, and a
-  favoured power law counts only where the bootstrap goodness of fit finds it plausible (p >= 0.1);
-  the ratio against a lognormal is shown beside it. `sam` has its own fitters
+  v_min above the mean: R > {SIGMAS:g} says the tail is heavier than exponential, R < -{SIGMAS:g} that it is
+  exponential; a heavier tail is a pure power law only where the bootstrap goodness of fit finds it
+  plausible (p >= 0.1) and its exponent is below 6; the span of a constant local slope is measured
+  beside it, and the ratio against a lognormal. The paper's sentence ("a power-law, meaning that
+  extremely large values are expected") is read as "holds only where ..., as a tail heavier than exponential, not a pure
+  power law" where that is what the numbers say.
+- Rules settled for this report's rerun, each in its statement's module docstring before the rerun:
+  P4 per window, the window of the large rearrangements the sentence is about deciding, undecided
+  with both numbers where the windows disagree; P8 and P9 pooled over their cells as P7 is; P10 by
+  the ratio of the conditional to the unconditional probability; P13 by the free process's
+  increments (their variance's exponent in the limit of long lags, their correlation); P14 at finite
+  size (the paper's "expected"), with the q-model's exact λ_L; the new P15-P17. `sam` has its own fitters
   (`sam_cli.estimators`, unit-tested on samples of known laws) rather than the `powerlaw` package,
   which needs the raw samples (`sam` keeps w(i, H) as histograms) and would add scipy to the
   dependencies the users fixed.
