@@ -377,6 +377,8 @@ def draw_jamming(plt, m):
     ax.plot(a, shown[0][1] * (a / a[0]) ** 2, "k:", lw=0.8, label=r"$\propto \alpha^2$ (guide)")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.set_xticks(a, [f"{v:g}" for v in a])
+    ax.xaxis.set_minor_formatter(plt.NullFormatter())
     ax.set_xlabel(r"$\alpha$ (the walls' jamming ability)")
     ax.set_ylabel(r"jam probability $\pi$")
     ax.set_title(f"L = {m['L']:g}, b = {m['b']:g}, R_c = {m['R_c']:g}; at α = 0: {m['jammed_at_zero']} of "
