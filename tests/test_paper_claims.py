@@ -3,11 +3,13 @@ the real campaigns in a real process and writes every statement, figure and
 JSON record; the README's summary is made from the shipped report's JSON."""
 
 import json
+import math
 import re
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sam_cli import store
@@ -186,3 +188,109 @@ def test_the_dimension_statement_gives_lambda_over_L_and_its_exponent():
     assert rows[1][2:-1] == [f"{0.3 * L**-0.2:.3f}" for L in Ls]
     # the exponent's error: two relative errors of 1e-3 over ln 2
     assert rows[0][-1].startswith("1.0000 ± 0.0020") and rows[1][-1].startswith("0.8000 ± 0.0020")
+
+
+def _piston_spec(**piston):
+    from sam_cli import spec as specs
+
+    return specs.resolve(specs.validate(dict(kind="stickslip", seed=1, lattice=dict(L=4, b=1.0), arching=dict(R_c=0.5),
+                                             piston=dict(n_fresh=1000, **piston)), "test"))
+
+
+def test_the_jamming_statement_reads_essential_as_necessary():
+    """P16 (benchmarks/claims/phases.py) on points of known jam probabilities: no jam at alpha = 0 and
+    pi above 0 at the largest alpha: holds; one jammed configuration of 1000 at alpha = 0: contradicted;
+    the local exponents of pi ~ alpha^2 are 2."""
+    from types import SimpleNamespace
+
+    from benchmarks.claims.phases import measure_jamming
+
+    spec = _piston_spec()
+
+    def rows(pi_at_zero):
+        pis = {0.0: pi_at_zero, 0.1: 0.01, 0.2: 0.04, 0.4: 0.16}
+        return [(SimpleNamespace(overrides={"piston.alpha": a}, spec=spec), dict(pi=p, pi_err=max(p, 1e-3) * 0.05), {})
+                for a, p in pis.items()]
+
+    m = measure_jamming(rows(0.0))
+    assert m["word"] == "holds" and m["jammed_at_zero"] == 0
+    assert [e for _, e, _ in m["local"]] == pytest.approx([2.0, 2.0], rel=1e-12)
+    assert measure_jamming(rows(0.001))["word"].startswith("contradicted: 1 of 1000")
+
+
+def test_the_rearrangement_statement_judges_every_l_and_the_limit():
+    """P15 (benchmarks/claims/sweep.py) on synthetic perturbation experiments: P(rearrangement) in
+    [1e-3, 1e-2) at five L; 0.9 - 0.4 / L with small errors: above 1/2 at every L and in the limit
+    (holds); 0.3 everywhere: contradicted."""
+    from types import SimpleNamespace
+
+    from benchmarks.claims.sweep import measure_likely
+
+    from sam_cli import spec as specs
+
+    edges = np.array([1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2])
+    spec = specs.resolve(specs.validate(dict(kind="silo", seed=1, lattice=dict(L=4, H=10)), "test"))
+
+    def rows(p_of_L):
+        out = []
+        for L in (10, 20, 40, 80, 160):
+            prob = np.full(6, 0.01)
+            prob[5] = p_of_L(L)
+            out.append((SimpleNamespace(overrides={"lattice.L": L}, spec=spec), {},
+                        {"perturb/decade_edges": edges, "perturb/probability": prob,
+                         "perturb/probability_err": np.full(6, 0.002)}))
+        return out
+
+    m = measure_likely(rows(lambda L: 0.9 - 0.4 / L + 0.001 * math.sin(L)))
+    assert m["word"] == "holds" and m["limit"][0] == pytest.approx(0.9, abs=0.01)
+    assert measure_likely(rows(lambda L: 0.3 + 0.001 * math.sin(L)))["word"].startswith(("contradicted", "undecided"))
+    assert all(w == "contradicted" for w in measure_likely(rows(lambda L: 0.3))["words"].values())
+
+
+def test_the_stress_path_share_of_a_hand_made_field():
+    """P17's share of the load on the heaviest 5 % of links, on fields built by hand (8 rows of 42
+    columns, walls left out: the lower half holds 4 x 40 grains, 320 links): equal loads give 5 %; one
+    grain of load 100 sending it all down one link, beside 159 grains of load 1 split in halves, gives
+    (100 + 15 x 0.5) / 259."""
+    from benchmarks.claims.silo import heavy_share
+
+    w = np.ones((8, 42))
+    q = np.full((8, 42), 0.5)
+    assert heavy_share(w, q) == pytest.approx(0.05, rel=1e-12)
+    w[5, 7], q[5, 7] = 100.0, 1.0
+    assert heavy_share(w, q) == pytest.approx(107.5 / 259, rel=1e-12)
+
+
+def _walk_rows(persistence, runs=64, steps=20000, seed=3):
+    """Traces of a walk reflected at F = 0 (a step there is +1, as a stick at F = 0 is), its steps +-1 from
+    a two-state chain that keeps its direction with probability `persistence` (correlation time
+    1 / (1 - persistence) steps), with a slight downward bias."""
+    from types import SimpleNamespace
+
+    rng = np.random.default_rng(seed)
+    keep = rng.random((runs, steps)) < persistence
+    fresh = np.where(rng.random((runs, steps)) < 0.499, 1.0, -1.0)
+    F = np.zeros((runs, steps + 1))
+    step = np.ones(runs)
+    for t in range(steps):
+        step = np.where(keep[:, t], step, fresh[:, t])
+        F[:, t + 1] = np.where(F[:, t] == 0, 1.0, F[:, t] + step)
+    spec = _piston_spec(p=0.1, alpha=0.95)
+    return [(SimpleNamespace(overrides={"piston.alpha": 0.95, "lattice.b": 1.0, "piston.p": 0.1}, spec=spec), {},
+             {"traces/F": F})]
+
+
+@pytest.mark.slow
+def test_the_random_walk_statement_on_walks_of_known_correlation():
+    """P13 (benchmarks/claims/critical.py) on synthetic traces: a reflected walk whose steps are
+    correlated over 10 of them is a random walk in the limit of long lags (the local exponents of its
+    free increments' variance extrapolate to 1, two steps a 200th of the run apart are uncorrelated);
+    one whose steps keep their direction over 2000 of them is not (their correlation at that lag is
+    far from 0)."""
+    from benchmarks.claims.critical import measure_random_walk
+
+    walk = measure_random_walk(_walk_rows(0.9), None)
+    assert walk["word"].startswith("holds"), walk["words"]
+    assert abs(walk["limit"][0] - 1.0) < 4 * math.hypot(*walk["limit"][1:])
+    sticky = measure_random_walk(_walk_rows(0.9995), None)
+    assert sticky["words"]["free steps uncorrelated"] == "contradicted", sticky["words"]

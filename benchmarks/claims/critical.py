@@ -45,7 +45,7 @@ def measure_random_walk(rows, drows):
       extrapolated by sam_cli.limits to 1/l -> 0 and judged by its verdict against 1;
     - two free steps are uncorrelated beyond the correlation time: the correlation at the lag of a 200th
       of the run within SIGMAS total errors of 0, judged against the scale 1 of a correlation
-      coefficient (systematic: its change from there to a 20th of the run).
+      coefficient (systematic: its change when that lag is doubled).
     The exponent of Var F against steps is shown beside."""
     point, _, d = max(rows, key=lambda row: row[2]["traces/F"].shape[0])
     F = np.asarray(d["traces/F"], dtype=float)
@@ -93,10 +93,11 @@ def measure_random_walk(rows, drows):
     at = np.sqrt(ladder[1:] * ladder[:-1].astype(float))
     found = limit(at.tolist(), e_local.tolist(), cov.tolist())
     start = int(np.searchsorted(lags, top / 10))
+    twice = int(np.searchsorted(lags, 2 * lags[start]))  # the judged lag doubled: the lag's choice, the syst
     c0 = float(corr[start])
     c_err = float(jackknife_groups(lambda keep: float(increments(keep)[1][start]), groups, c0))
     words = {"Var(ΔF) ~ lag": verdict_of(found, 1.0, list(zip(e_local, np.sqrt(np.diag(cov))))),
-             "free steps uncorrelated": verdict(c0, c_err, abs(c0 - float(corr[-1])), 0.0, scale=1.0)}
+             "free steps uncorrelated": verdict(c0, c_err, abs(c0 - float(corr[twice])), 0.0, scale=1.0)}
     e = float(np.polyfit(np.log(ks[late]), np.log(F[:, ks].var(axis=0, ddof=1)[late]), 1)[0])
     err = float(jackknife_groups(lambda keep: float(np.polyfit(np.log(ks[late]), np.log(F[keep][:, ks].var(axis=0, ddof=1)[late]), 1)[0]),
                                  groups, e))
@@ -108,7 +109,8 @@ def measure_random_walk(rows, drows):
                 var=F[:, ks].var(axis=0, ddof=1), e=e, err=err, lags=lags, inc_var=var, corr=corr, at=at,
                 e_local=e_local, e_local_err=np.sqrt(np.diag(cov)), limit=(found.value, found.stat, found.syst),
                 found=found, ladder=(int(ladder[0]), int(ladder[-1])), c0=c0, c0_err=c_err,
-                c0_syst=abs(c0 - float(corr[-1])), c0_lag=int(lags[start]), alpha_c=placed, words=words,
+                c0_syst=abs(c0 - float(corr[twice])), c0_lag=int(lags[start]), c0_twice=int(lags[twice]),
+                alpha_c=placed, words=words,
                 word=verdict_over(words), key=key)
 
 
@@ -170,7 +172,7 @@ def write_random_walk(m, figure):
         + f", extrapolated to 1/l → 0 by sam_cli.limits (jackknife covariance over 16 groups of runs): "
         f"{pm2(*m['limit'])} ({m['found'].best or m['found'].reason}): {m['words']['Var(ΔF) ~ lag']}. Two free "
         f"steps {m['c0_lag']} apart are uncorrelated (correlation {pm2(m['c0'], m['c0_err'], m['c0_syst'])}, "
-        f"against the scale 1 of a correlation; systematic: its change to the lag {m['lags'][-1]}): "
+        f"against the scale 1 of a correlation; systematic: its change to the lag {m['c0_twice']}): "
         f"{m['words']['free steps uncorrelated']}. A jammed configuration is kept with probability 1 - p a "
         "stick, which correlates neighbouring steps over about 1/p of them: the local exponents approach 1 from "
         "above as 1/l.")
