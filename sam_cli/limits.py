@@ -328,6 +328,21 @@ class Limit:
             return f"no limit ({self.reason})"
         return f"{self.value:.4g} ± {self.stat:.2g} ± {self.syst:.2g} ({self.best})"
 
+    RECORD = ("value", "stat", "syst", "converged", "reason", "best", "p_min")
+
+    def record(self):
+        """The Limit as plain values (its fits left out), with its readings: what a verdict needs."""
+        out = {k: getattr(self, k) for k in self.RECORD}
+        out["readings"] = [{k: getattr(r, k) for k in self.RECORD} for r in self.readings.values()]
+        return out
+
+    @classmethod
+    def of_record(cls, rec):
+        """The Limit of a `record` (no fits)."""
+        found = cls(*(rec[k] for k in cls.RECORD[:6]), [], rec["p_min"])
+        found.readings = {r["p_min"]: cls(*(r[k] for k in cls.RECORD[:6]), [], r["p_min"]) for r in rec["readings"]}
+        return found
+
 
 def _turn(d1, s1, d2, s2, s21):
     """Why two consecutive steps d1, d2 (errors s1, s2; of their difference s21) are no monotone approach, or ''."""

@@ -285,14 +285,21 @@ def stamp_checksum(path):
         os.fsync(fh.fileno())
 
 
+def stored_checksum(path):
+    """The SHA-256 sam stored in the file's user block ('' where there is none), as written, not checked."""
+    with open(path, "rb") as fh:
+        head = fh.read(USERBLOCK)
+    return head[len(CHECKSUM_TAG):].split(b"\n", 1)[0].decode("ascii", "replace") if head.startswith(CHECKSUM_TAG) else ""
+
+
 def checksum_status(path):
     """'ok', 'differs', 'cleared' (the file has the user block sam writes its checksum into, without the
     checksum: zeroed or overwritten) or 'none' (no user block: written before sam's checksum, or not by sam)."""
-    with open(path, "rb") as fh:
-        head = fh.read(USERBLOCK + len(HDF5_SIGNATURE))
-    if not head.startswith(CHECKSUM_TAG):
+    stored = stored_checksum(path)
+    if not stored:
+        with open(path, "rb") as fh:
+            head = fh.read(USERBLOCK + len(HDF5_SIGNATURE))
         return "cleared" if head[USERBLOCK:].startswith(HDF5_SIGNATURE) else "none"
-    stored = head[len(CHECKSUM_TAG):].split(b"\n", 1)[0].decode("ascii", "replace")
     return "ok" if stored == file_digest(path) else "differs"
 
 

@@ -26,6 +26,17 @@ KEYS = {"id", "paper_statement", "paper_location", "quantity", "value", "stat_er
         "verdict", "campaigns"}
 
 
+def judged(statement, rows, plans=None):
+    """A statement's record measured from rows ({campaign: rows}), written to JSON and read back as the
+    report reads its measurement file, and its words judged from that alone."""
+    from benchmarks.claims import GROUPS, STATEMENTS
+    from benchmarks.claims.common import decode, encode
+
+    s = next(s for s in STATEMENTS if s.id == statement)
+    record = decode(json.loads(json.dumps(encode(GROUPS[s.group].measure(rows, plans or {}, False)))))
+    return record, s.judge(record)
+
+
 def no_nan_or_inf(text):
     """The words nan and inf nowhere in a report's text: a number the report could not give is said in
     words ("n/a", "none", why), never printed raw."""
@@ -72,6 +83,18 @@ def test_quick_report_has_a_verdict_a_figure_and_a_record_for_every_statement(tm
     assert "A --quick report" in text
     no_nan_or_inf(text)
     assert (ROOT / "README.md").read_text() == readme  # --quick leaves the README alone
+    # judged and drawn again from the measurement file alone: the same report, no campaign read
+    measurements = tmp_path / "paper-claims-measurements.json"
+    provenance = json.loads(measurements.read_text())["provenance"]
+    assert provenance["step"] == "measure" and provenance["points"]["silo_rc_L"][0]["sha256"]
+    assert f"`OUT/paper-claims-measurements.json` alone" in text
+    for point in (tmp_path / "results").rglob("*.h5"):
+        point.unlink()
+    again = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paper_claims.py"), "--judge", str(measurements)],
+                           capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert again.returncode == 0, again.stderr[-3000:]
+    redone = (tmp_path / "paper-claims.md").read_text()
+    assert re.sub(r"took [0-9.]+ min", "", redone) == re.sub(r"took [0-9.]+ min", "", text)
 
 
 def test_readme_summary_is_made_from_the_shipped_records():
@@ -155,23 +178,21 @@ def test_the_dimension_statement_recomputes_rho_and_judges_it(arching_3d, rho, w
     measured (a sequence that is exactly constant has none, and no limit)."""
     import math
 
-    from benchmarks.claims.dimension import measure_dimension
-
     Ls = [8, 16, 32, 64, 128]
     lengths = {(2, 1.0): lambda L: 2.0 * L * L, (3, 1.0): lambda L: 1.0 * L * L,
                (2, 0.5): lambda L: 1.0 * L, (3, 0.5): lambda L: arching_3d * L * (1 + 0.01 / L)}
-    m = measure_dimension(_janssen_points(lengths, Ls), [])
+    m, words = judged("P14", {"dimension": _janssen_points(lengths, Ls), "dimension_sweep": []})
     for L, (value, err, syst) in zip(Ls, m["primary"][0.5]):
         assert value == pytest.approx(2 * arching_3d * (1 + 0.01 / L), rel=1e-12)
         assert err == pytest.approx(value * math.sqrt(2) * 1e-3, rel=1e-9) and syst < 0.05 * value
-    assert m["word"].startswith(word)
+    assert words["word"].startswith(word)
     for L, (value, err) in zip(Ls, m["rho"][0.5]):  # the old reading: A from the R_c = 1 points
         expected = (2.0 * L * L / L) / (L * L / (arching_3d * L * (1 + 0.01 / L)))
         assert value == pytest.approx(expected, rel=1e-12) and value == pytest.approx(rho, rel=0.01)
         assert err == pytest.approx(value * 2e-3, rel=1e-9)  # four independent relative errors of 1e-3
     value, stat, syst, converged = m["limits"][0.5][:4]
     assert converged and value == pytest.approx(rho, rel=1e-4) and math.isfinite(syst) and syst > 0
-    assert m["verdicts"][0.5] == word.split(" at")[0]
+    assert words["old"][0.5] == word.split(" at")[0]
 
 
 def test_the_dimension_statement_gives_lambda_over_L_and_its_exponent():
@@ -182,7 +203,7 @@ def test_the_dimension_statement_gives_lambda_over_L_and_its_exponent():
     Ls = [4, 8, 16, 32]
     lengths = {(2, 1.0): lambda L: 2.0 * L * L, (3, 1.0): lambda L: 1.0 * L * L,
                (2, 0.5): lambda L: 1.0 * L, (3, 0.5): lambda L: 0.3 * L**0.8}
-    rows = measure_dimension(_janssen_points(lengths, Ls), [])["scaling_rows"]
+    rows = measure_dimension({"dimension": _janssen_points(lengths, Ls)})["scaling_rows"]
     assert [row[:2] for row in rows] == [["2D", "0.5"], ["3D", "0.5"]]
     assert rows[0][2:-1] == ["1.000"] * len(Ls)
     assert rows[1][2:-1] == [f"{0.3 * L**-0.2:.3f}" for L in Ls]
@@ -203,8 +224,6 @@ def test_the_jamming_statement_reads_essential_as_necessary():
     the local exponents of pi ~ alpha^2 are 2."""
     from types import SimpleNamespace
 
-    from benchmarks.claims.phases import measure_jamming
-
     spec = _piston_spec()
 
     def rows(pi_at_zero):
@@ -212,10 +231,10 @@ def test_the_jamming_statement_reads_essential_as_necessary():
         return [(SimpleNamespace(overrides={"piston.alpha": a}, spec=spec), dict(pi=p, pi_err=max(p, 1e-3) * 0.05), {})
                 for a, p in pis.items()]
 
-    m = measure_jamming(rows(0.0))
-    assert m["word"] == "holds" and m["jammed_at_zero"] == 0
+    m, words = judged("P16", {"jamming": rows(0.0)})
+    assert words["word"] == "holds" and m["jammed_at_zero"] == 0
     assert [e for _, e, _ in m["local"]] == pytest.approx([2.0, 2.0], rel=1e-12)
-    assert measure_jamming(rows(0.001))["word"].startswith("contradicted: 1 of 1000")
+    assert judged("P16", {"jamming": rows(0.001)})[1]["word"].startswith("contradicted: 1 of 1000")
 
 
 def test_the_rearrangement_statement_judges_every_l_and_the_limit():
@@ -223,8 +242,6 @@ def test_the_rearrangement_statement_judges_every_l_and_the_limit():
     [1e-3, 1e-2) at five L; 0.9 - 0.4 / L with small errors: above 1/2 at every L and in the limit
     (holds); 0.3 everywhere: contradicted."""
     from types import SimpleNamespace
-
-    from benchmarks.claims.sweep import measure_likely
 
     from sam_cli import spec as specs
 
@@ -241,10 +258,11 @@ def test_the_rearrangement_statement_judges_every_l_and_the_limit():
                          "perturb/probability_err": np.full(6, 0.002)}))
         return out
 
-    m = measure_likely(rows(lambda L: 0.9 - 0.4 / L + 0.001 * math.sin(L)))
-    assert m["word"] == "holds" and m["limit"][0] == pytest.approx(0.9, abs=0.01)
-    assert measure_likely(rows(lambda L: 0.3 + 0.001 * math.sin(L)))["word"].startswith(("contradicted", "undecided"))
-    assert all(w == "contradicted" for w in measure_likely(rows(lambda L: 0.3))["words"].values())
+    m, words = judged("P15", {"sweep_L": rows(lambda L: 0.9 - 0.4 / L + 0.001 * math.sin(L))})
+    assert words["word"] == "holds" and m["limit"][0] == pytest.approx(0.9, abs=0.01)
+    assert judged("P15", {"sweep_L": rows(lambda L: 0.3 + 0.001 * math.sin(L))})[1]["word"].startswith(
+        ("contradicted", "undecided"))
+    assert all(w == "contradicted" for w in judged("P15", {"sweep_L": rows(lambda L: 0.3)})[1]["at"].values())
 
 
 def test_the_stress_path_share_of_a_hand_made_field():
@@ -287,10 +305,30 @@ def test_the_random_walk_statement_on_walks_of_known_correlation():
     free increments' variance extrapolate to 1, two steps a 200th of the run apart are uncorrelated);
     one whose steps keep their direction over 2000 of them is not (their correlation at that lag is
     far from 0)."""
-    from benchmarks.claims.critical import measure_random_walk
-
-    walk = measure_random_walk(_walk_rows(0.9), None)
-    assert walk["word"].startswith("holds"), walk["words"]
+    walk, words = judged("P13", {"traces": _walk_rows(0.9), "critical_deep": []})
+    assert words["word"].startswith("holds"), words
     assert abs(walk["limit"][0] - 1.0) < 4 * math.hypot(*walk["limit"][1:])
-    sticky = measure_random_walk(_walk_rows(0.9995), None)
-    assert sticky["words"]["free steps uncorrelated"] == "contradicted", sticky["words"]
+    words = judged("P13", {"traces": _walk_rows(0.9995), "critical_deep": []})[1]
+    assert words["free steps uncorrelated"] == "contradicted", words
+
+
+
+def test_a_measurement_survives_its_json_exactly():
+    """benchmarks.claims.common.encode / decode: tuples, tuple-keyed dicts, arrays, NaN and infinities, and
+    a sam_cli.limits.Limit (with its readings) come back as they were, and a verdict on the Limit read
+    back is the verdict on the original; a value of another kind is refused."""
+    from benchmarks.claims.common import decode, encode
+    from sam_cli import limits
+
+    found = limits.limit([14.1, 28.3, 56.6, 113, 226], [0.9152, 0.9551, 0.9812, 1.0086, 1.0095],
+                         limits.independent_covariance([0.003] * 5))
+    record = {"a": (1.0, float("nan"), -float("inf")), "cells": {(0.3, 10.0): np.arange(3.0), (0.5, 20.0): [None, True]},
+              "limit": found, "labels": np.array(["x", "y"], dtype=object), "n": np.int64(7)}
+    back = decode(json.loads(json.dumps(encode(record), allow_nan=False)))
+    assert back["a"][0] == 1.0 and math.isnan(back["a"][1]) and back["a"][2] == -math.inf
+    assert list(back["cells"]) == [(0.3, 10.0), (0.5, 20.0)] and back["cells"][(0.3, 10.0)].tolist() == [0.0, 1.0, 2.0]
+    assert back["labels"].tolist() == ["x", "y"] and back["n"] == 7
+    assert limits.verdict_of(back["limit"], 1.0) == limits.verdict_of(found, 1.0)
+    assert "fragile" in limits.verdict_of(back["limit"], 1.0)
+    with pytest.raises(TypeError):
+        encode({"x": object()})

@@ -14,7 +14,7 @@ from sam_cli import campaign as campaigns
 from sam_cli import spec as specs
 from sam_cli.finite_size import scale
 from sam_cli.formatting import with_error
-from sam_cli.limits import RESOLUTION, SIGMAS, VERDICTS, independent_covariance, limit, nested_covariance, verdict_of
+from sam_cli.limits import RESOLUTION, SIGMAS, VERDICTS, Limit, independent_covariance, limit, nested_covariance, verdict_of
 from sam_cli.plots import save_figures
 
 
@@ -170,6 +170,69 @@ def run_campaign(plan):
         root, summary, datasets = store.read_results(point.path)
         rows.append((point, summary, {name: ds.data for name, ds in datasets.items()}, root["wall_seconds"]))
     return [row[:3] for row in rows], sum(row[3] for row in rows)
+
+
+def encode(value):
+    """A measurement as JSON's values, losslessly: tuples, dicts with keys that are not strings, NumPy
+    arrays and scalars, NaN and infinities, and sam_cli.limits.Limit (its record) are tagged (keys that
+    start with '__'); `decode` reverses it."""
+    if isinstance(value, Limit):
+        return {"__limit__": encode(value.record())}
+    if isinstance(value, np.ndarray):
+        return {"__array__": encode(value.tolist()), "__dtype__": str(value.dtype)}
+    if isinstance(value, np.generic):
+        return encode(value.item())
+    if isinstance(value, float):
+        return value if math.isfinite(value) else {"__float__": repr(value)}
+    if isinstance(value, tuple):
+        return {"__tuple__": [encode(v) for v in value]}
+    if isinstance(value, list):
+        return [encode(v) for v in value]
+    if isinstance(value, dict):
+        if all(isinstance(k, str) and not k.startswith("__") for k in value):
+            return {k: encode(v) for k, v in value.items()}
+        return {"__pairs__": [[encode(k), encode(v)] for k, v in value.items()]}
+    if value is None or isinstance(value, (bool, int, str)):
+        return value
+    raise TypeError(f"a measurement holds {type(value).__name__}: not a number, a label or a container of them")
+
+
+def decode(value):
+    """The measurement `encode` wrote."""
+    if isinstance(value, list):
+        return [decode(v) for v in value]
+    if not isinstance(value, dict):
+        return value
+    if "__limit__" in value:
+        return Limit.of_record(decode(value["__limit__"]))
+    if "__array__" in value:
+        return np.array(decode(value["__array__"]), dtype=value["__dtype__"])
+    if "__float__" in value:
+        return float(value["__float__"])
+    if "__tuple__" in value:
+        return tuple(decode(v) for v in value["__tuple__"])
+    if "__pairs__" in value:
+        return {_key(decode(k)): decode(v) for k, v in value["__pairs__"]}
+    return {k: decode(v) for k, v in value.items()}
+
+
+def _key(k):
+    return tuple(_key(v) for v in k) if isinstance(k, (list, tuple)) else k
+
+
+def shared(fn):
+    """fn, computed once for the same arguments (by identity) while they live: measurements several
+    statements share (the phase scan's cells, the silo points' Janssen fits)."""
+    last = {}
+
+    def once(*args):
+        key = tuple(id(a) for a in args)
+        if key not in last:
+            last.clear()
+            last[key] = (args, fn(*args))  # the arguments kept alive, so that their ids stay theirs
+        return last[key][1]
+
+    return once
 
 
 def value_of(point, key):

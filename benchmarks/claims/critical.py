@@ -10,21 +10,13 @@ from sam_cli import spec as specs
 from sam_cli.estimators import jackknife_groups, unit_groups
 from sam_cli.experiments.stickslip import two_state_errors, two_state_free_slope, two_state_tau
 from sam_cli.experiments.stickslip.scan import critical_exponent
-from sam_cli.limits import chi2_sf, limit, total, verdict, verdict_of, verdict_over
-from benchmarks.claims.common import Claim, asymptotic_verdict, extrapolate, pm, pm2, table, value_of, verdict_word
+from sam_cli.limits import SIGMAS, bound_verdict, chi2_sf, limit, total, verdict, verdict_of, verdict_over
+from benchmarks.claims.common import Claim, asymptotic_verdict, extrapolate, pm, pm2, table, value_of
 from benchmarks.claims.phases import scan_cells
 
 
 def cell_label(key):
     return f"(b = {key[0]:g}, p = {key[1]:g})"
-
-
-def combine(cells, label, shown):
-    """One verdict from the cells' verdicts (sam_cli.limits.verdict_over), with the reason of the cell
-    `shown` where none decides."""
-    if all(verdict_word(v) == "undecided" for v in cells.values()):
-        return f"undecided at every cell; at {label(shown)}{cells[shown].removeprefix('undecided')}"
-    return verdict_over({label(k): v for k, v in cells.items()})
 
 
 # P13 ------------------------------------------------------------------------------------------------------
@@ -33,7 +25,7 @@ LAGS = 40  # P13: lags of the increments, geometric from 1 to a twentieth of the
 LADDER = 8  # P13: lags of the local exponents, geometric from 16 to a twentieth of the run
 
 
-def measure_random_walk(rows, drows):
+def measure_random_walk(rows, plans=None, quick=False):
     """P13: F at the traces' point with the most runs, placed against alpha_c of the deep campaign's cell
     (its distance in sigma(alpha_c)), and tested as a walk. Var F ~ steps holds for a walk with a drift
     too, and F is reflected at 0, so the free process is tested: the steps taken at F > 0, in their order,
@@ -47,7 +39,8 @@ def measure_random_walk(rows, drows):
       of the run within SIGMAS total errors of 0, judged against the scale 1 of a correlation
       coefficient (systematic: its change when that lag is doubled).
     The exponent of Var F against steps is shown beside."""
-    point, _, d = max(rows, key=lambda row: row[2]["traces/F"].shape[0])
+    drows = rows.get("critical_deep")
+    point, _, d = max(rows["traces"], key=lambda row: row[2]["traces/F"].shape[0])
     F = np.asarray(d["traces/F"], dtype=float)
     runs, n = F.shape
     ks = np.unique(np.geomspace(10, n - 1, 30).astype(int))
@@ -96,8 +89,6 @@ def measure_random_walk(rows, drows):
     twice = int(np.searchsorted(lags, 2 * lags[start]))  # the judged lag doubled: the lag's choice, the syst
     c0 = float(corr[start])
     c_err = float(jackknife_groups(lambda keep: float(increments(keep)[1][start]), groups, c0))
-    words = {"Var(ΔF) ~ lag": verdict_of(found, 1.0, list(zip(e_local, np.sqrt(np.diag(cov))))),
-             "free steps uncorrelated": verdict(c0, c_err, abs(c0 - float(corr[twice])), 0.0, scale=1.0)}
     e = float(np.polyfit(np.log(ks[late]), np.log(F[:, ks].var(axis=0, ddof=1)[late]), 1)[0])
     err = float(jackknife_groups(lambda keep: float(np.polyfit(np.log(ks[late]), np.log(F[keep][:, ks].var(axis=0, ddof=1)[late]), 1)[0]),
                                  groups, e))
@@ -110,8 +101,15 @@ def measure_random_walk(rows, drows):
                 e_local=e_local, e_local_err=np.sqrt(np.diag(cov)), limit=(found.value, found.stat, found.syst),
                 found=found, ladder=(int(ladder[0]), int(ladder[-1])), c0=c0, c0_err=c_err,
                 c0_syst=abs(c0 - float(corr[twice])), c0_lag=int(lags[start]), c0_twice=int(lags[twice]),
-                alpha_c=placed, words=words,
-                word=verdict_over(words), key=key)
+                alpha_c=placed, key=key)
+
+
+def judge_random_walk(m):
+    """P13's words: the variance's exponent in the limit of long lags against 1 (verdict_of), the
+    correlation against 0 on the scale 1 (verdict); both must hold (verdict_over)."""
+    words = {"Var(ΔF) ~ lag": verdict_of(m["found"], 1.0, list(zip(m["e_local"], m["e_local_err"]))),
+             "free steps uncorrelated": verdict(m["c0"], m["c0_err"], m["c0_syst"], 0.0, scale=1.0)}
+    return dict(word=verdict_over(words), **words)
 
 
 def draw_random_walk(plt, m):
@@ -147,7 +145,7 @@ def draw_random_walk(plt, m):
     return fig
 
 
-def write_random_walk(m, figure):
+def write_random_walk(m, judged, figure="P13_random_walk"):
     a_c, a_err = m["alpha_c"]
     placed = (f"α = {m['alpha']:g} lies {a_c - m['alpha']:.4f} below α_c = {pm(a_c, a_err)} of the deep campaign's "
               f"cell (b = {m['key'][0]:g}, p = {m['key'][1]:g}), {(a_c - m['alpha']) / a_err:.0f} of its errors: just "
@@ -158,7 +156,7 @@ def write_random_walk(m, figure):
         "P13", "Just below the critical point F behaves like a random walk (the paper reads the return times' "
         "exponent 3/2 so).", "§3 (Stick-slip motion), last paragraph", "At α_c, F behaves like a random walk",
         f"exponent of the variance of the free process's increments against their lag, l → ∞, α = {m['alpha']:g}",
-        *m["limit"], 1.0, m["word"], ["traces", "critical_deep"], figure,
+        *m["limit"], 1.0, judged["word"], ["traces", "critical_deep"], figure,
         "Left: the variance of F over the runs against the number of steps, and that of the free process's "
         "increments (steps at F > 0, drift taken out) against their lag, with the slope of a random walk. Middle: "
         "the local exponents of the latter against 1/l and their limit. Right: the correlation of two free steps "
@@ -170,17 +168,12 @@ def write_random_walk(m, figure):
         f"local exponents of their variance between the lags {lo}..{hi} (geometric ladder), "
         + ", ".join(f"{x:.3g}: {pm(v, e)}" for x, v, e in zip(m["at"], m["e_local"], m["e_local_err"]))
         + f", extrapolated to 1/l → 0 by sam_cli.limits (jackknife covariance over 16 groups of runs): "
-        f"{pm2(*m['limit'])} ({m['found'].best or m['found'].reason}): {m['words']['Var(ΔF) ~ lag']}. Two free "
+        f"{pm2(*m['limit'])} ({m['found'].best or m['found'].reason}): {judged['Var(ΔF) ~ lag']}. Two free "
         f"steps {m['c0_lag']} apart are uncorrelated (correlation {pm2(m['c0'], m['c0_err'], m['c0_syst'])}, "
         f"against the scale 1 of a correlation; systematic: its change to the lag {m['c0_twice']}): "
-        f"{m['words']['free steps uncorrelated']}. A jammed configuration is kept with probability 1 - p a "
+        f"{judged['free steps uncorrelated']}. A jammed configuration is kept with probability 1 - p a "
         "stick, which correlates neighbouring steps over about 1/p of them: the local exponents approach 1 from "
         "above as 1/l.")
-
-
-def claim_random_walk(report, rows, drows=None):
-    m = measure_random_walk(rows, drows)
-    report.add(write_random_walk(m, report.save(draw_random_walk(report.plt, m), "P13_random_walk")))
 
 
 # P7 -------------------------------------------------------------------------------------------------------
@@ -213,29 +206,39 @@ def critical_cells(crows):
     return C, dict(L=spec["lattice"]["L"], R_c=spec["arching"]["R_c"], **spec["piston"])
 
 
-def measure_tau_law(C, base):
-    """P7 per cell: the cutoff fit's exponent by tau_min (>= 5) extrapolated in 1/tau_min, whether the cell
-    is below alpha_c(drift) by more than BELOW errors, and the pooled limit of the cells that are."""
-    cells, out = {}, []
+def measure_tau_law(rows, plans=None, quick=False):
+    """P7's record, per cell: the cutoff fit's exponent by tau_min (>= 5) extrapolated in 1/tau_min, and
+    the cell's distance below alpha_c(drift) with its error."""
+    C, base = critical_cells(rows["critical"])
+    out = []
     for key, rec in sorted(C.items()):
         tmin = np.asarray(rec["tau_min_grid"], dtype=float)
         x, xe = np.asarray(rec["tau_exponent_by_min"], dtype=float), np.asarray(rec["tau_exponent_by_min_err"], dtype=float)
         use = tmin >= 5  # below 5 dt the lattice's first steps dominate
         limit = extrapolate(tmin[use], x[use], xe[use], nested=True)
         gap, gap_err = float(rec["alpha_c_dynamics"]) - float(rec["tau_alpha"]), float(rec["alpha_c_dynamics_err"])
-        if not gap > BELOW * gap_err:
-            cells[key] = (limit, f"not below α_c: α_c(drift) - α = {gap:+.4f} ± {gap_err:.4f}", False, [])
-        else:
-            cells[key] = (limit, asymptotic_verdict(list(zip(x[use], xe[use])), limit[5], 1.5, "longer runs, larger τ_min"),
-                          True, list(zip(x[use], xe[use])))
         counts, edges = np.asarray(rec["tau_hist/counts"], dtype=float), np.asarray(rec["tau_hist/edges"], dtype=float)
         out.append(dict(key=key, alpha=float(rec["tau_alpha"]), fit_max=float(rec["tau_fit_max"]), gap=gap,
                         gap_err=gap_err, tmin=tmin[use], x=x[use], xe=xe[use], all_tmin=tmin, all_x=x, all_xe=xe,
                         tau_star=(float(rec["tau_star"]), float(rec["tau_star_err"])), limit=limit,
-                        verdict=cells[key][1], density=counts / (max(counts.sum(), 1) * np.diff(edges)),
-                        mid=np.sqrt(edges[:-1] * edges[1:])))
+                        density=counts / (max(counts.sum(), 1) * np.diff(edges)), mid=np.sqrt(edges[:-1] * edges[1:])))
+    return dict(cells=out, base=base)
+
+
+def judge_tau_law(m):
+    """P7: a cell counts where its alpha lies below alpha_c(drift) by more than BELOW of that alpha_c's
+    errors (sam_cli.limits.bound_verdict); each counted cell's limit judged against 3/2 (verdict_of), and
+    the pooled limit of the counted cells (pooled_limit) gives the verdict."""
+    cells, said = {}, []
+    for c in m["cells"]:
+        below = bound_verdict(c["gap"], c["gap_err"] * BELOW / SIGMAS, 0.0, 0.0, "above") == "holds"
+        finite = list(zip(c["x"], c["xe"]))
+        word = (asymptotic_verdict(finite, c["limit"][5], 1.5, "longer runs, larger τ_min") if below else
+                f"not below α_c: α_c(drift) - α = {c['gap']:+.4f} ± {c['gap_err']:.4f}")
+        cells[c["key"]] = (c["limit"], word, below, finite if below else [])
+        said.append(word)
     pooled, word, used = pooled_limit(cells, 1.5, "longer runs, larger τ_min")
-    return dict(cells=out, pooled=pooled, word=word, used=used, base=base)
+    return dict(word=word, cells=said, pooled=pooled, used=used)
 
 
 def draw_tau_law(plt, m):
@@ -261,16 +264,16 @@ def draw_tau_law(plt, m):
     return fig
 
 
-def write_tau_law(m, figure):
+def write_tau_law(m, judged, figure="P7_P_tau"):
     b = m["base"]
     rows = [[cell_label(c["key"]), f"{c['alpha']:.3f}", f"{c['fit_max']:g}", f"{c['gap']:+.4f} ± {c['gap_err']:.4f}",
              ", ".join(f"{t:g}: {pm(a, e)}" for t, a, e in zip(c["all_tmin"], c["all_x"], c["all_xe"])),
-             pm(*c["tau_star"]), pm2(*c["limit"][:3]), c["verdict"]] for c in m["cells"]]
+             pm(*c["tau_star"]), pm2(*c["limit"][:3]), word] for c, word in zip(m["cells"], judged["cells"])]
     return Claim(
         "P7", "Just below the critical point the return times τ of F to zero are distributed as a power law of "
         "exponent 3/2, that of a random walk's first returns.", "§3 (Stick-slip motion), last paragraph",
-        "P(τ) ~ τ^-3/2 just below α_c", f"exponent of P(τ) at τ_min → ∞, pooled over {m['used']} cells", *m["pooled"],
-        1.5, m["word"], ["critical"], figure,
+        "P(τ) ~ τ^-3/2 just below α_c", f"exponent of P(τ) at τ_min → ∞, pooled over {judged['used']} cells",
+        *judged["pooled"], 1.5, judged["word"], ["critical"], figure,
         "Left: P(τ) at the grid α just below α_c of each cell, with τ^-3/2 (dashed). Right: the exponent of the "
         "cutoff fit P(τ) ~ τ^-x e^(-τ/τ*) on [τ_min, τ_fit,max] against 1/τ_min, and its extrapolation to "
         "long τ (squares).",
@@ -491,39 +494,53 @@ def requirements(rec, side, steps, window=0.05):
     return d, a_err, (a_err / (d / RESOLVE)) ** 2, steps_needed(slope, d) / steps
 
 
-def measure_mean_laws(D, C, base):
-    """P8 and P9 on the cells of critical_deep (D), with what campaign `critical` (C) would have needed."""
+def measure_mean_laws(rows, plans=None, quick=False):
+    """P8's and P9's record: the cells of campaigns critical_deep and critical_third (their window
+    exponents, limits, corrected fits and the chain's test), with what campaign `critical` would have
+    needed."""
+    C, base = critical_cells(rows["critical"])
+    D = deep_cells(rows["critical_deep"] + rows.get("critical_third", []))
     dt, dF = base["dt"], base["dF"]
     laws = {}
     for ident, name, side, *_ in LAWS:
         cells = []
         for key, rec in D.items():
             if not np.isfinite(rec["alpha_c_dynamics"]):
-                cells.append(dict(key=key, rec=rec, verdict="undecided: the drift has no zero among the points",
-                                  limit=(np.nan,) * 3, windows=[], corrected=(np.nan, np.nan), chain=(np.nan, 0, np.nan)))
+                cells.append(dict(key=key, rec=rec, limit=(np.nan,) * 3, windows=[], corrected=(np.nan, np.nan),
+                                  chain=(np.nan, 0, np.nan), found=None))
                 continue
             limit, windows, corrected, found = law_of(rec, name, side)
             d = side * (rec["all_alphas"] - rec["alpha_c_dynamics"])
             mine = d > 0
             cells.append(dict(
-                key=key, rec=rec, limit=limit, windows=windows, corrected=corrected,
-                verdict=asymptotic_verdict([(e, err) for _, e, err in windows], found, 1.0,
-                                           "points nearer α_c with longer runs and more of them",
-                                           extra=lambda reading, fit=corrected[0]: fit - reading.value),
+                key=key, rec=rec, limit=limit, windows=windows, corrected=corrected, found=found,
                 chain=against_chain(rec, name, side, key[1], dt, dF),
                 counted=int(np.sum(mine & rec["counts"])), planned=int(np.sum(mine)),
                 nearest=float(np.min(d[mine & rec["counts"]])) if np.any(mine & rec["counts"]) else np.nan))
         old = [(key, requirements(rec, side, base["steps"])) for key, rec in sorted(C.items())]
         shown = min((c["key"] for c in cells), key=lambda k: (abs(k[0] - 0.75), -k[1]))
-        # one rule for P7, P8 and P9: the cells' converged limits pooled (pooled_limit), judged together
-        pooled, word, used = pooled_limit({c["key"]: (c["limit"], c["verdict"], True,
-                                                      [(e, err) for _, e, err in c["windows"]]) for c in cells},
-                                          1.0, "points nearer α_c with longer runs and more of them")
-        laws[ident] = dict(cells=cells, old=old, shown=shown, word=word, value=pooled, used=used)
+        laws[ident] = dict(cells=cells, old=old, shown=shown, base=base)
     return laws
 
 
-def draw_mean_law(plt, m, name, side, symbol, ylabel, base):
+def judge_mean_law(m):
+    """P8 or P9: each cell's limit at a zero window against 1 (verdict_of, the corrected fit's distance as
+    an added systematic error); one rule for P7, P8 and P9: the cells' converged limits pooled
+    (pooled_limit), judged together."""
+    decide = "points nearer α_c with longer runs and more of them"
+    said = []
+    for c in m["cells"]:
+        said.append("undecided: the drift has no zero among the points" if c["found"] is None else
+                    asymptotic_verdict([(e, err) for _, e, err in c["windows"]], c["found"], 1.0, decide,
+                                       extra=lambda reading, fit=c["corrected"][0]: fit - reading.value))
+    pooled, word, used = pooled_limit({c["key"]: (c["limit"], v, True, [(e, err) for _, e, err in c["windows"]])
+                                       for c, v in zip(m["cells"], said)}, 1.0, decide)
+    return dict(word=word, cells=said, pooled=pooled, used=used)
+
+
+def draw_mean_law(plt, m, ident):
+    _, name, side, _, _, symbol, ylabel, _, _ = next(entry for entry in LAWS if entry[0] == ident)
+    base = m["base"]
     fig = plt.figure(figsize=(11, 4))
     ax, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     for c in m["cells"]:
@@ -589,21 +606,27 @@ def capped(m):
     return ("; ".join(notes).capitalize() + ". ") if notes else ""
 
 
-def write_mean_law(m, law, figure, base):
-    ident, name, side, paper, title, symbol, _, plain, _ = law
+def write_mean_law(m, judged, ident):
+    law = next(entry for entry in LAWS if entry[0] == ident)
+    _, name, side, paper, title, symbol, _, plain, figure = law
+    base = m["base"]
     rows = []
-    for c in m["cells"]:
+    for c, word in zip(m["cells"], judged["cells"]):
         rec = c["rec"]
         zero = (f"{pm2(rec['alpha_c_dynamics'], rec['alpha_c_stat'], np.nan_to_num(rec['alpha_c_syst']))} "
                 f"(line p {rec['p_line']:.2g})" if np.isfinite(rec["alpha_c_dynamics"]) else "none")
         chi2, n, p = c["chain"]
+        nearest = c.get("nearest", np.nan)
         rows.append([cell_label(c["key"]), zero, f"{c.get('counted', 0)} of {c.get('planned', 0)}",
-                     f"{c.get('nearest', np.nan):.4f}", ", ".join(f"{w:g}: {pm(e, err)}" for w, e, err in c["windows"]),
-                     pm(*c["corrected"]), pm2(*c["limit"]), f"{chi2:.3g} / {n} (p {p:.2g})", c["verdict"]])
-    old = [[cell_label(key), f"{d:.4f}", f"{s:.4f}", f"×{runs:.3g}", f"×{longer:.3g}"] for key, (d, s, runs, longer) in m["old"]]
+                     f"{nearest:.4f}" if np.isfinite(nearest) else "—",
+                     ", ".join(f"{w:g}: {pm(e, err)}" for w, e, err in c["windows"]) or "—",
+                     pm(*c["corrected"]), pm2(*c["limit"]), f"{chi2:.3g} / {n} (p {p:.2g})" if n else "—", word])
+    old = [[cell_label(key), f"{d:.4f}", f"{s:.4f}", f"×{runs:.3g}", f"×{longer:.3g}"] if np.isfinite(d) else
+           [cell_label(key), "—", f"{s:.4f}", "—", "—"] for key, (d, s, runs, longer) in m["old"]]
     return Claim(
         ident, paper, "§3 (Stick-slip motion), last paragraph", title,
-        f"{symbol} extrapolated to a zero window, pooled over {m['used']} cells", *m["value"], 1.0, m["word"],
+        f"{symbol} extrapolated to a zero window, pooled over {judged['used']} cells", *judged["pooled"], 1.0,
+        judged["word"],
         ["critical", "critical_deep", "critical_third"], figure,
         f"Left: {plain} against the distance to α_c for each cell of campaign `critical_deep` (points: those that "
         "count; crosses: those nearer α_c than its error allows or with runs too short for their distance; lines: "
@@ -640,20 +663,9 @@ def write_mean_law(m, law, figure, base):
         "within 0.2 of α_c against the two-state chain's curve from the measured π (both errors; the chain's exponent "
         "is exactly 1), with its p-value. The verdict is the pooled limit's, by the rule of P7: the cells' "
         "converged limits weighted by 1/stat², their systematic errors taken as fully correlated (their weighted "
-        f"mean): {pm2(*m['value'])} over {m['used']} cells. " + capped(m) + "On a cluster each point is one array "
+        f"mean): {pm2(*judged['pooled'])} over {judged['used']} cells. " + capped(m) + "On a cluster each point is one array "
         "task (`scripts/slurm/campaign.sh configs/paper/critical_deep.toml` submits the array of 101 tasks and "
         "the gather after it); its longest point is about a sixteenth of the whole (6 % of the steps).\n\n"
         + table(["cell", "α_c (drift) ± stat ± syst", "points counted", "nearest counted d", f"plain {symbol} by window",
                  f"{symbol} corrected fit", f"{symbol} at w → 0 ± stat ± syst", "χ² / points vs the chain", "verdict"],
                 rows))
-
-
-def claim_critical(report, crows, drows):
-    C, base = critical_cells(crows)
-    m = measure_tau_law(C, base)
-    report.add(write_tau_law(m, report.save(draw_tau_law(report.plt, m), "P7_P_tau")))
-    laws = measure_mean_laws(deep_cells(drows), C, base)
-    for law in LAWS:
-        ident, name, side, _, _, symbol, ylabel, _, figure = law
-        fig = draw_mean_law(report.plt, laws[ident], name, side, symbol, ylabel, base)
-        report.add(write_mean_law(laws[ident], law, report.save(fig, figure), base))

@@ -31,8 +31,11 @@ from benchmarks.claims.silo import crossing_length, depth
 from sam_cli.lattice import q_model_screening_length, q_model_screening_length_3d
 
 
-def measure_dimension(rows, sweep_rows):
-    """rho(R_c, L) and its limits, and the observables beside it, from the two campaigns' rows."""
+def measure_dimension(rows, plans=None, quick=False):
+    """P14's record: rho(R_c, L) at every point and its old limits, and the observables beside it, from the
+    campaigns `dimension` and `dimension_sweep` ({campaign: rows}); numbers only (judge_dimension gives
+    the words)."""
+    rows, sweep_rows = rows["dimension"], rows.get("dimension_sweep", [])
     at = {}
     for point, s, d in rows:
         key = (int(value_of(point, "lattice.dimension")), float(value_of(point, "arching.R_c")),
@@ -53,8 +56,9 @@ def measure_dimension(rows, sweep_rows):
         value = parts[0][0] / parts[1][0] / (parts[2][0] / parts[3][0])
         return value, value * math.sqrt(sum((e / v) ** 2 for v, e in parts))
 
-    m = dict(at=at, Rcs=Rcs, Ls=Ls, arching=arching, rho={}, limits={}, verdicts={}, fits={}, exact={}, primary={},
-             point_words={}, per_doubling={})
+    m = dict(Rcs=Rcs, Ls=Ls, arching=arching, rho={}, limits={}, exact={}, primary={}, per_doubling={},
+             A={(dim, r, L): at[(dim, 1.0, L)][0]["lambda"] / at[(dim, r, L)][0]["lambda"]
+                          for (dim, r, L) in at if r < 1})
     # the check beside the rule: the q-model's exact slowest mode instead of its R_c = 1 point, which is
     # shallower than its own lambda once lambda_L > H = 10 L (L >= 20 in 3D, L >= 40 in 2D)
     shallow = sorted({L for (dim, r, L) in at if r >= 1 and (q_model_screening_length(L) if dim == 2 else
@@ -72,7 +76,6 @@ def measure_dimension(rows, sweep_rows):
         if not found.converged:
             syst = np.nan
         m["limits"][r] = (found.value, found.stat, syst, found.converged, found.reason, found.best, definition)
-        m["verdicts"][r] = _verdict(values, m["limits"][r])
         # the rule: rho = 2 lambda_3D / lambda_2D at every L, judged point by point against 1
         primary = []
         for L in Ls:
@@ -81,20 +84,12 @@ def measure_dimension(rows, sweep_rows):
             crossed = 2 * lam(3, r, L, True)[0] / lam(2, r, L, True)[0]
             primary.append((value, value * math.hypot(e2 / a2, e3 / a3), abs(crossed - value)))
         m["primary"][r] = primary
-        m["point_words"][r] = [bound_verdict(*v, 1.0, "above") for v in primary]
         w = np.array([1 / total(e, sy) ** 2 for _, e, sy in primary])
         steps = np.log2(np.array(Ls) / Ls[0])
         mean_step = np.average(steps, weights=w)
         m["per_doubling"][r] = (float(np.sum(w * (steps - mean_step) * [v for v, _, _ in primary])
                                       / np.sum(w * (steps - mean_step) ** 2)),
                                 float(1 / math.sqrt(np.sum(w * (steps - mean_step) ** 2))))
-    m["old_word"] = verdict_over({f"R_c = {r:g}": m["verdicts"][r] for r in arching})
-    m["word"] = verdict_over({f"R_c = {r:g}, L = {L:g}": m["point_words"][r][k] for r in arching
-                              for k, L in enumerate(Ls)})
-    if m["word"] == "holds":
-        m["word"] = (f"holds at L = {Ls[0]:g}–{Ls[-1]:g}, R_c = {', '.join(f'{r:g}' for r in arching)} (ρ above 1 "
-                     f"by {min((v - 1) / total(e, sy) for r in arching for v, e, sy in m['primary'][r]):.0f} or more "
-                     "total errors at every point)")
     ref = min(arching, key=lambda r: abs(r - 0.5))
     m["ref"] = ref
     big = Ls[-1]
@@ -129,6 +124,19 @@ def measure_dimension(rows, sweep_rows):
     return m
 
 
+def judge_dimension(m):
+    """P14's words (sam_cli.limits): the rule's bound at every point, combined; the old reading's."""
+    arching, Ls = m["arching"], m["Ls"]
+    points = {r: [bound_verdict(*v, 1.0, "above") for v in m["primary"][r]] for r in arching}
+    old = {r: _verdict(m["rho"][r], m["limits"][r]) for r in arching}
+    word = verdict_over({f"R_c = {r:g}, L = {L:g}": points[r][k] for r in arching for k, L in enumerate(Ls)})
+    if word == "holds":
+        word = (f"holds at L = {Ls[0]:g}–{Ls[-1]:g}, R_c = {', '.join(f'{r:g}' for r in arching)} (ρ above 1 "
+                f"by {min((v - 1) / total(e, sy) for r in arching for v, e, sy in m['primary'][r]):.0f} or more "
+                "total errors at every point)")
+    return dict(word=word, points=points, old=old, old_word=verdict_over({f"R_c = {r:g}": old[r] for r in arching}))
+
+
 def _verdict(values, found):
     """rho > 1 (sam_cli.limits.bound_verdict): in the limit where there is one, and at every L."""
     value, stat, syst, converged, reason, _, _ = found
@@ -148,11 +156,11 @@ def _verdict(values, found):
 
 
 def draw_dimension(plt, m):
-    at, Ls, arching = m["at"], m["Ls"], m["arching"]
+    Ls, arching = m["Ls"], m["arching"]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     for k, r in enumerate(arching):
         for dim, style in ((2, "o-"), (3, "s--")):
-            a = [at[(dim, 1.0, L)][0]["lambda"] / at[(dim, r, L)][0]["lambda"] for L in Ls]
+            a = [m["A"][(dim, r, L)] for L in Ls]
             ax.plot(Ls, a, style, color=f"C{k}", ms=4, label=f"{dim}D, R_c = {r:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -177,7 +185,7 @@ def draw_dimension(plt, m):
     return fig
 
 
-def write_dimension(m, figure):
+def write_dimension(m, words, figure):
     r, Ls, arching = m["ref"], m["Ls"], m["arching"]
     big = Ls[-1]
     value, stat, syst = m["primary"][r][-1]
@@ -187,14 +195,14 @@ def write_dimension(m, figure):
         v, st, sy, ok, why, form, dfn = m["limits"][q]
         local = ", ".join(f"{L:g}: {pm(x, e)}" for L, (x, e) in zip(Ls, m["rho"][q]))
         old_rows.append([f"{q:g}", local, pm2(v, st, sy) if ok else f"no limit ({why})", form or "—",
-                         f"{dfn:.2g}" if np.isfinite(dfn) else "n/a", m["verdicts"][q]])
+                         f"{dfn:.2g}" if np.isfinite(dfn) else "n/a", words["old"][q]])
     falls = ", ".join(f"R_c = {q:g}: {pm(*m['per_doubling'][q])}" for q in arching)
     return Claim(
         "P14", "Arching effects are expected to be more pronounced in two dimensions than in three.",
         "§2 (The SAM), first paragraph (where the model is kept to two dimensions)",
         "Arching is stronger in 2D than in 3D",
         f"ρ = 2 λ_3D / λ_2D (A_2D / A_3D with the q-model's exact λ_L) at R_c = {r:g}, L = {big:g}",
-        value, stat, syst, 1.0, m["word"], ["dimension", "dimension_sweep"], figure,
+        value, stat, syst, 1.0, words["word"], ["dimension", "dimension_sweep"], figure,
         "Left: A = λ(q-model) / λ(R_c), the factor by which the slip rule shortens the Janssen length, against "
         "L in 2D (circles) and 3D (squares), with the campaign's R_c = 1 points. Right: ρ = A_2D / A_3D "
         "against L with the q-model's exact λ_L (filled; the rule) and with the R_c = 1 points (open; the old "
@@ -206,7 +214,7 @@ def write_dimension(m, figure):
         + f"\n\nρ changes by {falls} per doubling of L: whether it stays above 1 as L → ∞ is a separate, open "
         "question, which the paper's expectation about its silos does not ask. The old reading (A from the "
         "campaign's own R_c = 1 points, ρ extrapolated to L → ∞ by sam_cli.limits), not judged; it said: "
-        f"{m['old_word']}.\n\n"
+        f"{words['old_word']}.\n\n"
         + table(["R_c", "ρ at L", "ρ_∞ ± stat ± syst", "form", "λ definition (syst)", "verdict then"], old_rows),
         "#### P14: λ at every point (Janssen fit)\n\n"
         + table(["lattice", "R_c"] + [f"L = {L:g}" for L in Ls], m["lambda_rows"])
@@ -229,6 +237,3 @@ def write_dimension(m, figure):
     )
 
 
-def claim_dimension(report, rows, sweep_rows):
-    m = measure_dimension(rows, sweep_rows)
-    report.add(write_dimension(m, report.save(draw_dimension(report.plt, m), "P14_dimension")))

@@ -26,11 +26,11 @@ def run_lengths(F):
     return np.array(out[1], dtype=float), np.array(out[-1], dtype=float)
 
 
-def measure_irregular(rows):
+def measure_irregular(rows, plans=None, quick=False):
     """P12: sticks and slips alternate irregularly (§1, §3): the stick durations and slip sizes of the F(t)
     traces have the broad, geometric laws of the two-state chain, not a period."""
     cells, cvs = [], []
-    for point, s, d in rows:
+    for point, s, d in rows["traces"]:
         alpha = float(value_of(point, "piston.alpha"))
         p = float(value_of(point, "piston.p"))
         F = d["traces/F"]
@@ -48,19 +48,23 @@ def measure_irregular(rows):
             cvs.append((alpha, name, cv, cv_err))
             cells.append([f"{alpha:g}", name, runs.size, pm(runs.mean(), runs.std() / math.sqrt(runs.size)),
                           f"{mean:.3g}", f"{pm(cv, cv_err)} (geometric: {math.sqrt(max(1 - 1 / mean, 0)):.3f})"])
-    # irregular: every coefficient of variation above 1/2 (a periodic motion has 0) by SIGMAS sigma
-    word = verdict_over({f"α = {alpha:g}, {name}": bound_verdict(cv, err, 0.0, 0.5, "above") for alpha, name, cv, err in cvs}) \
-        if cvs else "undecided: too few runs"
-    return dict(cells=cells, word=word, first=cvs[0] if cvs else (np.nan, "", np.nan, np.nan))
+    return dict(cells=cells, cvs=cvs, first=cvs[0] if cvs else (np.nan, "", np.nan, np.nan))
 
 
-def write_irregular(m):
-    cells, word, first = m["cells"], m["word"], m["first"]
+def judge_irregular(m):
+    """Irregular: every coefficient of variation above 1/2 (a periodic motion has 0) by SIGMAS sigma."""
+    cvs = m["cvs"]
+    return dict(word=verdict_over({f"α = {alpha:g}, {name}": bound_verdict(cv, err, 0.0, 0.5, "above")
+                                   for alpha, name, cv, err in cvs}) if cvs else "undecided: too few runs")
+
+
+def write_irregular(m, words, figure):
+    cells, word, first = m["cells"], words["word"], m["first"]
     return Claim(
         "P12", "The stick-slip motion is irregular: sticks and slips alternate without a period.",
         "§1 (Introduction), the stick-slip experiments; §3 (Stick-slip motion), the piston's F(t)",
         "Sticks and slips alternate irregularly", f"coefficient of variation of the {first[1]} at α = {first[0]:g}",
-        first[2], first[3], np.nan, None, word, ["traces"], "P5_phases_b",
+        first[2], first[3], 0.0, None, word, ["traces"], figure,
         "As P5: the F(t) traces.",
         "From the F(t) traces of campaign `traces` (every step kept; the runs cut by a trace's ends left out): the "
         "lengths of the runs of sticks (F up a step at a time) and of slips (F down), their mean against the "
@@ -69,10 +73,6 @@ def write_irregular(m):
         "periodic motion and sqrt(1 - 1/mean) for geometric laws. \"Irregular\" is read as a "
         f"coefficient of variation above 1/2 by {SIGMAS:g} σ for both, at both α.\n\n"
         + table(["α", "runs of", "number", "mean", "chain's mean", "CV"], cells))
-
-
-def claim_irregular(report, rows):
-    report.add(write_irregular(measure_irregular(rows)))
 
 
 def scan_cells(rows, key):
@@ -179,22 +179,46 @@ PHASE_NOTE = ("α_c: o from the jam probability of fresh configurations, π(α_c
               "Slipping below the line, sticking above.")
 
 
-def measure_phases(brows, rrows, trows):
-    """The cells of the two scans and what P5, P6, B4 and B5 conclude from them."""
-    A, R = scan_cells(brows, "lattice.b"), scan_cells(rrows, "piston.p")
+CELL = ("alpha_c", "alpha_c_err", "alpha_c_dynamics", "alpha_c_dynamics_err", "reason")  # what the phase statements read
+
+
+def measure_phases(rows, plans=None, quick=False):
+    """The cells of the two scans (`scan_b_p`, `scan_rc`), their alpha_c, and the F(t) traces that P5, P6, B4
+    and B5 read (numbers only; judge_phases gives the words)."""
+    brows, rrows, trows = rows["scan_b_p"], rows["scan_rc"], rows["traces"]
+    A, R = ({k: {n: c[n] for n in CELL} for k, c in scan_cells(r, key).items()}
+            for r, key in ((brows, "lattice.b"), (rrows, "piston.p")))
     bs, ps = sorted({b for b, _ in A}), sorted({p for _, p in A})
     rps, rcs = sorted({p for p, _ in R}), sorted({r for _, r in R})
     spec, tspec = specs.spec_dict(brows[0][0].spec), specs.spec_dict(trows[0][0].spec)
-    m = dict(A=A, R=R, bs=bs, ps=ps, rps=rps, rcs=rcs, alpha_min=float(next(iter(A.values()))["alphas"][0]),
-             L=spec["lattice"]["L"], Rc0=spec["arching"]["R_c"], b0=min(bs, key=lambda b: abs(b - 0.75)), p0=max(ps),
-             traces=[(float(value_of(point, "piston.alpha")), s["phase"], d["traces/t"][0], d["traces/F"][0])
-                     for point, s, d in trows], trace_b=tspec["lattice"]["b"], trace_p=tspec["piston"]["p"])
-    b0, p0 = m["b0"], m["p0"]
+    alpha_min = float(scan_cells(brows[:1], "lattice.b")[next(iter(A))]["alphas"][0]) if A else np.nan
+    b0, p0 = min(bs, key=lambda b: abs(b - 0.75)), max(ps)
+    # the traces at every tenth step: the figure's F(t)
+    traces = [(float(value_of(point, "piston.alpha")), s["phase"], d["traces/t"][0][::10], d["traces/F"][0][::10])
+              for point, s, d in trows if d["traces/F"].shape[0] <= 4]
+    m = dict(A=A, R=R, bs=bs, ps=ps, rps=rps, rcs=rcs, alpha_min=alpha_min, L=spec["lattice"]["L"],
+             Rc0=spec["arching"]["R_c"], b0=b0, p0=p0, traces=traces, trace_b=tspec["lattice"]["b"],
+             trace_p=tspec["piston"]["p"])
+    m["P5"] = dict(slope=slope_of(bs, [A[(b, p0)] for b in bs])[0])
+    m["P6"] = dict(value=alpha_c_of(A[(b0, p0)]))
+    # alpha_c(p) is concave: a line in p is refused by its chi^2 where a line in ln p is not; the slope quoted
+    # is the one in ln p
+    line, line_fit = slope_of(ps, [A[(b0, p)] for p in ps])
+    log_line, log_fit = slope_of(ps, [A[(b0, p)] for p in ps], log=True)
+    m["B4"] = dict(line=line, line_fit=line_fit, log_line=log_line, log_fit=log_fit)
+    m["B5"] = dict(slopes={p: slope_of(rcs, [R[(p, r)] for r in rcs])[0] for p in rps})
+    return m
+
+
+def judge_phases(m):
+    """The words of P5, P6, B4 and B5 (sam_cli.limits: monotone by bound_verdict, agreement of the two
+    estimators by agrees)."""
+    A, R, bs, ps, rps, rcs, b0 = (m[k] for k in ("A", "R", "bs", "ps", "rps", "rcs", "b0"))
     # P5: alpha_c falls with b at every p; the smallest b slips
     by_b = {p: [alpha_c_of(A[(b, p)]) for b in bs] for p in ps}
     ok_b = {p: monotone(by_b[p], -1) and by_b[p][0][0] > by_b[p][-1][0] for p in ps}
-    m["P5"] = dict(slope=slope_of(bs, [A[(b, p0)] for b in bs])[0], word="holds" if all(ok_b.values()) else (
-        "holds only where p = " + ", ".join(f"{p:g}" for p in ps if ok_b[p]) if any(ok_b.values()) else "contradicted"))
+    P5 = "holds" if all(ok_b.values()) else (
+        "holds only where p = " + ", ".join(f"{p:g}" for p in ps if ok_b[p]) if any(ok_b.values()) else "contradicted")
     # P6: the critical curves alpha_c(p) and alpha_c(R_c) at fixed b
     two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
            for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))]
@@ -206,26 +230,17 @@ def measure_phases(brows, rrows, trows):
               f"α_c(R_c): {len(rps) * len(rcs)}) α_c lies outside the measured α range (the cell slips at every α ≤ 1 "
               "or sticks at every α of the grid): not a failure, the curve is beyond the scan" if outside else "")
     if not unknown and all(two):
-        word = "holds" + (f" (within the measured α range{beyond})" if outside else "")
+        P6 = "holds" + (f" (within the measured α range{beyond})" if outside else "")
     elif not unknown:
-        word = (f"holds only where the two estimators of α_c agree ({sum(two)} of the {len(two)} cells of both scans "
-                f"where both have a value){beyond}")
+        P6 = (f"holds only where the two estimators of α_c agree ({sum(two)} of the {len(two)} cells of both scans "
+              f"where both have a value){beyond}")
     else:
-        word = f"undecided: {len(unknown)} cells without an α_c for another reason{beyond}"
-    m["P6"] = dict(word=word, agree=sum(two), of=len(two), value=alpha_c_of(A[(b0, p0)]))
-    # B4: alpha_c rises with p
+        P6 = f"undecided: {len(unknown)} cells without an α_c for another reason{beyond}"
     ok_p = {b: monotone([alpha_c_of(A[(b, p)]) for p in ps], +1) for b in bs}
-    # alpha_c(p) is concave: a line in p is refused by its chi^2 where a line in ln p is not; the slope quoted
-    # is the one whose line fits (in ln p where both do not)
-    line, line_fit = slope_of(ps, [A[(b0, p)] for p in ps])
-    log_line, log_fit = slope_of(ps, [A[(b0, p)] for p in ps], log=True)
-    m["B4"] = dict(line=line, line_fit=line_fit, log_line=log_line, log_fit=log_fit, word="holds" if all(ok_p.values()) else
-                   "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b]))
-    # B5: alpha_c rises with R_c, and a critical point at every R_c?
     ok_r = {p: monotone([alpha_c_of(R[(p, r)]) for r in rcs], +1) for p in rps}
-    m["B5"] = dict(slopes={p: slope_of(rcs, [R[(p, r)] for r in rcs])[0] for p in rps}, word="holds" if all(ok_r.values())
-                   else "holds only where p = " + ", ".join(f"{p:g}" for p in rps if ok_r[p]))
-    return m
+    return dict(P5=dict(word=P5), P6=dict(word=P6, agree=sum(two), of=len(two)),
+                B4=dict(word="holds" if all(ok_p.values()) else "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b])),
+                B5=dict(word="holds" if all(ok_r.values()) else "holds only where p = " + ", ".join(f"{p:g}" for p in rps if ok_r[p])))
 
 
 def draw_phases(plt, m):
@@ -274,18 +289,18 @@ def draw_phases(plt, m):
     return figures
 
 
-def write_phases(m, figures):
-    """The Claims P5, P6, B4 and B5."""
+def write_phases(m, words, ident):
+    """The Claim `ident` of P5, P6, B4 and B5 (words: judge_phases')."""
     A, R, bs, ps, rps, rcs, alpha_min, b0, p0 = (m[k] for k in ("A", "R", "bs", "ps", "rps", "rcs", "alpha_min", "b0", "p0"))
     L, Rc0 = m["L"], m["Rc0"]
     cells = [[f"{b:g}"] + [phase_cell(alpha_c_of(A[(b, p)]), alpha_min) for p in ps] for b in bs]
     rcells = [[f"{r:g}"] + [phase_cell(alpha_c_of(R[(p, r)]), alpha_min) for p in rps] for r in rcs]
     slopes = m["B5"]["slopes"]
-    return [Claim(
+    claims = [Claim(
         "P5", "For small aspect ratio b or small jamming ability α of the walls the piston keeps slipping "
         "(F keeps returning to zero); for large b and α it sticks (F grows).",
         "§3 (Stick-slip motion), paragraph on the two phases", "Slipping for small b or α, sticking for large",
-        f"dα_c/db at p = {p0:g}", *m["P5"]["slope"], None, m["P5"]["word"], ["scan_b_p", "traces"], figures["P5_phases_b"],
+        f"dα_c/db at p = {p0:g}", *m["P5"]["slope"], None, words["P5"]["word"], ["scan_b_p", "traces"], "P5_phases_b",
         f"Left: the critical jamming ability α_c against b at each p ({PHASE_NOTE}) Right: one run's F(t) at "
         "α below and above α_c (symmetric-log axis): F returns to 0 again and again in the slipping phase and "
         "grows in the sticking one.",
@@ -297,17 +312,17 @@ def write_phases(m, figures):
         + table(["b"] + [f"p = {p:g}" for p in ps], cells)), Claim(
         "P6", "At fixed b, critical curves α_c(p) and α_c(R_c) separate the slipping phase from the sticking one.",
         "§3 (Stick-slip motion), paragraph on the two phases", "Critical curves α_c(p), α_c(R_c) at fixed b",
-        f"α_c at b = {b0:g}, p = {p0:g}, R_c = {Rc0:g}", *m["P6"]["value"], None, m["P6"]["word"],
-        ["scan_b_p", "scan_rc"], figures["P6_critical_curves"],
+        f"α_c at b = {b0:g}, p = {p0:g}, R_c = {Rc0:g}", *m["P6"]["value"], None, words["P6"]["word"],
+        ["scan_b_p", "scan_rc"], "P6_critical_curves",
         f"The critical curves at b = {b0:g}: α_c against p (left) and against R_c at three p (right). {PHASE_NOTE}",
         f"Campaigns `scan_b_p` and `scan_rc` (L = {L:g}). A critical curve exists where π crosses p/(1+p) inside "
         f"α ≤ 1; that it separates the phases is checked by the second estimator, the zero of the drift of F in the "
-        f"dynamics: the two agree within {SIGMAS:g} total errors at {m['P6']['agree']} of the {m['P6']['of']} cells of "
+        f"dynamics: the two agree within {SIGMAS:g} total errors at {words['P6']['agree']} of the {words['P6']['of']} cells of "
         "both scans (every b, p and R_c) where both have a value. The "
         "decisive value is α_c of the shipped cell from π (systematic error: the distance to the drift's zero).\n\n"
         f"α_c against R_c (b = {b0:g}):\n\n" + table(["R_c"] + [f"p = {p:g}" for p in rps], rcells)), Claim(
         "B4", None, "none: §3 names the curves α_c(p), not their direction", "α_c rises with p",
-        f"dα_c/d ln p at b = {b0:g}", *m["B4"]["log_line"], None, m["B4"]["word"], ["scan_b_p"], figures["B4_alpha_c_p"],
+        f"dα_c/d ln p at b = {b0:g}", *m["B4"]["log_line"], None, words["B4"]["word"], ["scan_b_p"], "B4_alpha_c_p",
         f"α_c against p at every b. {PHASE_NOTE}",
         f"α_c non-decreasing in p within {SIGMAS:g} total errors at each b (cells that slip or stick everywhere "
         f"order as ±∞). " + (
@@ -319,53 +334,48 @@ def write_phases(m, figures):
             if m['B4']['line_fit'][1] > 0 else f"Fewer than 3 p have an α_c at b = {b0:g}: no line is tested")
         + " (systematic: the same slope of the drift's zeros)."), Claim(
         "B5", None, "none: §3 names the curves α_c(R_c), not their direction or extent",
-        "α_c rises with R_c", f"dα_c/dR_c at p = {max(rps):g}, b = {b0:g}", *slopes[max(rps)], None, m["B5"]["word"],
-        ["scan_rc"], figures["B5_alpha_c_Rc"], f"α_c against R_c at b = {b0:g} for each p, with the weighted straight "
+        "α_c rises with R_c", f"dα_c/dR_c at p = {max(rps):g}, b = {b0:g}", *slopes[max(rps)], None, words["B5"]["word"],
+        ["scan_rc"], "B5_alpha_c_Rc", f"α_c against R_c at b = {b0:g} for each p, with the weighted straight "
         f"lines (dotted) whose slopes are quoted. {PHASE_NOTE}",
         "Slopes (where at least three R_c have a critical point): " + "; ".join(
             f"p = {p:g}: {pm2(*slopes[p])}" for p in rps) + ". Where the cell slips at every α ≤ 1 (P6: "
         + ("; ".join(f"p = {p:g}, R_c = {ranges(rcs, [alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs])}"
                      for p in rps if any(alpha_c_of(R[(p, r)])[0] == np.inf for r in rcs)) or "nowhere")
         + ") the critical line has left the range α ≤ 1.")]
+    return next(c for c in claims if c.id == ident)
 
 
-def claim_phases(report, brows, rrows, trows):
-    m = measure_phases(brows, rrows, trows)
-    figures = {name: report.save(fig, name) for name, fig in draw_phases(report.plt, m).items()}
-    for claim in write_phases(m, figures):
-        report.add(claim)
-
-
-# P16 -----------------------------------------------------------------------------------------------------
-
-def measure_jamming(rows):
+def measure_jamming(rows, plans=None, quick=False):
     """P16: the walls' anchored sites "are essential to get the system jammed" (§3). The rule (fixed before
     the campaign `jamming` ran): essential is read as necessary; it holds where no fresh configuration of
     the alpha = 0 point jams (of its n_fresh) while the jam probability at the largest alpha lies above 0
     by SIGMAS errors (anchors do jam the piston), and is contradicted where a configuration jams at
     alpha = 0. Beside it: how pi vanishes as alpha -> 0, the local exponent d ln pi / d ln alpha between
     consecutive alpha."""
-    points = sorted(((float(value_of(p, "piston.alpha")), s) for p, s, _ in rows), key=lambda t: t[0])
+    rows = rows["jamming"]
+    points = sorted(((float(value_of(p, "piston.alpha")), {k: s[k] for k in ("pi", "pi_err")}) for p, s, _ in rows),
+                    key=lambda t: t[0])
     alphas = [a for a, _ in points]
     pi = [(float(s["pi"]), float(s["pi_err"])) for _, s in points]
     n_fresh = int(specs.spec_dict(rows[0][0].spec)["piston"]["n_fresh"])
     zero = dict(points).get(0.0)
     jammed_at_zero = int(round(float(zero["pi"]) * n_fresh)) if zero is not None else None
-    top = bound_verdict(*pi[-1], 0.0, 0.0, "above")
-    if jammed_at_zero is None:
-        word = "undecided: no point at α = 0"
-    elif jammed_at_zero > 0:
-        word = f"contradicted: {jammed_at_zero} of {n_fresh} fresh configurations jam at α = 0"
-    elif top == "holds":
-        word = "holds"
-    else:
-        word = f"undecided: π at α = {alphas[-1]:g} is not above 0 ({top})"
     local = [(math.sqrt(a * b), math.log(q / p) / math.log(b / a),
               math.hypot(ep / p, eq / q) / math.log(b / a))
              for (a, (p, ep)), (b, (q, eq)) in zip(zip(alphas, pi), zip(alphas[1:], pi[1:])) if a > 0 and p > 0 and q > 0]
     spec = specs.spec_dict(rows[0][0].spec)
-    return dict(alphas=alphas, pi=pi, n_fresh=n_fresh, jammed_at_zero=jammed_at_zero, word=word, local=local,
+    return dict(alphas=alphas, pi=pi, n_fresh=n_fresh, jammed_at_zero=jammed_at_zero, local=local,
                 L=spec["lattice"]["L"], b=spec["lattice"]["b"], R_c=spec["arching"]["R_c"], p=spec["piston"]["p"])
+
+
+def judge_jamming(m):
+    """P16's words: no jam at alpha = 0 and pi above 0 at the largest alpha (sam_cli.limits.bound_verdict)."""
+    top = bound_verdict(*m["pi"][-1], 0.0, 0.0, "above")
+    if m["jammed_at_zero"] is None:
+        return dict(word="undecided: no point at α = 0")
+    if m["jammed_at_zero"] > 0:
+        return dict(word=f"contradicted: {m['jammed_at_zero']} of {m['n_fresh']} fresh configurations jam at α = 0")
+    return dict(word="holds" if top == "holds" else f"undecided: π at α = {m['alphas'][-1]:g} is not above 0 ({top})")
 
 
 def draw_jamming(plt, m):
@@ -387,12 +397,12 @@ def draw_jamming(plt, m):
     return fig
 
 
-def write_jamming(m, figure):
+def write_jamming(m, words, figure):
     rows = [[f"{a:g}", pm(p, e) if p > 0 else f"0 of {m['n_fresh']}"] for a, (p, e) in zip(m["alphas"], m["pi"])]
     return Claim(
         "P16", "A local arch anchored on a wall (probability α a wall site) is essential to get the piston jammed.",
         "§3 (Stick-slip motion), paragraph on the walls' jamming ability", "Anchored walls are essential to jam",
-        f"π at the largest α ({m['alphas'][-1]:g})", *m["pi"][-1], 0.0, None, m["word"], ["jamming"], figure,
+        f"π at the largest α ({m['alphas'][-1]:g})", *m["pi"][-1], 0.0, None, words["word"], ["jamming"], figure,
         "The jam probability of fresh configurations against the walls' jamming ability α (log-log), with an α² "
         "guide; at α = 0 no configuration jams.",
         f"Campaign `jamming` (L = {m['L']:g}, b = {m['b']:g}, R_c = {m['R_c']:g}): the jam probability π of "
@@ -404,8 +414,3 @@ def write_jamming(m, figure):
         + ": an exponent of 2, where the smallest α tend, is what a jam that needs an anchored site on each wall "
         "(each with probability ∝ α) would give.\n\n"
         + table(["α", "π"], rows))
-
-
-def claim_jamming(report, rows):
-    m = measure_jamming(rows)
-    report.add(write_jamming(m, report.save(draw_jamming(report.plt, m), "P16_jamming")))

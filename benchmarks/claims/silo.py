@@ -9,70 +9,64 @@ from sam_cli.estimators import GAMMA_CAP, compare_tails, fit_janssen, jackknife_
 from sam_cli.finite_size import local_exponents, scale
 from sam_cli.lattice import mean_field_profile, q_model_screening_length
 from sam_cli.limits import SIGMAS, bound_verdict, total, verdict_over
-from benchmarks.claims.common import BAND, Claim, asymptotic_verdict, extrapolate, grid_of, local_text, pm, pm2, ranges, scaling_by, table, value_of
+from benchmarks.claims.common import (BAND, TAIL_BOOTSTRAP, Claim, asymptotic_verdict, extrapolate, grid_of, local_text, pm,
+                                      pm2, ranges, scaling_by, table, value_of)
 
 
-def measure_relstd(rows, plan, qrows, qplan):
-    """P1: std(W)/<W> at every point, against the experiments' band at the largest L, its scaling in L, and
-    the baseline without arching at saturation."""
+def silo_points(rows):
+    """{(R_c, L): (summary, data)} of the silo campaign's points."""
+    return {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): (s, d) for p, s, d in rows}
+
+
+def measure_relstd(rows, plans, quick=False):
+    """P1's record: std(W)/<W> at every point of `silo_rc_L`, its scaling in L, P(W) at the largest L, and
+    the baseline without arching at saturation (`janssen_qmodel`)."""
+    qrows = rows["janssen_qmodel"]
+    rows = rows["silo_rc_L"]
     Rcs, Ls = grid_of(rows, "arching.R_c"), grid_of(rows, "lattice.L")
-    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): (s, d) for p, s, d in rows}
+    at = silo_points(rows)
     arching = [r for r in Rcs if r < 1]
     big, half = Ls[-1], Ls[-2] if len(Ls) > 1 else Ls[-1]
     rel = {k: (s["W_relstd"], s["W_relstd_err"]) for k, (s, _) in at.items()}
     drift = {r: abs(rel[(r, big)][0] - rel[(r, half)][0]) for r in Rcs}  # the finite-size drift: syst
-    # in the band: neither of its bounds contradicted (sam_cli.limits.bound_verdict)
+    scaled = scaling_by(plans["silo_rc_L"], "W_relstd", "arching.R_c")
+    ref = min(arching, key=lambda r: abs(r - 0.5))
+    # the baseline without arching compared at saturation: the pure q-model of janssen_qmodel, H = 15 L^2
+    qsat = sorted((float(value_of(p, "lattice.L")), s["W_relstd"], s["W_relstd_err"], depth(d) / s["lambda"])
+                  for p, s, d in qrows)
+    shallow = [depth(at[(Rcs[-1], L)][1]) / at[(Rcs[-1], L)][0]["lambda"] for L in Ls
+               if Rcs[-1] >= 1 and np.isfinite(at[(Rcs[-1], L)][0]["lambda"])]
+    hists = {r: (at[(r, big)][1]["hist/W/edges"], at[(r, big)][1]["hist/W/counts"], at[(r, big)][0]["W_relstd"])
+             for r in sorted({arching[0], ref, Rcs[-1]})}
+    return dict(Rcs=Rcs, Ls=Ls, arching=arching, big=big, half=half, ref=ref, rel=rel, drift=drift, scaled=scaled,
+                qsat=qsat, qscaled=scaling_by(plans["janssen_qmodel"], "W_relstd", None)[0.0], shallow=shallow,
+                hists=hists, n_silos=int(at[(ref, big)][0]["n_silos"]))
+
+
+def judge_relstd(m):
+    """P1: in the experiments' band where neither of its bounds is contradicted, and reaching 20 % where
+    that bound is not contradicted (sam_cli.limits.bound_verdict): "as large as 20 %, as found
+    experimentally" holds where some arching R_c lies in the band and reaches 20 % at the largest L."""
+    rel, drift, big, arching = m["rel"], m["drift"], m["big"], m["arching"]
     inside = {r: bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], BAND[0], "above") != "contradicted" and
               bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], BAND[1], "below") != "contradicted"
               for r in arching}
-    scaled = scaling_by(plan, "W_relstd", "arching.R_c")
-    where = ranges(arching, [inside[r] for r in arching])
     # "as large as 20 %, as found experimentally": the spread reaches the experiments' range somewhere in the
     # arching regime; a larger spread at other R_c does not contradict "as large as"
     reaches = {r: bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], 0.2, "above") != "contradicted"
                for r in arching}
+    where = ranges(arching, [inside[r] for r in arching])
     word = (f"holds (in the experiments' range at R_c = {where}, L = {big:g}; larger elsewhere)"
             if any(inside[r] and reaches[r] for r in arching) else
             "contradicted" if not any(reaches.values()) else
             f"undecided: the spread passes 20 % but never lies in {100 * BAND[0]:g}–{100 * BAND[1]:g} % at L = {big:g}")
-    ref = min(arching, key=lambda r: abs(r - 0.5))
-    limit_rows = [[f"{r:g}", pm(rel[(r, big)][0], rel[(r, big)][1]), f"{drift[r]:.2g}",
-                   local_text(scaled[r]), pm2(*scaled[r][3:6]), "in the band" if inside.get(r) else
-                   ("outside" if r < 1 else "no arching")] for r in Rcs]
-    qm = scaled.get(Rcs[-1]) if Rcs[-1] >= 1 else None
-    # the baseline without arching compared at saturation: the pure q-model of janssen_qmodel, H = 15 L^2
-    qsat = sorted((float(value_of(p, "lattice.L")), s["W_relstd"], s["W_relstd_err"], depth(d) / s["lambda"])
-                  for p, s, d in qrows)
-    qscaled = scaling_by(qplan, "W_relstd", None)[0.0]
-    saturated_text = (
-        " At saturation (campaign `janssen_qmodel`, the same walls and q law without arching, H = 15 L², "
-        + ", ".join(f"L = {L:g}: {pm(v, e)} ({h:.3g} λ deep)" for L, v, e, h in qsat)
-        + f"; e_∞ = {pm2(*qscaled[3:6]) if np.isfinite(qscaled[3]) else 'none (not converged)'}) the spread without "
-        "arching is what the comparison needs: the silo_rc_L baseline at R_c = 1 is only "
-        + ", ".join(f"{depth(at[(Rcs[-1], L)][1]) / at[(Rcs[-1], L)][0]['lambda']:.2g}" for L in Ls
-                    if Rcs[-1] >= 1 and np.isfinite(at[(Rcs[-1], L)][0]["lambda"]))
-        + " λ deep (H = 10 L while λ ~ L²), not saturated.")
-    e_arching = [scaled[r][3] for r in arching if np.isfinite(scaled[r][3])]
-    details = (
-        f"std(W)/<W> over {int(at[(ref, big)][0]['n_silos'])} silos per point (campaign `silo_rc_L`, b = 5: H = 10 L, "
-        f"uniform q law, L = {Ls[0]:g}–{big:g}). The decisive value is R_c = {ref:g} at L = {big:g}; the systematic "
-        f"error of each value at L = {big:g} is its change since L = {half:g}, the finite-size drift that remains. "
-        f"`sam scaling` of W_relstd against L gives the local exponents of std/mean ~ L^e and their limit e_∞: "
-        + (f"with arching from {min(e_arching):+.2g} to {max(e_arching):+.2g} where the sequence converged "
-           f"({len(e_arching)} of {len(arching)} R_c)" if e_arching else "with arching at no R_c (no sequence converged)")
-        + " (e_∞ = 0: a spread that stays finite as L grows; errors in the table), without arching "
-        + (f"e_∞ = {pm2(*qm[3:6])}" + (": the spread of W vanishes as L grows, so the model reaches the paper's "
-                                       "20 % only with arches" if bound_verdict(*qm[3:6], 0.0, "below") == "holds" else "")
-           if qm else "not measured") + "." + saturated_text + "\n\n"
-        + table(["R_c", f"value at L = {big:g}", "syst", "local e of std/mean vs L (at L)", "e_∞ ± stat ± syst",
-                 f"{100 * BAND[0]:g}–{100 * BAND[1]:g} %"], limit_rows))
-    cells = [[f"{r:g}"] + [pm(*rel[(r, L)]) for L in Ls] for r in Rcs]
-    return dict(at=at, Rcs=Rcs, Ls=Ls, arching=arching, big=big, ref=ref, rel=rel, drift=drift, word=word,
-                details=details, cells=cells)
+    qm = m["scaled"].get(m["Rcs"][-1]) if m["Rcs"][-1] >= 1 else None
+    vanishes = qm is not None and bound_verdict(*qm[3:6], 0.0, "below") == "holds"
+    return dict(word=word, inside=inside, vanishes=vanishes)
 
 
 def draw_relstd(plt, m):
-    at, Rcs, Ls, arching, big, ref, rel = (m[k] for k in ("at", "Rcs", "Ls", "arching", "big", "ref", "rel"))
+    Rcs, Ls, big, rel = (m[k] for k in ("Rcs", "Ls", "big", "rel"))
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     ax.axhspan(*BAND, color="0.88", label=f"experiments, {100 * BAND[0]:g}–{100 * BAND[1]:g} %")
     ax.axhline(0.2, color="0.5", ls="--", lw=0.8, label="the paper's 20 %")
@@ -90,12 +84,10 @@ def draw_relstd(plt, m):
     ax.set_ylabel(r"std$(W)$ / $\langle W \rangle$")
     ax.legend(fontsize=6, ncol=2)
     lo_hi = []
-    for r in sorted({arching[0], ref, Rcs[-1]}):
-        s, d = at[(r, big)]
-        edges, counts = d["hist/W/edges"], d["hist/W/counts"]
+    for r, (edges, counts, relstd) in m["hists"].items():
         nz = np.nonzero(counts)[0]
         lo_hi += [edges[nz[0]], edges[nz[-1] + 1]]
-        ax2.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {s['W_relstd']:.3f}")
+        ax2.stairs(counts / (counts.sum() * np.diff(edges)), edges, label=f"R_c = {r:g}: std/mean {relstd:.3f}")
     ax2.set_xlim(min(lo_hi), max(lo_hi))
     ax2.set_xlabel(r"$W / \langle W \rangle$")
     ax2.set_ylabel("$P(W)$")
@@ -104,9 +96,34 @@ def draw_relstd(plt, m):
     return fig
 
 
-def write_relstd(m, figure):
-    Rcs, Ls, big, ref, rel, drift, word, details, cells = (m[k] for k in ("Rcs", "Ls", "big", "ref", "rel", "drift",
-                                                                         "word", "details", "cells"))
+def write_relstd(m, judged, figure="P1_relstd"):
+    Rcs, Ls, big, half, ref, rel, drift, scaled, arching = (m[k] for k in ("Rcs", "Ls", "big", "half", "ref", "rel",
+                                                                           "drift", "scaled", "arching"))
+    inside, qm, qscaled = judged["inside"], scaled.get(Rcs[-1]) if Rcs[-1] >= 1 else None, m["qscaled"]
+    limit_rows = [[f"{r:g}", pm(rel[(r, big)][0], rel[(r, big)][1]), f"{drift[r]:.2g}",
+                   local_text(scaled[r]), pm2(*scaled[r][3:6]), "in the band" if inside.get(r) else
+                   ("outside" if r < 1 else "no arching")] for r in Rcs]
+    saturated_text = (
+        " At saturation (campaign `janssen_qmodel`, the same walls and q law without arching, H = 15 L², "
+        + ", ".join(f"L = {L:g}: {pm(v, e)} ({h:.3g} λ deep)" for L, v, e, h in m["qsat"])
+        + f"; e_∞ = {pm2(*qscaled[3:6]) if np.isfinite(qscaled[3]) else 'none (not converged)'}) the spread without "
+        "arching is what the comparison needs: the silo_rc_L baseline at R_c = 1 is only "
+        + ", ".join(f"{h:.2g}" for h in m["shallow"]) + " λ deep (H = 10 L while λ ~ L²), not saturated.")
+    e_arching = [scaled[r][3] for r in arching if np.isfinite(scaled[r][3])]
+    details = (
+        f"std(W)/<W> over {m['n_silos']} silos per point (campaign `silo_rc_L`, b = 5: H = 10 L, "
+        f"uniform q law, L = {Ls[0]:g}–{big:g}). The decisive value is R_c = {ref:g} at L = {big:g}; the systematic "
+        f"error of each value at L = {big:g} is its change since L = {half:g}, the finite-size drift that remains. "
+        f"`sam scaling` of W_relstd against L gives the local exponents of std/mean ~ L^e and their limit e_∞: "
+        + (f"with arching from {min(e_arching):+.2g} to {max(e_arching):+.2g} where the sequence converged "
+           f"({len(e_arching)} of {len(arching)} R_c)" if e_arching else "with arching at no R_c (no sequence converged)")
+        + " (e_∞ = 0: a spread that stays finite as L grows; errors in the table), without arching "
+        + (f"e_∞ = {pm2(*qm[3:6])}" + (": the spread of W vanishes as L grows, so the model reaches the paper's "
+                                       "20 % only with arches" if judged["vanishes"] else "")
+           if qm else "not measured") + "." + saturated_text + "\n\n"
+        + table(["R_c", f"value at L = {big:g}", "syst", "local e of std/mean vs L (at L)", "e_∞ ± stat ± syst",
+                 f"{100 * BAND[0]:g}–{100 * BAND[1]:g} %"], limit_rows))
+    cells = [[f"{r:g}"] + [pm(*rel[(r, L)]) for L in Ls] for r in Rcs]
     return Claim(
         "P1", "Over an ensemble of silos filled alike, the relative spread std(W)/<W> of the apparent weight "
         "can be as large as about 20 %, the size seen in experiments (which the introduction puts at 10–25 %). "
@@ -114,17 +131,10 @@ def write_relstd(m, figure):
         "20 %; a larger spread at other R_c does not contradict \"as large as\".",
         "§2 (The SAM), paragraph on the walls and the p.d.f. of W; experiments: §1 (Introduction), first paragraph",
         "std(W)/<W> is about 20 %, as in experiments", f"std(W)/<W>, arching silo, R_c = {ref:g}, L = {big:g}",
-        rel[(ref, big)][0], rel[(ref, big)][1], drift[ref], None, word, ["silo_rc_L"], figure,
+        rel[(ref, big)][0], rel[(ref, big)][1], drift[ref], None, judged["word"], ["silo_rc_L"], figure,
         f"Left: std(W)/<W> against L at each R_c (b = 5), the experiments' band and the paper's 20 %; R_c = 1 "
         f"(black) has no arching; dotted: a 1/L guide. Right: P(W) at L = {big:g} for three R_c.", details,
         "#### P1: std(W)/<W> at every point\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls], cells))
-
-
-def claim_relstd(report, rows, plan, qrows, qplan):
-    """P1; returns the silo points {(R_c, L): (summary, data)}, the R_c and the L for the other silo statements."""
-    m = measure_relstd(rows, plan, qrows, qplan)
-    report.add(write_relstd(m, report.save(draw_relstd(report.plt, m), "P1_relstd")))
-    return m["at"], m["Rcs"], m["Ls"]
 
 
 def crossover(Rcs, R):
@@ -166,7 +176,7 @@ def local_slopes(counts, edges):
     return np.array(cuts), x, err, flat_decades(np.array(cuts), x, err) if x.size >= 2 else None
 
 
-def measure_tail(at, Rcs, Ls, n_boot):
+def measure_tail(rows, plans=None, quick=False):
     """P2: the tail of P(w(i,H)) at every point (likelihood ratios; the bootstrap goodness of fit where the
     power law is favoured; the span of a constant local slope), its exponent's limit in L where it is
     plausible, and the crossover R_c*(L).
@@ -181,30 +191,52 @@ def measure_tail(at, Rcs, Ls, n_boot):
     "holds only where R_c = ... as a tail heavier than exponential, not a pure power law", with the
     goodness of fit and the span; contradicted where every R_c is exponential (R below -SIGMAS); else
     undecided. How the span moves with L is shown beside."""
+    at = silo_points(rows["silo_rc_L"])
+    Rcs, Ls = sorted({r for r, _ in at}), sorted({L for _, L in at})
+    n_boot = TAIL_BOOTSTRAP[quick]
     tails = {k: compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
     for i, (k, (_, d)) in enumerate(sorted(at.items())):
         # the window's systematic error where there is a tail; the bootstrap where the power law is favoured
+        # over an exponential (elsewhere it cannot be a power law's tail anyway)
         if tails[k]["status"] == "ok":
             favoured = tails[k]["lr_normalised"] > SIGMAS
             tails[k] = compare_tails(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"], n_boot=n_boot if favoured else 0,
                                      seed=i, n_windows=n_boot // 5)
-    # favoured over an exponential, and plausible in itself (the bootstrap goodness of fit)
-    power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS and t["plausible"] for k, t in tails.items()}
-    big = Ls[-1]
-    favoured = [r for r in Rcs if power[(r, big)]]
-    where = ranges(Rcs, [power[(r, big)] for r in Rcs])
-    best = max(favoured, key=lambda r: sum(power[(r, L)] for L in Ls)) if favoured else None
-    heavy = {k: t["lr_normalised"] > SIGMAS and not t["status"].startswith(("no tail", "fewer", "no counts"))
-             for k, t in tails.items()}
     slopes = {k: local_slopes(d["hist/w_bottom/counts"], d["hist/w_bottom/edges"]) for k, (_, d) in at.items()}
     span = {k: (math.log10(run[3] / run[2]) if run is not None else 0.0) for k, (_, _, _, run) in slopes.items()}
-    arching_big = [r for r in Rcs if r < 1]
+    arching = [r for r in Rcs if r < 1]
+    # the crossover R_c*(L) where the tail is most power-law-like, and how it moves with L
+    star = {L: crossover(np.array(arching), np.array([tails[(r, L)]["lr_normalised"] for r in arching])) for L in Ls}
+    move = extrapolate(Ls, [star[L][0] for L in Ls], [star[L][1] for L in Ls])
+    lnL = np.log(np.array(Ls))
+    w = np.array([1 / star[L][1] ** 2 for L in Ls])
+    slope = float(np.sum(w * (lnL - np.average(lnL, weights=w)) * [star[L][0] for L in Ls])
+                  / np.sum(w * (lnL - np.average(lnL, weights=w)) ** 2)) * math.log(2)
+    # a v_min that moves by a decade or more from the L before: the window is not stable
+    jumps = {(r, L): abs(math.log10(tails[(r, L)]["v_min"] / tails[(r, before)]["v_min"])) >= 1
+             for r in Rcs for before, L in zip(Ls, Ls[1:]) if np.isfinite(tails[(r, L)]["v_min"] * tails[(r, before)]["v_min"])}
+    hists = {k: (d["hist/w_bottom/edges"], d["hist/w_bottom/counts"]) for k, (_, d) in at.items()}
+    return dict(Rcs=Rcs, Ls=Ls, big=Ls[-1], arching=arching, tails=tails, span=span, star=star, move=move[:3],
+                slope=slope, jumps=jumps, hists=hists)
+
+
+def judge_tail(m):
+    """P2's words by measure_tail's rule (sam_cli.limits: the gamma limit by extrapolate, the R of a
+    tail against SIGMAS); also which R_c is drawn and the exponent's limit where a power law is plausible."""
+    Rcs, Ls, big, tails, span, star, arching = (m[k] for k in ("Rcs", "Ls", "big", "tails", "span", "star", "arching"))
+    # favoured over an exponential, and plausible in itself (the bootstrap goodness of fit)
+    power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS and t["plausible"] for k, t in tails.items()}
+    heavy = {k: t["lr_normalised"] > SIGMAS and not t["status"].startswith(("no tail", "fewer", "no counts"))
+             for k, t in tails.items()}
+    favoured = [r for r in Rcs if power[(r, big)]]
+    best = max(favoured, key=lambda r: sum(power[(r, L)] for L in Ls)) if favoured else None
     if best is not None:
         series = [(L, tails[(best, L)]) for L in Ls if power[(best, L)]]
         e_inf, stat, syst, chi2, c, _ = extrapolate([L for L, _ in series], [t["gamma"] for _, t in series],
                                                     [total(t["gamma_err"], t["gamma_syst"]) for _, t in series])
-        word = ("holds" if all(power[(r, big)] for r in arching_big) else
-                f"holds only where R_c = {where} (a plausible power law at L = {big:g})")
+        word = ("holds" if all(power[(r, big)] for r in arching) else
+                f"holds only where R_c = {ranges(Rcs, [power[(r, big)] for r in Rcs])} (a plausible power law at L = {big:g})")
+        word += f"; a crossover that moves with L (R_c* = {star[Ls[0]][0]:.2f} at L = {Ls[0]:g}, {star[big][0]:.2f} at L = {big:g})"
     else:
         series, e_inf, stat, syst, chi2, c = [], np.nan, np.nan, np.nan, np.nan, np.nan
         heavier = [r for r in Rcs if heavy[(r, big)]]
@@ -219,35 +251,70 @@ def measure_tail(at, Rcs, Ls, n_boot):
         else:
             word = ("undecided: neither law favoured at the largest L at R_c = "
                     + ranges(Rcs, [abs(tails[(r, big)]["lr_normalised"]) <= SIGMAS for r in Rcs]) + " (larger L would decide)")
-    # the tail at fixed R_c as L grows, and the crossover R_c*(L) where it is most power-law-like
-    arching = [r for r in Rcs if r < 1]
-    lost = [r for r in arching if any(power[(r, L)] for L in Ls) and not power[(r, big)]]
-    star = {L: crossover(np.array(arching), np.array([tails[(r, L)]["lr_normalised"] for r in arching])) for L in Ls}
-    move = extrapolate(Ls, [star[L][0] for L in Ls], [star[L][1] for L in Ls])
-    lnL = np.log(np.array(Ls))
-    w = np.array([1 / star[L][1] ** 2 for L in Ls])
-    slope = float(np.sum(w * (lnL - np.average(lnL, weights=w)) * [star[L][0] for L in Ls])
-                  / np.sum(w * (lnL - np.average(lnL, weights=w)) ** 2)) * math.log(2)
-    crossover_text = (
-        f"At fixed R_c the tail goes away as L grows: it is favoured and plausible at some L but not at L = {big:g} "
-        f"for R_c = {', '.join(f'{r:g}' for r in lost) or 'none'}. The R_c where the tail is most power-law-like "
-        "(R_c*(L), the peak of R over R_c, error a third of the grid step) moves with L: "
-        + ", ".join(f"L = {L:g}: {pm(*star[L])}" for L in Ls)
-        + f", by {slope:+.3f} per doubling of L (weighted line in ln L); its limit by the rules of the extrapolations: "
-        + (pm2(*move[:3]) if np.isfinite(move[0]) else "none (the sequence has not converged)") + ". ")
-    if best is not None:
-        word += f"; a crossover that moves with L (R_c* = {star[Ls[0]][0]:.2f} at L = {Ls[0]:g}, {star[big][0]:.2f} at L = {big:g})"
+    laws = {}
+    for (r, L), t in tails.items():
+        laws[(r, L)] = (f"no tail (γ above {GAMMA_CAP:g})" if "no tail" in t["status"] else
+                        ("power law" if power[(r, L)] else "heavier than exponential, not a power law" if heavy[(r, L)]
+                         else "exponential" if t["lr_normalised"] < -SIGMAS else "neither")
+                        + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)"))
     # drawn: the R_c of the verdict, or where none has a plausible power law the most power-law-like at the largest L
     drawn = best if best is not None else max(arching, key=lambda r: tails[(r, big)]["lr_normalised"])
+    return dict(word=word, power=power, best=best, drawn=drawn, series=series, limit=(e_inf, stat, syst), c=c,
+                chi2=chi2, laws=laws, lost=[r for r in arching if any(power[(r, L)] for L in Ls) and not power[(r, big)]])
+
+
+def draw_tail(plt, m, judged):
+    Ls, big, tails, hists = m["Ls"], m["big"], m["tails"], m["hists"]
+    best, drawn, series, c = judged["best"], judged["drawn"], judged["series"], judged["c"]
+    e_inf, stat, syst = judged["limit"]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for L in Ls:
+        edges, counts = hists[(drawn, L)]
+        p = counts / (counts.sum() * np.diff(edges))
+        centre = np.sqrt(edges[:-1] * edges[1:])
+        t = tails[(drawn, L)]
+        line = ax.plot(centre[p > 0], p[p > 0], "o", ms=2.5, mfc="none",
+                       label=f"L = {L:g}: R = {t['lr_normalised']:+.0f}")[0]
+        if t["status"] == "ok":
+            v = np.geomspace(t["v_min"], t["v_max"], 40)
+            sel = (centre >= t["v_min"]) & (centre <= t["v_max"]) & (p > 0)
+            amp = np.exp(np.mean(np.log(p[sel]) + t["gamma"] * np.log(centre[sel])))
+            ax.plot(v, amp * v ** -t["gamma"], "-", color=line.get_color(), lw=1)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
+    ax.set_ylabel("$P(v)$")
+    ax.set_title(f"R_c = {drawn:g}" + ("" if best is not None else " (largest R at the largest L; no plausible power law)")
+                 + "; lines: the power law $v^{-\\gamma}$ on its KS window", fontsize=9)
+    ax.legend(fontsize=7)
+    if not series:  # gamma(L) of the drawn R_c wherever it was fitted, plausible or not
+        shown = [(L, tails[(drawn, L)]) for L in Ls if np.isfinite(tails[(drawn, L)]["gamma"])]
+        ax2.errorbar([1 / L for L, _ in shown], [t["gamma"] for _, t in shown],
+                     yerr=[total(t["gamma_err"], t["gamma_syst"]) if np.isfinite(t["gamma_syst"]) else t["gamma_err"]
+                           for _, t in shown],
+                     fmt="o", mfc="none", ms=4, capsize=2, label=f"γ(L), R_c = {drawn:g} (not plausible at L = {big:g})")
+    if series:
+        x = np.array([1 / L for L, _ in series])
+        ax2.errorbar(x, [t["gamma"] for _, t in series], yerr=[total(t["gamma_err"], t["gamma_syst"]) for _, t in series],
+                     fmt="o", ms=4, capsize=2, label=f"γ(L), R_c = {best:g}")
+        if np.isfinite(e_inf):
+            g = np.linspace(0, x.max() * 1.05, 20)
+            ax2.plot(g, e_inf + c * g, "--", color="0.4", label=f"γ∞ + c/L: γ∞ = {pm2(e_inf, stat, syst)}")
+            ax2.errorbar([0], [e_inf], yerr=[total(stat, syst)], fmt="s", color="k", capsize=3)
+    ax2.set_xlabel("1 / L")
+    ax2.set_ylabel("tail exponent γ (total error where measured)")
+    ax2.legend(fontsize=7)
+    return fig
+
+
+def write_tail(m, judged, figure="P2_tail"):
+    Rcs, Ls, big, tails, span, star, jumps = (m[k] for k in ("Rcs", "Ls", "big", "tails", "span", "star", "jumps"))
+    best, drawn, series, power = judged["best"], judged["drawn"], judged["series"], judged["power"]
+    e_inf, stat, syst = judged["limit"]
+    chi2 = judged["chi2"]
+    move = m["move"]
     cells = []
-    # a v_min that moves by a decade or more from the L before: the window is not stable
-    jumps = {(r, L): abs(math.log10(tails[(r, L)]["v_min"] / tails[(r, before)]["v_min"])) >= 1
-             for r in Rcs for before, L in zip(Ls, Ls[1:]) if np.isfinite(tails[(r, L)]["v_min"] * tails[(r, before)]["v_min"])}
     for (r, L), t in sorted(tails.items()):
-        law = (f"no tail (γ above {GAMMA_CAP:g})" if "no tail" in t["status"] else
-               ("power law" if power[(r, L)] else "heavier than exponential, not a power law" if heavy[(r, L)]
-                else "exponential" if t["lr_normalised"] < -SIGMAS
-                else "neither") + ("" if t["status"] == "ok" else " (tail shorter than a decade above the mean)"))
         window = f"{t['v_min']:.3g}–{t['v_max']:.3g}" if np.isfinite(t["v_min"]) else "—"
         cells.append([f"{r:g}", f"{L:g}", window + (" (v_min moved a decade)" if jumps.get((r, L)) else ""),
                       f"{span[(r, L)]:.1f}",
@@ -255,7 +322,14 @@ def measure_tail(at, Rcs, Ls, n_boot):
                       f"{t['gamma_hill']:.3g}" if np.isfinite(t["gamma_hill"]) else "—",
                       ", ".join(f"{v:.3g}" for v in t["v_min_admissible"]) or "—", f"{t['deviance_per_dof']:.3g}",
                       f"{t['lr_normalised']:+.1f}", f"{t['lr_lognormal_normalised']:+.1f}",
-                      f"{t['gof_p']:.2f}" if np.isfinite(t["gof_p"]) else "—", law])
+                      f"{t['gof_p']:.2f}" if np.isfinite(t["gof_p"]) else "—", judged["laws"][(r, L)]])
+    crossover_text = (
+        f"At fixed R_c the tail goes away as L grows: it is favoured and plausible at some L but not at L = {big:g} "
+        f"for R_c = {', '.join(f'{r:g}' for r in judged['lost']) or 'none'}. The R_c where the tail is most "
+        "power-law-like (R_c*(L), the peak of R over R_c, error a third of the grid step) moves with L: "
+        + ", ".join(f"L = {L:g}: {pm(*star[L])}" for L in Ls)
+        + f", by {m['slope']:+.3f} per doubling of L (weighted line in ln L); its limit by the rules of the "
+        "extrapolations: " + (pm2(*move) if np.isfinite(move[0]) else "none (the sequence has not converged)") + ". ")
     details = (
         "Tail of v = w(i, H)/<w> (<w>: the mean of the same silo's bottom row) from each point's histogram (10 log "
         "bins per decade): the window [v_min, v_max] of at least a decade whose power-law fit is closest in KS "
@@ -281,60 +355,12 @@ def measure_tail(at, Rcs, Ls, n_boot):
           "P4's χ² rule), in decades, by L: "
         + "; ".join(f"R_c = {r:g}: " + ", ".join(f"{span[(r, L)]:.1f}" for L in Ls) for r in Rcs if r < 1)
         + f" (L = {', '.join(f'{L:g}' for L in Ls)}). " + crossover_text)
-    return dict(at=at, Ls=Ls, big=big, tails=tails, best=best, drawn=drawn, series=series, e_inf=e_inf, stat=stat,
-                syst=syst, c=c, word=word, details=details, cells=cells)
-
-
-def draw_tail(plt, m):
-    at, Ls, big, tails, best, drawn, series, e_inf, stat, syst, c = (
-        m[k] for k in ("at", "Ls", "big", "tails", "best", "drawn", "series", "e_inf", "stat", "syst", "c"))
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for L in Ls:
-        edges, counts = at[(drawn, L)][1]["hist/w_bottom/edges"], at[(drawn, L)][1]["hist/w_bottom/counts"]
-        p = counts / (counts.sum() * np.diff(edges))
-        centre = np.sqrt(edges[:-1] * edges[1:])
-        t = tails[(drawn, L)]
-        line = ax.plot(centre[p > 0], p[p > 0], "o", ms=2.5, mfc="none",
-                       label=f"L = {L:g}: R = {t['lr_normalised']:+.0f}")[0]
-        if t["status"] == "ok":
-            v = np.geomspace(t["v_min"], t["v_max"], 40)
-            sel = (centre >= t["v_min"]) & (centre <= t["v_max"]) & (p > 0)
-            amp = np.exp(np.mean(np.log(p[sel]) + t["gamma"] * np.log(centre[sel])))
-            ax.plot(v, amp * v ** -t["gamma"], "-", color=line.get_color(), lw=1)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
-    ax.set_ylabel("$P(v)$")
-    ax.set_title(f"R_c = {drawn:g}" + ("" if best is not None else " (largest R at the largest L; no plausible power law)")
-                 + "; lines: the power law $v^{-\\gamma}$ on its KS window", fontsize=9)
-    ax.legend(fontsize=7)
-    if not series:  # gamma(L) of the drawn R_c wherever it was fitted, plausible or not
-        shown = [(L, tails[(drawn, L)]) for L in Ls if np.isfinite(tails[(drawn, L)]["gamma"])]
-        ax2.errorbar([1 / L for L, _ in shown], [t["gamma"] for _, t in shown], yerr=[t["gamma_err"] for _, t in shown],
-                     fmt="o", mfc="none", ms=4, capsize=2, label=f"γ(L), R_c = {drawn:g} (not plausible at L = {big:g})")
-    if series:
-        x = np.array([1 / L for L, _ in series])
-        ax2.errorbar(x, [t["gamma"] for _, t in series], yerr=[t["gamma_err"] for _, t in series], fmt="o", ms=4,
-                     capsize=2, label=f"γ(L), R_c = {best:g}")
-        if np.isfinite(e_inf):
-            g = np.linspace(0, x.max() * 1.05, 20)
-            ax2.plot(g, e_inf + c * g, "--", color="0.4", label=f"γ∞ + c/L: γ∞ = {pm2(e_inf, stat, syst)}")
-            ax2.errorbar([0], [e_inf], yerr=[total(stat, syst)], fmt="s", color="k", capsize=3)
-    ax2.set_xlabel("1 / L")
-    ax2.set_ylabel("tail exponent γ")
-    ax2.legend(fontsize=7)
-    return fig
-
-
-def write_tail(m, figure):
-    big, best, drawn, e_inf, stat, syst, word, details, cells = (
-        m[k] for k in ("big", "best", "drawn", "e_inf", "stat", "syst", "word", "details", "cells"))
     return Claim(
         "P2", "The distribution of the local weight on the bottom, P(w(i,H)), has a power-law tail, so very large "
         "local loads occur.", "§2 (The SAM), paragraph on the walls and the p.d.f. of W (its last sentence)",
         "P(w(i,H)) has a power-law tail", (f"tail exponent γ of P(w(i,H)/<w>) at R_c = {best:g}, L → ∞" if best is not None else
          f"tail exponent γ of P(w(i,H)/<w>), L → ∞: no R_c with a plausible power law at L = {big:g}"),
-        e_inf, stat, syst, None, word, ["silo_rc_L"], figure,
+        e_inf, stat, syst, None, judged["word"], ["silo_rc_L"], figure,
         f"Left: P(v) of v = w(i,H)/<w> at R_c = {drawn:g} for every L"
         + ("" if best is not None else " (no R_c has a plausible power law at the largest L: the one with the largest R)")
         + ", with the power law fitted on its window; R > "
@@ -342,11 +368,6 @@ def write_tail(m, figure):
         details, "#### P2: the tail at every point\n\n" + table(
             ["R_c", "L", "window", "constant slope (decades)", "γ ± stat ± syst", "Hill's γ", "admissible v_min",
              "deviance/dof", "R", "R_ln", "p (bootstrap)", "favoured"], cells))
-
-
-def claim_tail(report, at, Rcs, Ls):
-    m = measure_tail(at, Rcs, Ls, report.tail_bootstrap)
-    report.add(write_tail(m, report.save(draw_tail(report.plt, m), "P2_tail")))
 
 
 def overshoot(d, s):
@@ -377,26 +398,24 @@ def crossing_length(d, s):
     return float(k - 1 + (level - pairs[k - 1]) / (pairs[k] - pairs[k - 1]) + 0.5 + 1)
 
 
-def measure_janssen(at, Rcs, Ls, qrows, qplan, splan):
-    """B1 (saturation), B6 (Janssen's monotone form), B2 (lambda ~ L with arching) and B3 (lambda ~ L^2
-    without)."""
+def measure_janssen(rows, plans, quick=False):
+    """The record of B1 (saturation), B6 (Janssen's monotone form), B2 (lambda ~ L with arching) and B3
+    (lambda ~ L^2 without), from `silo_rc_L` and `janssen_qmodel`."""
+    qrows, qplan, splan = rows["janssen_qmodel"], plans["janssen_qmodel"], plans["silo_rc_L"]
+    at = silo_points(rows["silo_rc_L"])
+    Rcs, Ls = sorted({r for r, _ in at}), sorted({L for _, L in at})
     arching = [r for r in Rcs if r < 1]
     big = Ls[-1]
     ref = min(arching, key=lambda r: abs(r - 0.5))
     peaks = {k: overshoot(d, s) for k, (s, d) in at.items() if k[0] < 1 and np.isfinite(s["lambda"])}
-    m = dict(at=at, Rcs=Rcs, Ls=Ls, arching=arching, big=big, ref=ref, peaks=peaks)
-    m["cells"] = [[f"{r:g}"] + [f"{pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err'])} "
-                                f"({depth(at[(r, L)][1]) / at[(r, L)][0]['lambda']:.3g} λ deep; peak "
-                                f"{100 * peaks[(r, L)][0]:+.2g} %)" if (r, L) in peaks else
-                                pm(at[(r, L)][0]['lambda'], at[(r, L)][0]['lambda_err']) for L in Ls] for r in Rcs]
+    m = dict(Rcs=Rcs, Ls=Ls, arching=arching, big=big, ref=ref, peaks=peaks,
+             lam={k: (s["lambda"], s["lambda_err"]) for k, (s, _) in at.items()},
+             profiles={L: at[(ref, L)][1]["silo/profile_mean"] / at[(ref, L)][0]["W_sat"] for L in Ls},
+             depth_big=depth(at[(ref, big)][1]))
     # B1: saturation, judged with the larger of two definitions of lambda (the Janssen fit, the 1 - 1/e depth)
     deep = {k: (depth(d) / s["lambda"], depth(d) / crossing_length(d, s)) for k, (s, d) in at.items()
             if np.isfinite(s["lambda"])}
-    saturated = {k: k in deep and min(deep[k]) >= 3 for k in at}
-    n_sat = sum(saturated[(r, L)] for r in arching for L in Ls)
-    m["B1"] = dict(n_sat=n_sat, deep=deep[(ref, big)], word="holds" if n_sat == len(arching) * len(Ls) else
-                   "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching]) or 'none'}"
-                                                   for L in Ls))
+    m["B1"] = dict(deep=deep)
 
     # B6: Janssen's form rises monotonically to its plateau; an overshoot of the mean profile departs from it
     def plateau_overshoot(k):
@@ -407,17 +426,7 @@ def measure_janssen(at, Rcs, Ls, qrows, qplan, splan):
         return float(pairs.max() / tail - 1)
 
     syst6 = {k: abs(plateau_overshoot(k) - v[0]) for k, v in peaks.items()}
-    # an overshoot above 0 by SIGMAS total errors departs from the form; within them, the form holds there
-    above = {k: bound_verdict(v[0], v[2], syst6[k], 0.0, "above") for k, v in peaks.items() if saturated[k]}
-    significant = {k: w == "holds" for k, w in above.items()}
-    flat = [k for k, w in above.items() if w.startswith("undecided: within")]
-    unknown = [k for k, w in above.items() if w != "holds" and k not in flat]
-    m["B6"] = dict(syst=syst6[(ref, big)], significant=sum(significant.values()), of=len(significant),
-                   top=max(peaks, key=lambda k: peaks[k][0]),
-                   word=f"undecided: the overshoot's error was not measured at {len(unknown)} cells" if unknown else
-                   "holds" if not any(significant.values()) else "contradicted" if not flat else
-                   "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [(r, L) in flat for r in arching])}"
-                                                   for L in Ls if any((r, L) in flat for r in arching)))
+    m["B6"] = dict(syst=syst6, top=max(peaks, key=lambda k: peaks[k][0]))
     # B2: lambda ~ L with arching, by sam scaling; syst adds the (1 - 1/e) crossing's exponent
     fitted = scaling_by(splan, "lambda", "arching.R_c")
     cross = {}
@@ -427,38 +436,60 @@ def measure_janssen(at, Rcs, Ls, qrows, qplan, splan):
         cross[r] = scale(Ls, lam, [v * e for v, e in zip(lam, rel)])["exponent_asymptotic"]
     # the systematic error adds the 1 - 1/e crossing's distance (NaN where its exponents have no limit: not measured)
     limits = {r: (fitted[r][3], fitted[r][4], total(fitted[r][5], cross[r] - fitted[r][3])) for r in arching}
-    verdicts = {r: asymptotic_verdict(list(zip(fitted[r][1], fitted[r][2])), fitted[r][7], 1.0, f"L beyond {big:g}",
-                                      extra=lambda reading, r=r: cross[r] - reading.value)
-                for r in arching}
-    m["B2"] = dict(fitted=fitted, limits=limits, word=verdict_over({f"R_c = {r:g}": verdicts[r] for r in arching}),
-        rows=[[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}" if np.isfinite(fitted[r][6]) else "—",
-               f"{cross[r]:.3f}" if np.isfinite(cross[r]) else "no limit", verdicts[r]]
-              for r in arching])
+    m["B2"] = dict(fitted=fitted, limits=limits, cross=cross)
     # B3: the pure q-model, lambda ~ L^2, and the exact lambda_L
     q = sorted(((float(value_of(p, "lattice.L")), s, d) for p, s, d in qrows), key=lambda t: t[0])
     qfit = scaling_by(qplan, "lambda", None)[0.0]
     exact = [q_model_screening_length(L) for L, _, _ in q]
     # the estimator's own exact value: the same Janssen fit of the exact mean profile (docs/model.md section 7.1)
     own = [fit_janssen(mean_field_profile(int(L), depth(d), False).sum(axis=1))[1] for L, _, d in q]
-    m["B3"] = dict(q=q, qfit=qfit, exact=exact, own=own, ratio=[s["lambda"] / x for (_, s, _), x in zip(q, exact)],
-                   word=asymptotic_verdict(list(zip(qfit[1], qfit[2])), qfit[7], 2.0, f"L beyond {q[-1][0]:g}"),
+    m["B3"] = dict(q=[(L, s["lambda"], s["lambda_err"]) for L, s, _ in q], qfit=qfit, exact=exact, own=own,
+                   ratio=[s["lambda"] / x for (_, s, _), x in zip(q, exact)],
                    rows=[[f"{L:g}", f"{depth(d):g}", int(s["n_silos"]), pm(s["lambda"], s["lambda_err"]), f"{x:.4g}",
                           f"{j:.4g}", f"{(s['lambda'] - j) / s['lambda_err']:+.1f}"] for (L, s, d), x, j in zip(q, exact, own)])
     return m
 
 
+def judge_janssen(m):
+    """The words of B1, B6, B2 and B3: B1 saturated where at least 3 lambda deep by both definitions; B6
+    an overshoot above 0 by SIGMAS total errors departs from the form (bound_verdict); B2 each R_c's limit
+    against 1 (verdict_of, the 1 - 1/e crossing's distance an added systematic error), combined by
+    verdict_over; B3 the limit against 2 (verdict_of)."""
+    arching, Ls, big, peaks = m["arching"], m["Ls"], m["big"], m["peaks"]
+    deep = m["B1"]["deep"]
+    saturated = {(r, L): (r, L) in deep and min(deep[(r, L)]) >= 3 for r in m["Rcs"] for L in Ls}
+    n_sat = sum(saturated[(r, L)] for r in arching for L in Ls)
+    B1 = ("holds" if n_sat == len(arching) * len(Ls) else "holds only where " + "; ".join(
+        f"L = {L:g}: R_c = {ranges(arching, [saturated[(r, L)] for r in arching]) or 'none'}" for L in Ls))
+    # an overshoot above 0 by SIGMAS total errors departs from the form; within them, the form holds there
+    above = {k: bound_verdict(v[0], v[2], m["B6"]["syst"][k], 0.0, "above") for k, v in peaks.items() if saturated[k]}
+    significant = {k: w == "holds" for k, w in above.items()}
+    flat = [k for k, w in above.items() if w.startswith("undecided: within")]
+    unknown = [k for k, w in above.items() if w != "holds" and k not in flat]
+    B6 = (f"undecided: the overshoot's error was not measured at {len(unknown)} cells" if unknown else
+          "holds" if not any(significant.values()) else "contradicted" if not flat else
+          "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [(r, L) in flat for r in arching])}"
+                                          for L in Ls if any((r, L) in flat for r in arching)))
+    fitted, cross = m["B2"]["fitted"], m["B2"]["cross"]
+    B2 = {r: asymptotic_verdict(list(zip(fitted[r][1], fitted[r][2])), fitted[r][7], 1.0, f"L beyond {big:g}",
+                                extra=lambda reading, r=r: cross[r] - reading.value) for r in arching}
+    qfit = m["B3"]["qfit"]
+    return dict(B1=dict(word=B1, n_sat=n_sat),
+                B6=dict(word=B6, significant=sum(significant.values()), of=len(significant)),
+                B2=dict(word=verdict_over({f"R_c = {r:g}": B2[r] for r in arching}), cells=B2),
+                B3=dict(word=asymptotic_verdict(list(zip(qfit[1], qfit[2])), qfit[7], 2.0, f"L beyond {m['B3']['q'][-1][0]:g}")))
+
+
 def draw_janssen(plt, m):
     """{figure name: figure} of B1 (and B6), B2 and B3."""
-    at, Ls, arching, big, ref = (m[k] for k in ("at", "Ls", "arching", "big", "ref"))
+    Ls, arching, big, ref, lam = (m[k] for k in ("Ls", "arching", "big", "ref", "lam"))
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for L in Ls:
-        s, d = at[(ref, L)]
-        W = d["silo/profile_mean"]
+        W = m["profiles"][L]
         n = np.arange(W.size - 1) + 0.5
-        ax.plot(n / L, 0.5 * (W[:-1] + W[1:]) / s["W_sat"], lw=1, label=f"L = {L:g}")
-    s = at[(ref, big)][0]
-    n = np.linspace(0, depth(at[(ref, big)][1]), 400)
-    ax.plot(n / big, 1 - np.exp(-(n + 1) / s["lambda"]), "k--", lw=0.8, label=f"Janssen form, λ fitted (L = {big:g})")
+        ax.plot(n / L, 0.5 * (W[:-1] + W[1:]), lw=1, label=f"L = {L:g}")
+    n = np.linspace(0, m["depth_big"], 400)
+    ax.plot(n / big, 1 - np.exp(-(n + 1) / lam[(ref, big)][0]), "k--", lw=0.8, label=f"Janssen form, λ fitted (L = {big:g})")
     ax.set_xlabel("depth $n / L$")
     ax.set_ylabel(r"$W(n) / W_{sat}$")
     ax.set_xlim(0, 6)
@@ -467,10 +498,10 @@ def draw_janssen(plt, m):
     fitted, limits = m["B2"]["fitted"], m["B2"]["limits"]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     for r in arching:
-        ax.errorbar(Ls, [at[(r, L)][0]["lambda"] for L in Ls], yerr=[at[(r, L)][0]["lambda_err"] for L in Ls],
+        ax.errorbar(Ls, [lam[(r, L)][0] for L in Ls], yerr=[lam[(r, L)][1] for L in Ls],
                     fmt="o-", ms=3, capsize=2, label=f"R_c = {r:g}")
     Lg = np.array([Ls[0], Ls[-1]])
-    lam0 = at[(ref, Ls[0])][0]["lambda"]
+    lam0 = lam[(ref, Ls[0])][0]
     ax.plot(Lg, lam0 * Lg / Ls[0], "k--", lw=0.8, label=r"$\propto L$")
     ax.plot(Lg, lam0 * (Lg / Ls[0]) ** 2, "k:", lw=0.8, label=r"$\propto L^2$")
     for scale_ax in (ax.set_xscale, ax.set_yscale):
@@ -490,8 +521,7 @@ def draw_janssen(plt, m):
     q, qfit, exact = m["B3"]["q"], m["B3"]["qfit"], m["B3"]["exact"]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     qL = np.array([L for L, _, _ in q])
-    ax.errorbar(qL, [s["lambda"] for _, s, _ in q], yerr=[s["lambda_err"] for _, s, _ in q], fmt="o", ms=4, capsize=2,
-                label="measured")
+    ax.errorbar(qL, [v for _, v, _ in q], yerr=[e for _, _, e in q], fmt="o", ms=4, capsize=2, label="measured")
     Lg = np.geomspace(qL[0], qL[-1], 50)
     ax.plot(Lg, [q_model_screening_length(L) for L in Lg], "k-", lw=0.8, label=r"exact $-1/\ln\cos(\pi/(2L+2))$")
     ax.plot(Lg, exact[0] * (Lg / qL[0]) ** 2, "k:", lw=0.8, label=r"$\propto L^2$")
@@ -513,28 +543,35 @@ def draw_janssen(plt, m):
     return figures
 
 
-def write_janssen(m, figures):
-    """The Claims B1, B6, B2 and B3."""
-    Ls, arching, big, ref, peaks = (m[k] for k in ("Ls", "arching", "big", "ref", "peaks"))
-    h_lam, h_cross = m["B1"]["deep"]
+def write_janssen(m, words, ident):
+    """The Claim `ident` of B1, B6, B2 and B3 (words: judge_janssen's)."""
+    Ls, arching, big, ref, peaks, lam = (m[k] for k in ("Ls", "arching", "big", "ref", "peaks", "lam"))
+    cross = m["B2"]["cross"]
+    h_lam, h_cross = m["B1"]["deep"][(ref, big)]
+    depth_of = m["B1"]["deep"]
+    cells = [[f"{r:g}"] + [f"{pm(*lam[(r, L)])} ({depth_of[(r, L)][0]:.3g} λ deep; peak {100 * peaks[(r, L)][0]:+.2g} %)"
+                           if (r, L) in peaks else pm(*lam[(r, L)]) for L in Ls] for r in m["Rcs"]]
+    fitted, limits = m["B2"]["fitted"], m["B2"]["limits"]
+    b2_rows = [[f"{r:g}", local_text(fitted[r]), pm2(*limits[r]), f"{fitted[r][6]:.2g}" if np.isfinite(fitted[r][6]) else "—",
+                f"{cross[r]:.3f}" if np.isfinite(cross[r]) else "no limit", words["B2"]["cells"][r]] for r in arching]
     value, err = peaks[(ref, big)][0], peaks[(ref, big)][2]
     top = m["B6"]["top"]
     qfit, exact, own, ratio = (m["B3"][k] for k in ("qfit", "exact", "own", "ratio"))
-    return [Claim(
+    claims = [Claim(
         "B1", None, "none: §1 recalls Janssen's effect as the known background",
         "W(n) of the arching silo saturates", f"depth H/λ of the silo, R_c = {ref:g}, L = {big:g}", h_lam, 0.0,
-        abs(h_lam - h_cross), None, m["B1"]["word"], ["silo_rc_L"], figures["B1_janssen"],
+        abs(h_lam - h_cross), None, words["B1"]["word"], ["silo_rc_L"], "B1_janssen",
         f"The mean profile W(n)/W_sat of the arching silo (R_c = {ref:g}) against depth n/L for each L, rows n and n+1 "
         "paired; dashed: the Janssen form with the fitted λ, which rises monotonically to its plateau.",
         "A silo saturates where it is at least 3 λ deep (W within e^-3 = 5 % of its plateau), λ taken as the larger "
         "of the Janssen fit's and the depth where the paired profile reaches (1 - 1/e) W_sat (the profile is not "
-        f"exactly Janssen's, B6): {m['B1']['n_sat']} of {len(arching) * len(Ls)} arching points. The decisive value is "
+        f"exactly Janssen's, B6): {words['B1']['n_sat']} of {len(arching) * len(Ls)} arching points. The decisive value is "
         f"H/λ at R_c = {ref:g}, L = {big:g}, its systematic error the difference between the two definitions of λ.",
         "#### B1, B2, B6: λ at every point (depth in λ; overshoot)\n\n" + table(["R_c"] + [f"L = {L:g}" for L in Ls],
-                                                                               m["cells"])), Claim(
+                                                                               cells)), Claim(
         "B6", None, "none: §1 recalls Janssen's effect as the known background",
         "W(n) has Janssen's monotone form", f"overshoot of the mean profile over W_sat, R_c = {ref:g}, L = {big:g}",
-        value, err, m["B6"]["syst"], 0.0, m["B6"]["word"], ["silo_rc_L"], figures["B1_janssen"],
+        value, err, m["B6"]["syst"][(ref, big)], 0.0, words["B6"]["word"], ["silo_rc_L"], "B1_janssen",
         "As B1: the paired mean profiles and the Janssen form, which has no overshoot.",
         f"Janssen's form W_sat (1 - exp(-(n+1)/λ)) rises monotonically; the decisive value is the overshoot of the "
         f"paired mean profile above its plateau, {100 * value:+.3g} % at R_c = {ref:g}, L = {big:g}, from "
@@ -543,12 +580,12 @@ def write_janssen(m, figures):
         f"{min(k / L for (_, L), (_, k, _) in peaks.items()):.2g}–{max(k / L for (_, L), (_, k, _) in peaks.items()):.2g} L. "
         "Its statistical error is that of the paired mean at the peak (rows taken as perfectly correlated: an upper "
         "bound); its systematic error the change when the plateau is the mean of the profile's last fifth instead "
-        f"of W_sat. Significant (beyond {SIGMAS:g} total errors) at {m['B6']['significant']} of {m['B6']['of']} "
+        f"of W_sat. Significant (beyond {SIGMAS:g} total errors) at {words['B6']['significant']} of {words['B6']['of']} "
         "saturated arching points. The Janssen form's miss is the systematic error of λ that B2 takes into account.",
         shown=f"{100 * value:+.3g} %"), Claim(
         "B2", None, "none: §1 recalls Janssen's effect as background only", "With arching, λ grows like L",
-        f"e_∞ of λ ~ L^e, R_c = {ref:g}", *m["B2"]["limits"][ref], 1.0, m["B2"]["word"], ["silo_rc_L"],
-        figures["B2_lambda_arching"],
+        f"e_∞ of λ ~ L^e, R_c = {ref:g}", *m["B2"]["limits"][ref], 1.0, words["B2"]["word"], ["silo_rc_L"],
+        "B2_lambda_arching",
         "Left: the Janssen length λ against L at several R_c, with L and L² guides. Right: the local exponents "
         "between consecutive L against 1/L, and (squares at 1/L = 0) the extrapolation e_∞ ± total error.",
         "`sam scaling` of lambda against lattice.L per R_c (campaign `silo_rc_L`): local exponents, e_∞ of "
@@ -556,10 +593,10 @@ def write_janssen(m, figures):
         "correction form (c₂/L²) and the definition of λ: the profile is not the Janssen form (B1), so λ is also "
         "measured as the depth where the paired profile reaches (1 - 1/e) W_sat, and the difference of its e_∞ "
         "counts.\n\n" + table(["R_c", "local e (at L)", "e_∞ ± stat ± syst", "χ²/dof", "e_∞ of the 1 - 1/e depth",
-                               "verdict"], m["B2"]["rows"])), Claim(
+                               "verdict"], b2_rows)), Claim(
         "B3", None, "none: the q-model of Liu, Coppersmith et al. that §2 extends, without the slip rule",
-        "Without arching, λ grows like L²", "e_∞ of λ ~ L^e, pure q-model", *qfit[3:6], 2.0, m["B3"]["word"],
-        ["janssen_qmodel"], figures["B3_lambda_qmodel"],
+        "Without arching, λ grows like L²", "e_∞ of λ ~ L^e, pure q-model", *qfit[3:6], 2.0, words["B3"]["word"],
+        ["janssen_qmodel"], "B3_lambda_qmodel",
         "Left: λ of the pure q-model with absorbing walls against L, the exact slowest decay length and L, L² guides. "
         "Right: the local exponents against 1/L (measured, and those of the exact λ_L) and e_∞.",
         f"Campaign `janssen_qmodel`, H = 15 L² (about 18 λ deep). `sam scaling`: local exponents {local_text(qfit)}, "
@@ -571,13 +608,7 @@ def write_janssen(m, figures):
         "pulls (λ - λ_J) / err are taken against it. A ratio that does not change with L leaves the exponent as it "
         "is.\n\n" + table(["L", "H", "silos", "λ measured", "λ_L exact", "λ_J (fit of the exact profile)", "pull"],
                           m["B3"]["rows"]))]
-
-
-def claim_janssen(report, at, Rcs, Ls, qrows, qplan, splan):
-    m = measure_janssen(at, Rcs, Ls, qrows, qplan, splan)
-    figures = {name: report.save(fig, name) for name, fig in draw_janssen(report.plt, m).items()}
-    for claim in write_janssen(m, figures):
-        report.add(claim)
+    return next(c for c in claims if c.id == ident)
 
 
 def chained_removals(d):
@@ -597,7 +628,7 @@ def chained_removals(d):
     return chained, cut_next, int(left.sum() + right.sum()), int(2 * on.sum())
 
 
-def measure_avalanche(rows):
+def measure_avalanche(rows, plans=None, quick=False):
     """P10: once a link is cut, the next along the same diagonal is very likely cut too (§2). Judged by
     the conditional probability against the unconditional one, not by its size alone: where nearly every
     grain slips (R_c <= 0.6), P(cut) is near 1/2 a link and the conditional near 1 in any case of strong
@@ -605,7 +636,8 @@ def measure_avalanche(rows):
     probabilities' errors: the larger of the binomial one and the scatter over the L, one silo each), and
     the conditional above 1/2; beside it, how far the conditional lies from independence towards
     certainty, (P(next | cut) - P(cut)) / (1 - P(cut))."""
-    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows if "fields/q" in d}
+    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows["silo_rc_L"]
+          if "fields/q" in d}
     Rcs = sorted({r for r, _ in at if r < 1})
     Ls = sorted({L for _, L in at})
     per = {k: chained_removals(d) for k, d in at.items()}
@@ -625,16 +657,21 @@ def measure_avalanche(rows):
         base_err = error(base, links, [c / n for _, _, c, n in counts if n > 0])
         ratio = cond / base
         ratio_err = ratio * math.hypot(stat / cond, base_err / base)
-        both = [bound_verdict(ratio, ratio_err, 0.0, 1.0, "above"), bound_verdict(cond, stat, 0.0, 0.5, "above")]
-        state = ("holds" if all(w == "holds" for w in both) else "contradicted" if "contradicted" in both else
-                 "undecided")
-        found[r] = (cond, stat, base, state, ratio, ratio_err, base_err)
+        found[r] = (cond, stat, base, None, ratio, ratio_err, base_err)
         cells.append([f"{r:g}", f"{cut_next}", pm(cond, stat), pm(base, base_err), pm(ratio, ratio_err),
-                      f"{(cond - base) / (1 - base):.3f}", ", ".join(f"{c / n:.3f}" for c, n, _, _ in counts if n > 0),
-                      state])
-    ref = min(Rcs, key=lambda r: abs(r - 0.5))
-    word = verdict_over({f"R_c = {r:g}": found[r][3] for r in Rcs})
-    return dict(Rcs=Rcs, found=found, cells=cells, ref=ref, word=word)
+                      f"{(cond - base) / (1 - base):.3f}", ", ".join(f"{c / n:.3f}" for c, n, _, _ in counts if n > 0)])
+    return dict(Rcs=Rcs, found=found, cells=cells, ref=min(Rcs, key=lambda r: abs(r - 0.5)))
+
+
+def judge_avalanche(m):
+    """P10: the ratio above 1 and the conditional above 1/2 (bound_verdict), every R_c by verdict_over."""
+    states = {}
+    for r in m["Rcs"]:
+        cond, stat, _, _, ratio, ratio_err, _ = m["found"][r]
+        both = [bound_verdict(ratio, ratio_err, 0.0, 1.0, "above"), bound_verdict(cond, stat, 0.0, 0.5, "above")]
+        states[r] = ("holds" if all(w == "holds" for w in both) else "contradicted" if "contradicted" in both else
+                     "undecided")
+    return dict(word=verdict_over({f"R_c = {r:g}": states[r] for r in m["Rcs"]}), states=states)
 
 
 def draw_avalanche(plt, m):
@@ -661,8 +698,9 @@ def draw_avalanche(plt, m):
     return fig
 
 
-def write_avalanche(m, figure):
-    found, cells, ref, word = m["found"], m["cells"], m["ref"], m["word"]
+def write_avalanche(m, judged, figure="P10_static_avalanche"):
+    found, ref, word = m["found"], m["ref"], judged["word"]
+    cells = [row + [judged["states"][r]] for row, r in zip(m["cells"], m["Rcs"])]
     return Claim(
         "P10", "Once the slip rule cuts a link, the grain below along the same diagonal receives a much larger force "
         "from that side and very likely has its corresponding link cut too: a static avalanche, the formation of "
@@ -683,11 +721,6 @@ def write_avalanche(m, figure):
                  "from independence to certainty", "by L", "verdict"], cells))
 
 
-def claim_avalanche(report, rows):
-    m = measure_avalanche(rows)
-    report.add(write_avalanche(m, report.save(draw_avalanche(report.plt, m), "P10_static_avalanche")))
-
-
 # P17 -----------------------------------------------------------------------------------------------------
 
 TOP = 0.05  # P17: the heaviest links, as a fraction of all
@@ -706,7 +739,7 @@ def heavy_share(w, q, keep=None):
     return float(links[:max(1, int(TOP * links.size))].sum() / links.sum())
 
 
-def measure_paths(rows):
+def measure_paths(rows, plans=None, quick=False):
     """P17: "clear stress paths are present and carry an important part of the total weight" (§1). The
     rule (fixed before this report's rerun): in the first silo of each point of campaign `silo_rc_L`, the
     share of the load carried by the heaviest TOP of links (lower half of the silo), against the same share
@@ -714,7 +747,8 @@ def measure_paths(rows):
     jackknife over 16 blocks of rows. Paths carry more than the q-model's inhomogeneity where the
     difference is above 0 by SIGMAS total errors (sam_cli.limits.bound_verdict); judged at the largest L,
     the R_c combined as sam_cli.limits.verdict_over does."""
-    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows if "fields/q" in d}
+    at = {(float(value_of(p, "arching.R_c")), float(value_of(p, "lattice.L"))): d for p, _, d in rows["silo_rc_L"]
+          if "fields/q" in d}
     Rcs, Ls = sorted({r for r, _ in at}), sorted({L for _, L in at})
     arching, big = [r for r in Rcs if r < 1], Ls[-1]
     share, excess = {}, {}
@@ -733,14 +767,15 @@ def measure_paths(rows):
 
             value = share[(r, L)] - share[(1.0, L)]
             excess[(r, L)] = (value, float(jackknife_groups(diff, group, value)))
-    words = {r: bound_verdict(*excess[(r, big)], 0.0, 0.0, "above") for r in arching}
-    named = {f"R_c = {r:g}": words[r] for r in arching}
-    word = verdict_over(named)
-    strongest = max(arching, key=lambda r: excess[(r, big)][0])
-    cells = [[f"{r:g}" + (" (q-model)" if r >= 1 else "")] + [f"{share[(r, L)]:.3f}" for L in Ls]
-             + ([pm(*excess[(r, big)]), words[r]] if r < 1 else ["—", "—"]) for r in Rcs]
-    return dict(Rcs=Rcs, Ls=Ls, big=big, share=share, excess=excess, words=words, word=word, strongest=strongest,
-                cells=cells, arching=arching)
+    return dict(Rcs=Rcs, Ls=Ls, big=big, share=share, excess=excess, arching=arching,
+                strongest=max(arching, key=lambda r: excess[(r, big)][0]))
+
+
+def judge_paths(m):
+    """P17: the excess over the q-model above 0 by SIGMAS total errors at the largest L (bound_verdict),
+    the R_c by verdict_over."""
+    words = {r: bound_verdict(*m["excess"][(r, m["big"])], 0.0, 0.0, "above") for r in m["arching"]}
+    return dict(word=verdict_over({f"R_c = {r:g}": words[r] for r in m["arching"]}), at=words)
 
 
 def draw_paths(plt, m):
@@ -758,14 +793,16 @@ def draw_paths(plt, m):
     return fig
 
 
-def write_paths(m, figure):
-    big, r = m["big"], m["strongest"]
+def write_paths(m, judged, figure="P17_stress_paths"):
+    big, r, Ls, share = m["big"], m["strongest"], m["Ls"], m["share"]
+    cells = [[f"{q:g}" + (" (q-model)" if q >= 1 else "")] + [f"{share[(q, L)]:.3f}" for L in Ls]
+             + ([pm(*m["excess"][(q, big)]), judged["at"][q]] if q < 1 else ["—", "—"]) for q in m["Rcs"]]
     return Claim(
         "P17", "Stress propagation in granular media is strongly inhomogeneous: clear stress paths are present and "
         "carry an important part of the total weight (the paper's picture of arching, which the model is built to "
         "reproduce).", "§1 (Introduction), paragraph on arching", "Clear stress paths carry much of the weight",
         f"share of the load on the heaviest {100 * TOP:g} % of links, arching less q-model, R_c = {r:g}, L = {big:g}",
-        *m["excess"][(r, big)], 0.0, 0.0, m["word"], ["silo_rc_L"], figure,
+        *m["excess"][(r, big)], 0.0, 0.0, judged["word"], ["silo_rc_L"], figure,
         f"The share of the load carried down by the heaviest {100 * TOP:g} % of links (lower half of the first silo of "
         "each point) against L at each R_c; black: the q-model (R_c = 1), whose loads are inhomogeneous too.",
         f"From the kept fields w(i, n) and q+(i, n) of each point's first silo (campaign `silo_rc_L`): each grain's "
@@ -774,10 +811,5 @@ def write_paths(m, figure):
         "same L (the same random numbers: a paired comparison), with its error by jackknife over 16 blocks of rows. "
         f"Paths carry more of the weight than the q-model's own inhomogeneity where that difference is above 0 by "
         f"{SIGMAS:g} total errors: "
-        + "; ".join(f"R_c = {q:g}: {pm(*m['excess'][(q, big)])} ({m['words'][q]})" for q in m["arching"]) + ".\n\n"
-        + table(["R_c"] + [f"L = {L:g}" for L in m["Ls"]] + [f"less the q-model, L = {big:g}", "verdict"], m["cells"]))
-
-
-def claim_paths(report, rows):
-    m = measure_paths(rows)
-    report.add(write_paths(m, report.save(draw_paths(report.plt, m), "P17_stress_paths")))
+        + "; ".join(f"R_c = {q:g}: {pm(*m['excess'][(q, big)])} ({judged['at'][q]})" for q in m["arching"]) + ".\n\n"
+        + table(["R_c"] + [f"L = {L:g}" for L in m["Ls"]] + [f"less the q-model, L = {big:g}", "verdict"], cells))

@@ -45,9 +45,10 @@ def flat_decades(decades, x, err):
     return best
 
 
-def measure_delta(rows):
-    """P4: the exponent of P(Delta) per L on its flat decades and its limit in L; the fixed windows beside it;
-    Delta P(Delta) of every L over its whole range."""
+def measure_delta(rows, plans=None, quick=False):
+    """P4's record: the exponent of P(Delta) on each fixed window at every L and its limit in L; the flat
+    decades beside; Delta P(Delta) of every L over its whole range."""
+    rows = rows["sweep_L"]
     Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
     fits = {w: [window_exponent(*jumps(d), *w) for _, _, d in rows] for w in WINDOWS_DELTA}
     limits = {w: extrapolate(Ls, [v for v, _ in fits[w]], [e for _, e in fits[w]]) for w in WINDOWS_DELTA}
@@ -57,20 +58,7 @@ def measure_delta(rows):
     have = [k for k, f in enumerate(flat) if f is not None]
     flat_limit = extrapolate([Ls[k] for k in have], [flat[k][4] for k in have], [flat[k][5] for k in have])
     e_inf, stat, syst, chi2, _, found = flat_limit
-    # the rule: per window, the exponent's limit in L judged against 1 (sam_cli.limits); the sentence is about
-    # the large rearrangements ("as probable as small ones"), so the window [1e-6, 0.1) is the one it is
-    # about and its limit the decisive value; the lower window [1e-9, 1e-4) reads it at small Delta; where
-    # the two disagree, undecided with both. The flat decades (far below, down to 1e-16) are shown beside.
-    words = {w: asymptotic_verdict(list(fits[w]), limits[w][5], 1.0, f"L beyond {Ls[-1]:g}") for w in WINDOWS_DELTA}
-    flat_word = asymptotic_verdict([(flat[k][4], flat[k][5]) for k in have], found, 1.0,
-                                   f"L beyond {Ls[-1]:g}, and a flat range that holds its place")
     main, other = WINDOWS_DELTA
-    if words[main].split(":")[0].split(";")[0] == words[other].split(":")[0].split(";")[0]:
-        word = words[main]
-    else:
-        word = (f"undecided: the windows disagree: on [{main[0]:g}, {main[1]:g}) (the large rearrangements the "
-                f"sentence is about) {words[main].split(';')[0]} ({pm2(*limits[main][:3])}), on [{other[0]:g}, "
-                f"{other[1]:g}) {words[other].split(';')[0]} ({pm2(*limits[other][:3])})")
     steps = [fits[w][-1][0] - fits[w][-2][0] if len(Ls) > 1 else np.nan for w in WINDOWS_DELTA]
     one_law = [agrees(a[0] - b[0], a[1], b[1], 0.0) for a, b in zip(fits[main], fits[other])]
     curves = []
@@ -91,9 +79,27 @@ def measure_delta(rows):
         dec, xx, xe = d["delta/decade_edges"], d["delta/local_exponent"], d["delta/local_exponent_err"]
         ok = np.isfinite(xx) & np.isfinite(xe)
         local.append([f"{L:g}", "; ".join(f"{dec[k]:.0e}: {pm(xx[k], xe[k])}" for k in range(xx.size) if ok[k])])
-    return dict(Ls=Ls, fits=fits, limits=limits, flat=flat, have=have, limit=(e_inf, stat, syst), word=word,
-                words=words, flat_word=flat_word,
+    return dict(Ls=Ls, fits=fits, limits=limits, flat=flat, have=have, limit=(e_inf, stat, syst), flat_found=found,
                 steps=steps, one_law=one_law, curves=curves, cells=cells, local=local)
+
+
+def judge_delta(m):
+    """P4's rule: per window, the exponent's limit in L judged against 1 (sam_cli.limits); the sentence is
+    about the large rearrangements ("as probable as small ones"), so the window [1e-6, 0.1) is the one it
+    is about and its limit the decisive value; the lower window [1e-9, 1e-4) reads it at small Delta;
+    where the two disagree, undecided with both. The flat decades (far below, down to 1e-16) beside."""
+    Ls, fits, limits, flat, have = m["Ls"], m["fits"], m["limits"], m["flat"], m["have"]
+    words = {w: asymptotic_verdict(list(fits[w]), limits[w][5], 1.0, f"L beyond {Ls[-1]:g}") for w in WINDOWS_DELTA}
+    flat_word = asymptotic_verdict([(flat[k][4], flat[k][5]) for k in have], m["flat_found"], 1.0,
+                                   f"L beyond {Ls[-1]:g}, and a flat range that holds its place")
+    main, other = WINDOWS_DELTA
+    if words[main].split(":")[0].split(";")[0] == words[other].split(":")[0].split(";")[0]:
+        word = words[main]
+    else:
+        word = (f"undecided: the windows disagree: on [{main[0]:g}, {main[1]:g}) (the large rearrangements the "
+                f"sentence is about) {words[main].split(';')[0]} ({pm2(*limits[main][:3])}), on [{other[0]:g}, "
+                f"{other[1]:g}) {words[other].split(';')[0]} ({pm2(*limits[other][:3])})")
+    return dict(word=word, windows=words, flat_word=flat_word)
 
 
 def draw_delta(plt, m):
@@ -128,11 +134,10 @@ def draw_delta(plt, m):
     return fig
 
 
-def write_delta(m, figure):
-    Ls, limits, steps, one_law, cells, local, word = (m[k] for k in ("Ls", "limits", "steps", "one_law", "cells",
-                                                                    "local", "word"))
+def write_delta(m, judged, figure="P4_P_delta"):
+    Ls, limits, steps, one_law, cells, local = (m[k] for k in ("Ls", "limits", "steps", "one_law", "cells", "local"))
+    word, words = judged["word"], judged["windows"]
     e_inf, stat, syst = m["limit"]
-    words = m["words"]
     main, other = WINDOWS_DELTA
     return Claim(
         "P4", "The relative jumps Δ of W at the rearrangements are distributed as P(Δ) ~ 1/Δ: large rearrangements "
@@ -156,45 +161,48 @@ def write_delta(m, figure):
         "judged (the first rule of this statement): the longest run of decades whose local exponents (maximum "
         "likelihood per decade, jackknife errors) are one constant (χ² p ≥ 0.01 of their weighted mean), that "
         f"constant, and its limit in L ({pm2(e_inf, stat, syst)}; n/a where the sequence has not converged: "
-        f"{m['flat_word']}); those decades lie far below the large rearrangements. The local exponent per decade is "
+        f"{judged['flat_word']}); those decades lie far below the large rearrangements. The local exponent per decade is "
         "in the appendix.\n\n"
         + table(["L", "silos", "rearrangements", "smallest Δ", "flat decades", "exponent there",
                  f"on [{main[0]:g}, {main[1]:g})", f"on [{other[0]:g}, {other[1]:g})"], cells),
         "#### P4: the local exponent of P(Δ) per decade (decade from)\n\n" + table(["L", "local exponents"], local))
 
 
-def claim_delta(report, rows):
-    m = measure_delta(rows)
-    report.add(write_delta(m, report.save(draw_delta(report.plt, m), "P4_P_delta")))
+def measure_sometimes(rows, plans=None, quick=False):
+    """P11's record: the probability of a rearrangement per decade of dR_c at every L."""
+    rows = rows["sweep_L"]
+    return dict(Ls=[float(value_of(p, "lattice.L")) for p, _, _ in rows],
+                probability=[d["perturb/probability"] for _, _, d in rows],
+                error=[d["perturb/probability_err"] for _, _, d in rows], edges=rows[-1][2]["perturb/decade_edges"])
 
 
-def measure_sometimes(rows):
-    """P11: a very small change of R_c sometimes rearranges the network and sometimes does not (§2)."""
-    Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
-    states, cells = {}, []
-    for (point, s, d), L in zip(rows, Ls):
-        prob, err = d["perturb/probability"], d["perturb/probability_err"]
-        inside = np.array([bound_verdict(a, b, 0.0, 0.0, "above") == "holds" and bound_verdict(a, b, 0.0, 1.0, "below") == "holds"
-                           for a, b in zip(prob, err)], dtype=bool)
+def judge_sometimes(m):
+    """P11: "sometimes ... sometimes not" holds in a decade where the probability lies strictly between 0 and
+    1 by SIGMAS sigma (two bounds, sam_cli.limits.bound_verdict), among P3's very small changes (at most
+    SINGLE rearrange); it holds at an L with such a decade."""
+    states, inside = {}, {}
+    for L, prob, err in zip(m["Ls"], m["probability"], m["error"]):
+        inside[L] = np.array([bound_verdict(a, b, 0.0, 0.0, "above") == "holds" and
+                              bound_verdict(a, b, 0.0, 1.0, "below") == "holds" for a, b in zip(prob, err)], dtype=bool)
         small = prob <= SINGLE  # P3's "very small changes": decades where at most SINGLE of them rearrange
-        k = int(np.flatnonzero(small & inside)[0]) if (small & inside).any() else 0
-        states[L] = (float(prob[k]), float(err[k]), bool((small & inside).any()), k)
-        cells.append([f"{L:g}"] + [pm(a, b) + (" ✓" if ok else "") for a, b, ok in zip(prob, err, inside)])
-    big = Ls[-1]
-    good = [L for L in Ls if states[L][2]]
-    word = ("holds" if len(good) == len(Ls) else
+        k = int(np.flatnonzero(small & inside[L])[0]) if (small & inside[L]).any() else 0
+        states[L] = (float(prob[k]), float(err[k]), bool((small & inside[L]).any()), k)
+    good = [L for L in m["Ls"] if states[L][2]]
+    word = ("holds" if len(good) == len(m["Ls"]) else
             f"holds only where L = {', '.join(f'{L:g}' for L in good)}" if good else "contradicted")
-    return dict(states=states, cells=cells, word=word, big=big, edges=rows[-1][2]["perturb/decade_edges"])
+    return dict(word=word, states=states, inside=inside)
 
 
-def write_sometimes(m):
-    states, cells, word, big, edges = (m[k] for k in ("states", "cells", "word", "big", "edges"))
+def write_sometimes(m, judged, figure="P3_delta_vs_dRc"):
+    word, states, edges, big = judged["word"], judged["states"], m["edges"], m["Ls"][-1]
+    cells = [[f"{L:g}"] + [pm(a, b) + (" ✓" if ok else "") for a, b, ok in zip(prob, err, judged["inside"][L])]
+             for L, prob, err in zip(m["Ls"], m["probability"], m["error"])]
     k = states[big][3]
     return Claim(
         "P11", "A very small change of R_c sometimes rearranges the stress-path network and sometimes does not.",
         "§2 (The SAM), paragraph on perturbing R_c", "A very small change sometimes rearranges, sometimes not",
         f"P(rearrangement) for dR_c in [{edges[k]:.0e}, {edges[k + 1]:.0e}), L = {big:g}", states[big][0], states[big][1],
-        np.nan, None, word, ["sweep_L"], "P3_delta_vs_dRc",
+        0.0, None, word, ["sweep_L"], figure,
         "As P3: the perturbation experiment.",
         "The perturbation experiment of campaign `sweep_L` (R_c uniform in the window, dR_c log-uniform over six "
         "decades from 1e-8): the probability that the change rearranges the network, per decade of dR_c (jackknife "
@@ -207,7 +215,7 @@ def write_sometimes(m):
 LIKELY = (1e-3, 1e-2)  # P15: the decade of dR_c read as "small perturbations" (the largest the experiment makes)
 
 
-def measure_likely(rows):
+def measure_likely(rows, plans=None, quick=False):
     """P15: the network is "very likely to rearrange under small perturbations" (§2). The rule (fixed before
     this report's rerun): the probability that a change of R_c in the decade LIKELY rearranges the network
     (the perturbation experiment's, jackknife errors), above 1/2 by SIGMAS total errors at an L (the
@@ -215,13 +223,20 @@ def measure_likely(rows):
     judged the same way: holds where every L from some L on and the limit are above 1/2, holds
     asymptotically where the limit is and some smaller L are not, undecided without a limit (with the
     finite-L reading said)."""
+    rows = rows["sweep_L"]
     Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
     values = []
     for _, _, d in rows:
         k = int(np.argmin(np.abs(np.log10(d["perturb/decade_edges"][:-1] / LIKELY[0]))))
         values.append((float(d["perturb/probability"][k]), float(d["perturb/probability_err"][k])))
-    words = {L: bound_verdict(v, e, 0.0, 0.5, "above") for L, (v, e) in zip(Ls, values)}
     e_inf, stat, syst, _, _, found = extrapolate(Ls, [v for v, _ in values], [e for _, e in values])
+    return dict(Ls=Ls, values=values, limit=(e_inf, stat, syst), found=found)
+
+
+def judge_likely(m):
+    """P15's rule (measure_likely's docstring), by sam_cli.limits.bound_verdict."""
+    Ls, values, (e_inf, stat, syst), found = m["Ls"], m["values"], m["limit"], m["found"]
+    words = {L: bound_verdict(v, e, 0.0, 0.5, "above") for L, (v, e) in zip(Ls, values)}
     limit_word = (bound_verdict(e_inf, stat, syst, 0.5, "above") if found.converged
                   else f"undecided: no limit in L ({found.reason})")
     held = [L for L in Ls if words[L] == "holds"]
@@ -236,33 +251,24 @@ def measure_likely(rows):
                 + limit_word.removeprefix("undecided: "))
     else:
         word = f"undecided: {limit_word.removeprefix('undecided: ')}"
-    return dict(Ls=Ls, values=values, words=words, limit=(e_inf, stat, syst), found=found, limit_word=limit_word,
-                word=word)
+    return dict(word=word, at=words, limit=limit_word)
 
 
-def write_likely(m):
-    Ls, values, words = m["Ls"], m["values"], m["words"]
+def write_likely(m, judged, figure="P3_delta_vs_dRc"):
+    Ls, values, words = m["Ls"], m["values"], judged["at"]
     rows = [[f"{L:g}", pm(v, e), words[L]] for L, (v, e) in zip(Ls, values)]
     return Claim(
         "P15", "The stress-path network is very likely to rearrange under small perturbations of R_c.",
         "§2 (The SAM), paragraph on the stress-path network (before perturbing R_c)",
         "The network very likely rearranges under small perturbations",
-        f"P(rearrangement) for dR_c in [{LIKELY[0]:.0e}, {LIKELY[1]:.0e}), L → ∞", *m["limit"], None, m["word"],
-        ["sweep_L"], "P3_delta_vs_dRc", "As P3: the perturbation experiment.",
+        f"P(rearrangement) for dR_c in [{LIKELY[0]:.0e}, {LIKELY[1]:.0e}), L → ∞", *m["limit"], None, judged["word"],
+        ["sweep_L"], figure, "As P3: the perturbation experiment.",
         "The perturbation experiment of campaign `sweep_L` (R_c uniform in [0.3, 0.6], dR_c log-uniform over six "
         f"decades from 1e-8): the probability that a change of R_c in [{LIKELY[0]:.0e}, {LIKELY[1]:.0e}) rearranges "
         "the network (the largest changes of the experiment, 0.1-1 % of R_c: small perturbations by the paper's "
         f"reading), per L (jackknife errors over groups of silos). \"Very likely\" is read as above 1/2 by "
         f"{SIGMAS:g} total errors; the probability rises with L, so its limit in L (sam_cli.limits: "
-        f"{pm2(*m['limit'])}; {m['limit_word']}) is judged too.\n\n" + table(["L", "P(rearrangement)", "verdict at L"], rows))
-
-
-def claim_likely(report, rows):
-    report.add(write_likely(measure_likely(rows)))
-
-
-def claim_sometimes(report, rows):
-    report.add(write_sometimes(measure_sometimes(rows)))
+        f"{pm2(*m['limit'])}; {judged['limit']}) is judged too.\n\n" + table(["L", "P(rearrangement)", "verdict at L"], rows))
 
 
 def small_changes(d, share):
@@ -290,8 +296,13 @@ def correlation(d, mask):
     return rho, rho_err, full, float(jackknife_groups(slope, group[moved], full)), dRc.size
 
 
-def measure_perturb(rows):
-    """P3: per L, the rank correlation of Delta and dR_c over the very small changes that rearrange."""
+SCATTER = 20000  # P3's figure: at most this many of the largest L's rearranging perturbations (a fixed random subset)
+
+
+def measure_perturb(rows, plans=None, quick=False):
+    """P3's record: per L, the rank correlation of Delta and dR_c over the very small changes that rearrange;
+    what its figure draws."""
+    rows = rows["sweep_L"]
     Ls = [float(value_of(p, "lattice.L")) for p, _, _ in rows]
     per_L, cells, decades = [], [], []
     for (point, s, d), L in zip(rows, Ls):
@@ -299,74 +310,82 @@ def measure_perturb(rows):
         rho, rho_err, slope, slope_err, n = correlation(d, mask)
         rho2, rho2_err = correlation(d, small_changes(d, SINGLE / 3)[0])[:2]
         syst = abs(rho2 - rho) if np.isfinite(rho2) else np.nan
-        state = bound_verdict(abs(rho), rho_err, syst, NEGLIGIBLE, "below").split(":")[0]
-        per_L.append((L, rho, rho_err, syst, slope, slope_err, n, state, d))
+        per_L.append((L, rho, rho_err, syst, slope, slope_err, n))
         span = f"[{lo.min():.0e}, {hi.max():.0e})" if lo.size else "none"
         ks = d["perturb/ks_pvalue"]
         cells.append([f"{L:g}", int(s["perturb_n"]), span, n, pm2(rho, rho_err, syst), pm(rho2, rho2_err),
-                      pm(slope, slope_err),
-                      ", ".join(f"{v:.2g}" for v in ks if np.isfinite(v)) or "—", state])
+                      pm(slope, slope_err), ", ".join(f"{v:.2g}" for v in ks if np.isfinite(v)) or "—"])
         pr, pe = d["perturb/probability"], d["perturb/probability_err"]
         decades.append([f"{L:g}"] + [pm(a, b) for a, b in zip(pr, pe)])
-    states = [t[7] for t in per_L]
+    d = rows[-1][2]
+    mask = small_changes(d, SINGLE)[0]
+    moved = np.flatnonzero(d["perturb/rearranged"].astype(bool))
+    shown = np.sort(np.random.Generator(np.random.PCG64(0)).permutation(moved)[:SCATTER])
+    figure = dict(curves=[(d["perturb/decade_edges"], d["perturb/n_rearranged"] > 0, d["perturb/probability"],
+                           d["perturb/probability_err"]) for _, _, d in rows],
+                  dRc=d["perturb/dRc"][shown], delta=d["perturb/delta"][shown], small=mask[shown],
+                  median=float(np.median(d["perturb/delta"][mask])) if mask.any() else np.nan,
+                  quartiles=d["perturb/delta_quartiles"], edges=d["perturb/decade_edges"], moved=int(moved.size))
+    return dict(Ls=Ls, per_L=per_L, cells=cells, decades=decades, figure=figure, edges=d["perturb/decade_edges"],
+                per_silo=[int(s["perturb_n"] / s["n_silos"]) for _, s, _ in rows])
+
+
+def judge_perturb(m):
+    """P3's rule, per L: no correlation where |rho| lies below NEGLIGIBLE by SIGMAS total errors, a
+    correlation where above it by as much (sam_cli.limits.bound_verdict); the L combined."""
+    per_L = m["per_L"]
+    states = [bound_verdict(abs(t[1]), t[2], t[3], NEGLIGIBLE, "below").split(":")[0] for t in per_L]
     if all(s == "holds" for s in states):
         word = "holds"
     elif all(s == "contradicted" for s in states):
         word = "contradicted"
     elif "holds" in states and "contradicted" in states:
-        word = "holds only where L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds")
+        word = "holds only where L = " + ", ".join(f"{t[0]:g}" for t, w in zip(per_L, states) if w == "holds")
     else:
-        word = "undecided: no correlation at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "holds") + \
-            "; ρ's size cannot be told from 0.1 at L = " + ", ".join(f"{t[0]:g}" for t in per_L if t[7] == "undecided") + \
-            " (more silos there would decide)"
-    return dict(Ls=Ls, per_L=per_L, cells=cells, decades=decades, word=word, data=[d for _, _, d in rows],
-                per_silo=[int(s["perturb_n"] / s["n_silos"]) for _, s, _ in rows])
+        word = ("undecided: no correlation at L = " + ", ".join(f"{t[0]:g}" for t, w in zip(per_L, states) if w == "holds")
+                + "; ρ's size cannot be told from 0.1 at L = "
+                + ", ".join(f"{t[0]:g}" for t, w in zip(per_L, states) if w == "undecided") + " (more silos there would decide)")
+    return dict(word=word, states=states)
 
 
 def draw_perturb(plt, m):
-    last = m["per_L"][-1]
+    last, f = m["per_L"][-1], m["figure"]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for d, L in zip(m["data"], m["Ls"]):
-        edges = d["perturb/decade_edges"]
+    for (edges, ok, prob, err), L in zip(f["curves"], m["Ls"]):
         mids = np.sqrt(edges[:-1] * edges[1:])
-        ok = d["perturb/n_rearranged"] > 0
-        prob, err = d["perturb/probability"][ok], d["perturb/probability_err"][ok]
-        ax.errorbar(mids[ok], prob, yerr=[np.minimum(err, 0.9 * prob), err], fmt="o-", ms=3, capsize=2,
+        ax.errorbar(mids[ok], prob[ok], yerr=[np.minimum(err[ok], 0.9 * prob[ok]), err[ok]], fmt="o-", ms=3, capsize=2,
                     label=f"L = {L:g}")
     if ok.any():  # through the largest L's first populated decade
         k = int(np.argmax(ok))
         g = np.geomspace(edges[0], edges[-1], 10)
-        ax.plot(g, d["perturb/probability"][k] * g / mids[k], "k--", lw=0.8, label=r"$\propto \delta R_c$")
+        ax.plot(g, prob[k] * g / mids[k], "k--", lw=0.8, label=r"$\propto \delta R_c$")
     ax.axhline(SINGLE, color="0.5", ls=":", lw=0.8, label=f"'very small': at most {SINGLE:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$\delta R_c$ (decade centre)")
     ax.set_ylabel("probability of a rearrangement")
     ax.legend(fontsize=7)
-    d = last[8]
-    mask, _, _ = small_changes(d, SINGLE)
-    rest = d["perturb/rearranged"].astype(bool) & ~mask
-    ax2.loglog(d["perturb/dRc"][rest], d["perturb/delta"][rest], ".", ms=1.5, color="0.75", label="larger δR_c")
-    ax2.loglog(d["perturb/dRc"][mask], d["perturb/delta"][mask], ".", ms=2, color="C0", label="very small δR_c")
-    edges = d["perturb/decade_edges"]
-    q = d["perturb/delta_quartiles"]
+    small = f["small"]
+    ax2.loglog(f["dRc"][~small], f["delta"][~small], ".", ms=1.5, color="0.75", label="larger δR_c")
+    ax2.loglog(f["dRc"][small], f["delta"][small], ".", ms=2, color="C0", label="very small δR_c")
+    q, edges = f["quartiles"], f["edges"]
     mids = np.sqrt(edges[:-1] * edges[1:])
     okq = np.isfinite(q[:, 1])
     ax2.errorbar(mids[okq], q[okq, 1], yerr=[q[okq, 1] - q[okq, 0], q[okq, 2] - q[okq, 1]], fmt="s", color="k",
                  capsize=3, label="median and quartiles per decade")
-    if mask.any():
-        ax2.axhline(float(np.median(d["perturb/delta"][mask])), color="k", ls="--", lw=0.8,
-                    label="no correlation (flat at the median)")
+    if np.isfinite(f["median"]):
+        ax2.axhline(f["median"], color="k", ls="--", lw=0.8, label="no correlation (flat at the median)")
     ax2.set_xlabel(r"$\delta R_c$")
     ax2.set_ylabel(r"$\Delta$ given a rearrangement")
-    ax2.set_title(f"L = {last[0]:g}: ρ = {pm2(*last[1:4])}", fontsize=9)
+    ax2.set_title(f"L = {last[0]:g}: ρ = {pm2(*last[1:4])}; {min(SCATTER, f['moved'])} of {f['moved']} "
+                  "rearrangements drawn", fontsize=9)
     ax2.legend(fontsize=6)
     return fig
 
 
-def write_perturb(m, figure):
-    Ls, last, cells, decades, word = m["Ls"], m["per_L"][-1], m["cells"], m["decades"], m["word"]
-    edges = m["data"][0]["perturb/decade_edges"]
+def write_perturb(m, judged, figure="P3_delta_vs_dRc"):
+    Ls, last, decades, word, edges = m["Ls"], m["per_L"][-1], m["decades"], judged["word"], m["edges"]
+    cells = [row + [state] for row, state in zip(m["cells"], judged["states"])]
     return Claim(
         "P3", "A very small change of R_c sometimes rearranges the stress paths and sometimes does not; when it "
         "does, the relative jump Δ of W can be small or large whatever the size of the change: Δ is not correlated "
@@ -393,8 +412,3 @@ def write_perturb(m, figure):
                  "verdict"], cells),
         "#### P3: probability of a rearrangement per decade of δR_c\n\n" + table(
             ["L"] + [f"[{a:.0e}, {b:.0e})" for a, b in zip(edges[:-1], edges[1:])], decades))
-
-
-def claim_perturb(report, rows):
-    m = measure_perturb(rows)
-    report.add(write_perturb(m, report.save(draw_perturb(report.plt, m), "P3_delta_vs_dRc")))

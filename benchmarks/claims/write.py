@@ -51,7 +51,7 @@ def summary_table(records, docs=""):
             "checks, judged the same way):\n\n" + table(header, rows(False)))
 
 
-def write_report(report, out, quick, seconds, computed, threads, plans, only=None):
+def write_report(report, out, quick, seconds, computed, threads, plans, only=None, measurements=None):
     records = []
     for c in report.claims:
         rec = c.record()
@@ -65,10 +65,14 @@ def write_report(report, out, quick, seconds, computed, threads, plans, only=Non
     folder = out.relative_to(ROOT).as_posix() + "/" if out.is_relative_to(ROOT) else "OUT/"
     flags = f" --only {','.join(only)} --out {folder.rstrip('/')}" if only else ""
     where = folder if only or not quick else "OUT/"
+    judged = (f"Every verdict, table and figure below was made from the measurements in `{where}{measurements[0]}` "
+              f"alone (written {measurements[2]}, SHA-256 {measurements[1][:16]}…; `python benchmarks/paper_claims.py "
+              f"--judge {where}{measurements[0]}` makes them again in seconds), which record the campaign points read "
+              "and their checksums. " if measurements else "")
     head = f"""# Which of the paper's statements the model reproduces
 
 Written by `python benchmarks/paper_claims.py{' --quick' if quick else ''}{flags}` (sam {__version__},
-{datetime.date.today().isoformat()}) with `{where}paper-claims.json`, the same numbers as data. The
+{datetime.date.today().isoformat()}) with `{where}paper-claims.json`, the same numbers as data. {judged}The
 campaigns took {computed / 60:.1f} min of computation on {threads} threads (the sum of their points' wall
 times, as their files record them); this run of the script took {seconds / 60:.1f} min (points already
 done are read, not run again).
