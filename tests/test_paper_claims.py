@@ -332,3 +332,78 @@ def test_a_measurement_survives_its_json_exactly():
     assert "fragile" in limits.verdict_of(back["limit"], 1.0)
     with pytest.raises(TypeError):
         encode({"x": object()})
+
+
+def _statement(ident):
+    from benchmarks.claims import STATEMENTS
+
+    return next(s for s in STATEMENTS if s.id == ident)
+
+
+def _limit_of(values, noise=0.003, at=(14.1, 28.3, 56.6, 113.0, 226.0)):
+    from sam_cli import limits
+
+    return limits.limit(list(at), list(values), limits.independent_covariance([noise] * len(values)))
+
+
+def test_the_tail_rule_reads_heavier_than_exponential_apart_from_a_pure_power_law():
+    """P2's judge on synthetic records: at the largest L a tail favoured over an exponential (R > 4) whose
+    goodness of fit refuses it is 'heavier than exponential, not a pure power law'; exponential tails
+    everywhere: contradicted; a plausible one: holds only where."""
+    def record(R, plausible):
+        Rcs, Ls = [0.5, 0.8], [40.0, 80.0]
+        tails = {(r, L): dict(status="ok", lr_normalised=R[r], plausible=plausible, gamma=2.5, gamma_err=0.01,
+                              gamma_syst=0.05, gof_p=0.5 if plausible else 0.0) for r in Rcs for L in Ls}
+        return dict(Rcs=Rcs, Ls=Ls, big=80.0, arching=Rcs, tails=tails, span={k: 1.0 for k in tails},
+                    star={L: (0.8, 0.03) for L in Ls})
+
+    judge = _statement("P2").judge
+    heavy = judge(record({0.5: -30.0, 0.8: 50.0}, False))["word"]
+    assert heavy.startswith("holds only where R_c = 0.8 as a tail heavier than exponential, not a pure power law")
+    assert judge(record({0.5: -30.0, 0.8: -10.0}, False))["word"].startswith("contradicted")
+    assert judge(record({0.5: -30.0, 0.8: 50.0}, True))["word"].startswith("holds only where R_c = 0.8 (a plausible")
+
+
+def test_the_delta_rule_decides_by_window_and_says_both_where_they_disagree():
+    """P4's judge on synthetic records: both windows' exponents approaching 1: holds asymptotically; the
+    large-rearrangement window at 1 and the small one at 0.7: undecided, with both numbers."""
+    from benchmarks.claims.common import extrapolate
+    from benchmarks.claims.sweep import WINDOWS_DELTA
+
+    Ls = [10.0, 20.0, 40.0, 80.0, 160.0]
+
+    def record(low_limit):
+        fits = {WINDOWS_DELTA[0]: [(1.0 - 0.9 / L, 0.003) for L in Ls],
+                WINDOWS_DELTA[1]: [(low_limit - 0.9 / L, 0.003) for L in Ls]}
+        limits = {w: extrapolate(Ls, [v for v, _ in f], [e for _, e in f]) for w, f in fits.items()}
+        return dict(Ls=Ls, fits=fits, limits=limits, flat=[None] * 5, have=[], limit=(np.nan,) * 3,
+                    flat_found=_limit_of([], at=()), steps=[0.0, 0.0], one_law=[True] * 5, curves=[], cells=[], local=[])
+
+    judge = _statement("P4").judge
+    assert judge(record(1.0))["word"] == "holds asymptotically"
+    split = judge(record(0.7))["word"]
+    assert split.startswith("undecided: the windows disagree: on [1e-06, 0.1) (the large rearrangements the sentence "
+                            "is about) holds asymptotically") and "contradicted" in split
+
+
+def test_the_avalanche_rule_judges_the_ratio_of_the_conditional_to_the_unconditional():
+    """P10's judge: a conditional of 0.99 against an unconditional of 0.49 (ratio 2.0 ± 0.05) holds; a
+    conditional of 0.99 against 0.98 (ratio 1.01 ± 0.01) is not shown to exceed independence."""
+    judge = _statement("P10").judge
+    rec = dict(Rcs=[0.3], found={0.3: (0.99, 0.002, 0.49, None, 2.02, 0.05, 0.01)})
+    assert judge(rec)["word"] == "holds"
+    rec = dict(Rcs=[0.3], found={0.3: (0.99, 0.002, 0.98, None, 1.01, 0.01, 0.005)})
+    assert judge(rec)["word"].startswith("undecided")
+
+
+def test_the_mean_laws_are_pooled_over_their_cells():
+    """P8's judge pools the cells' converged limits (weights 1/stat^2, systematic errors fully correlated)
+    and judges the pooled value: two cells at 0.99 and 1.01 with small errors hold together."""
+    cells = []
+    for key, e_inf in (((0.75, 0.1), 0.99), ((0.875, 0.1), 1.01)):
+        found = _limit_of([e_inf - 0.3 / w for w in (14.1, 28.3, 56.6, 113.0, 226.0)], noise=0.002)
+        cells.append(dict(key=key, found=found, limit=(found.value, found.stat, found.syst), corrected=(found.value, 0.01),
+                          windows=[(w, found.value, 0.01) for w in (0.1, 0.05)]))
+    words = _statement("P8").judge({"P8": dict(cells=cells)})
+    assert words["used"] == 2 and words["pooled"][0] == pytest.approx(1.0, abs=0.01)
+    assert words["word"].startswith("holds"), words
