@@ -357,7 +357,9 @@ def deep_cells(rows):
             rec[name] = np.array([float(s[name]) for _, _, s in points])
             rec[f"{name}_err"] = np.array([float(s[f"{name}_err"]) for _, _, s in points])
         a_c, stat, syst, slope, p_line = drift_zero(rec["all_alphas"], rec["drift"], rec["drift_err"])
-        sigma = total(stat, np.nan_to_num(syst))
+        # which points count (a selection, no verdict): where the parabola had too few points its syst is
+        # not measured, and the line's error alone places the points
+        sigma = total(stat, syst if np.isfinite(syst) else 0.0)
         dist = np.abs(rec["all_alphas"] - a_c)
         with np.errstate(invalid="ignore"):
             counts = (dist > RESOLVE * sigma) & (rec["steps"] >= [steps_needed(slope, d) if d > 0 else np.inf for d in dist])
@@ -613,7 +615,7 @@ def write_mean_law(m, judged, ident):
     rows = []
     for c, word in zip(m["cells"], judged["cells"]):
         rec = c["rec"]
-        zero = (f"{pm2(rec['alpha_c_dynamics'], rec['alpha_c_stat'], np.nan_to_num(rec['alpha_c_syst']))} "
+        zero = (f"{pm2(rec['alpha_c_dynamics'], rec['alpha_c_stat'], rec['alpha_c_syst'])} "
                 f"(line p {rec['p_line']:.2g})" if np.isfinite(rec["alpha_c_dynamics"]) else "none")
         chi2, n, p = c["chain"]
         nearest = c.get("nearest", np.nan)
