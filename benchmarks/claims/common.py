@@ -249,14 +249,16 @@ def pm(value, err):
 
 
 def pm2(value, stat, syst):
-    """value ± stat ± syst, the digits set by the larger error."""
+    """value ± stat ± syst, the digits set by the larger error; an error that was not measured (NaN) is
+    printed as such, never as 0."""
     if not np.isfinite(value):
         return "n/a"
-    big = max(e for e in (stat, syst, 0.0) if np.isfinite(e))
+    finite = [e for e in (stat, syst) if np.isfinite(e)]
+    big = max(finite + [0.0])
     if big <= 0:
-        return f"{value:.4g}"
+        return f"{value:.4g}" + "".join(" ± n/a" for e in (stat, syst) if not np.isfinite(e))
     digits = max(0, 1 - int(math.floor(math.log10(big))))
-    return " ± ".join(f"{v:.{digits}f}" for v in (value, stat if np.isfinite(stat) else 0, syst if np.isfinite(syst) else 0))
+    return " ± ".join([f"{value:.{digits}f}"] + [f"{e:.{digits}f}" if np.isfinite(e) else "n/a" for e in (stat, syst)])
 
 
 def asymptotic_verdict(finite, found, target, decide, extra=None):
