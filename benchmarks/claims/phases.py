@@ -271,10 +271,12 @@ def draw_phases(plt, m):
         x, y, e = (np.array(v) for v in zip(*pts))
         w = 1 / e ** 2
         grid = np.linspace(x.min(), x.max(), 50)
-        ax.plot(np.exp(grid), np.sum(w * (y - slope * x)) / w.sum() + slope * grid, ":", color="0.4", lw=0.8,
-                label=f"b = {b0:g}: a line in ln p")
+        ax.plot(np.exp(grid), np.sum(w * (y - slope * x)) / w.sum() + slope * grid, "--", color="k", lw=1.2,
+                label=f"b = {b0:g}: a line in ln p", zorder=0)
         ax.legend(fontsize=7)
     ax.set_xscale("log")
+    ax.set_xticks(ps, [f"{p:g}" for p in ps])
+    ax.xaxis.set_minor_formatter(plt.NullFormatter())
     figures["B4_alpha_c_p"] = fig
     fig, ax = plt.subplots(figsize=(5.5, 4))
     draw_alpha_c(ax, rcs, [(f"p = {p:g}", [R[(p, r)] for r in rcs]) for p in rps], alpha_min, "$R_c$")

@@ -279,13 +279,14 @@ def draw_tail(plt, m, judged):
             v = np.geomspace(t["v_min"], t["v_max"], 40)
             sel = (centre >= t["v_min"]) & (centre <= t["v_max"]) & (p > 0)
             amp = np.exp(np.mean(np.log(p[sel]) + t["gamma"] * np.log(centre[sel])))
-            ax.plot(v, amp * v ** -t["gamma"], "-", color=line.get_color(), lw=1)
+            ax.plot(v, amp * v ** -t["gamma"], "-" if judged["power"][(drawn, L)] else ":", color=line.get_color(), lw=1)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$v = w(i, H) / \langle w \rangle$")
     ax.set_ylabel("$P(v)$")
     ax.set_title(f"R_c = {drawn:g}" + ("" if best is not None else " (largest R at the largest L; no plausible power law)")
-                 + "; lines: the power law $v^{-\\gamma}$ on its KS window", fontsize=9)
+                 + "; lines: the power law $v^{-\\gamma}$ on its KS window (dotted: refused by its goodness of fit)",
+                 fontsize=8)
     ax.legend(fontsize=7)
     if not series:  # gamma(L) of the drawn R_c wherever it was fitted, plausible or not
         shown = [(L, tails[(drawn, L)]) for L in Ls if np.isfinite(tails[(drawn, L)]["gamma"])]
