@@ -772,6 +772,8 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
     x = log_array(edges[first : last + 1] / edges[first])
     log_p = _bin_log_mass(s, x[:-1], np.diff(x))
     observed = _binned_ks(k, log_p) if select is None else _deviance_per_dof(k, log_p)
+    if not np.isfinite(observed):  # too few bins after merging for a deviance: no test
+        return np.nan
     low = first if low is None else low
     tail_share = k.sum() / int(counts[low:last].sum())
     probability = np.concatenate([counts[low:first] / int(counts[low:last].sum()), tail_share * exp_array(log_p)])
@@ -789,6 +791,8 @@ def power_tail_gof(counts, edges, first, last, s, n_boot=100, seed=0, select=Non
             if isinstance(found, str):
                 continue
             distance = _deviance_per_dof(synthetic[found[0][1]:found[1]], found[0][4])
+            if not np.isfinite(distance):  # a refit whose window has too few bins for a deviance: left out
+                continue
             if windows is not None:
                 windows.append(found[0][1])
         fitted += 1

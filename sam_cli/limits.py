@@ -509,13 +509,33 @@ def verdict_of(found, law, finite=(), scale=None, extra=None):
         syst = reading.syst if extra is None else total(reading.syst, float(extra(reading)))
         return verdict(reading.value, reading.stat, syst, law, reading.converged, finite, reading.reason, scale)
 
-    main = at(found)
+    return fragile(found, at)
+
+
+def reading_at(found, p_min):
+    """The Limit `found` read at the threshold p_min (itself at its own; None where it has no such reading)."""
+    return found if p_min == found.p_min else found.readings.get(p_min)
+
+
+def fragile(found, judge):
+    """judge(reading) -> verdict at P_MIN and at the ends of P_MIN_RANGE: the one at P_MIN, or
+    "undecided (fragile)" with both readings where an end's verdict differs."""
+    main = judge(found)
     for reading in found.readings.values():
-        other = at(reading)
+        other = judge(reading)
         if other.split(":")[0] != main.split(":")[0]:
             return (f"undecided (fragile): {main.split(':')[0]} at P_MIN = {found.p_min:g} ({found.describe()}), "
                     f"{other.split(':')[0]} at P_MIN = {reading.p_min:g} ({reading.describe()})")
     return main
+
+
+def bound_verdict_of(found, bound, side, extra=None):
+    """`bound_verdict` on the Limit `found`, tested for its threshold as `verdict_of` is."""
+    def at(reading):
+        syst = reading.syst if extra is None else total(reading.syst, float(extra(reading)))
+        return bound_verdict(reading.value, reading.stat, syst, bound, side, reading.converged, reading.reason)
+
+    return fragile(found, at)
 
 
 def bound_verdict(value, stat, syst, bound, side, converged=True, reason=""):

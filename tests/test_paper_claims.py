@@ -40,7 +40,7 @@ def judged(statement, rows, plans=None):
 def no_nan_or_inf(text):
     """The words nan and inf nowhere in a report's text: a number the report could not give is said in
     words ("n/a", "none", why), never printed raw."""
-    found = re.findall(r".{40}(?<![\w-])(?:nan|inf)(?![\w-]).{0,20}", text, flags=re.IGNORECASE)
+    found = re.findall(r".{0,40}(?<![\w-])(?:nan|inf)(?![\w-]).{0,20}", text, flags=re.IGNORECASE)
     assert not found, found[:5]
 
 
@@ -260,8 +260,7 @@ def test_the_rearrangement_statement_judges_every_l_and_the_limit():
 
     m, words = judged("P15", {"sweep_L": rows(lambda L: 0.9 - 0.4 / L + 0.001 * math.sin(L))})
     assert words["word"] == "holds" and m["limit"][0] == pytest.approx(0.9, abs=0.01)
-    assert judged("P15", {"sweep_L": rows(lambda L: 0.3 + 0.001 * math.sin(L))})[1]["word"].startswith(
-        ("contradicted", "undecided"))
+    assert judged("P15", {"sweep_L": rows(lambda L: 0.3 + 0.001 * math.sin(L))})[1]["word"] == "contradicted"
     assert all(w == "contradicted" for w in judged("P15", {"sweep_L": rows(lambda L: 0.3)})[1]["at"].values())
 
 
@@ -309,7 +308,7 @@ def test_the_random_walk_statement_on_walks_of_known_correlation():
     assert words["word"].startswith("holds"), words
     assert abs(walk["limit"][0] - 1.0) < 4 * math.hypot(*walk["limit"][1:])
     words = judged("P13", {"traces": _walk_rows(0.9995), "critical_deep": []})[1]
-    assert words["free steps uncorrelated"] == "contradicted", words
+    assert words["free steps uncorrelated"] == "contradicted" and not words["word"].startswith("holds"), words
 
 
 
@@ -407,3 +406,9 @@ def test_the_mean_laws_are_pooled_over_their_cells():
     words = _statement("P8").judge({"P8": dict(cells=cells)})
     assert words["used"] == 2 and words["pooled"][0] == pytest.approx(1.0, abs=0.01)
     assert words["word"].startswith("holds"), words
+    # a cell whose limit holds at P_MIN = 0.01 and is contradicted at 0.02 (test_limits' fragile sequence):
+    # the pooled verdict is tested at the thresholds too
+    fragile = _limit_of([0.9152, 0.9551, 0.9812, 1.0086, 1.0095])
+    cell = dict(key=(0.75, 0.1), found=fragile, limit=(fragile.value, fragile.stat, fragile.syst), corrected=(fragile.value, 0.0),
+                windows=[(0.1, fragile.value, 0.01)])
+    assert _statement("P8").judge({"P8": dict(cells=[cell])})["word"].startswith("undecided (fragile): holds at P_MIN = 0.01")

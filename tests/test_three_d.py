@@ -163,7 +163,7 @@ def test_the_second_moment_is_the_exact_recursions_at_every_depth_and_in_the_lim
     found = limits.limit(depths, m, limits.independent_covariance(e))
     deep = deep_second_moment_3d(moments, 8)
     assert found.converged, found.reason
-    assert abs(found.value - deep) < 4 * found.total, (found.value, found.stat, found.syst, deep)
+    assert abs(found.value - deep) < 4 * found.total and found.total < 0.03, (found.value, found.stat, found.syst, deep)
     if name == "simplex":
         assert deep == pytest.approx(5 / 4 * 64 / 64.25, rel=1e-12)
     else:

@@ -69,7 +69,9 @@ listed at the end, with why. No fit range, window or tolerance was moved.
   (jackknife over groups of silos or runs, or a fit's covariance); the systematic error is what an
   analysis choice the law does not fix is worth (the correction form of an extrapolation, a fit
   window, the estimator of α_c, the definition of λ), each stated where it is made. The total error
-  is σ = √(stat² + syst²); a value agrees with a law when it lies within {SIGMAS:g} σ of it.
+  is σ = √(stat² + syst²); a value agrees with a law when it lies within {SIGMAS:g} σ of it. Where the
+  measurement makes no analysis choice (a probability or a count read off the runs: P10, P11, P12,
+  P15 at each L, P16, P17), its systematic error is 0, and the report says so by printing it.
 - **holds**: the statement is true at every case measured, within {SIGMAS:g} σ.
 - **holds asymptotically**: a law about a limit (large L, α → α_c, long τ) whose finite-distance
   values approach it, and whose extrapolation to the limit agrees with it within {SIGMAS:g} σ.

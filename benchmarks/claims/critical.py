@@ -10,7 +10,8 @@ from sam_cli import spec as specs
 from sam_cli.estimators import jackknife_groups, unit_groups
 from sam_cli.experiments.stickslip import two_state_errors, two_state_free_slope, two_state_tau
 from sam_cli.experiments.stickslip.scan import critical_exponent
-from sam_cli.limits import SIGMAS, bound_verdict, chi2_sf, limit, total, verdict, verdict_of, verdict_over
+from sam_cli.limits import (P_MIN, P_MIN_RANGE, SIGMAS, bound_verdict, chi2_sf, limit, reading_at, total, verdict,
+                             verdict_of, verdict_over)
 from benchmarks.claims.common import Claim, asymptotic_verdict, extrapolate, pm, pm2, table, value_of
 from benchmarks.claims.phases import scan_cells
 
@@ -183,19 +184,34 @@ BELOW = 3.0  # P7: a cell is "just below" alpha_c when alpha_c(drift) - alpha ex
 
 def pooled_limit(cells, law, decide):
     """((value, stat, syst), verdict, cells used) of the converged limits of the cells that count
-    {key: ((value, stat, syst, ...), verdict, counts, finite values)}: weights 1/stat^2, the systematic
-    errors fully correlated (their weighted mean), and sam_cli.limits.verdict on the pooled value with
-    the finite values of those cells."""
-    counted = [c for c in cells.values() if c[2] and np.isfinite(c[0][0]) and np.isfinite(c[0][1]) and c[0][1] > 0]
-    use = [c[0] for c in counted]
-    if not use:
-        return (np.nan, np.nan, np.nan), f"undecided: no cell that counts has a converged limit; {decide}", 0
-    w = np.array([1 / u[1] ** 2 for u in use])
-    value = float(np.sum(w * [u[0] for u in use]) / w.sum())
-    syst = float(np.sum(w * [u[2] for u in use]) / w.sum())  # NaN where one is not measured: no verdict
-    stat = float(1 / math.sqrt(w.sum()))
-    word = verdict(value, stat, syst, law, True, [f for c in counted for f in c[3]], "")
-    return (value, stat, syst), (f"{word}; {decide}" if word.startswith("undecided") else word), len(use)
+    {key: (Limit or None, counts, finite values, extra)}: weights 1/stat^2, the systematic errors fully
+    correlated (their weighted mean; `extra(reading)`, where given, adds a cell's analysis systematic in
+    quadrature), and sam_cli.limits.verdict on the pooled value with the finite values of those cells;
+    the same pooling at the thresholds of P_MIN_RANGE, "undecided (fragile)" where its verdict differs."""
+    def at(p_min):
+        use, finite = [], []
+        for found, counts, values, extra in cells.values():
+            reading = reading_at(found, p_min) if found is not None else None
+            if not counts or reading is None or not reading.converged or not reading.stat > 0:
+                continue
+            use.append((reading.value, reading.stat,
+                        reading.syst if extra is None else total(reading.syst, float(extra(reading)))))
+            finite += list(values)
+        if not use:
+            return (np.nan, np.nan, np.nan), "undecided: no cell that counts has a converged limit", 0
+        w = np.array([1 / u[1] ** 2 for u in use])
+        pooled = (float(np.sum(w * [u[0] for u in use]) / w.sum()), float(1 / math.sqrt(w.sum())),
+                  float(np.sum(w * [u[2] for u in use]) / w.sum()))  # syst NaN where one is not measured: no verdict
+        return pooled, verdict(*pooled, law, True, finite, ""), len(use)
+
+    pooled, word, used = at(P_MIN)
+    for p_min in P_MIN_RANGE:
+        other, other_word, n = at(p_min)
+        if other_word.split(":")[0] != word.split(":")[0]:
+            word = (f"undecided (fragile): {word.split(':')[0]} at P_MIN = {P_MIN:g} ({pm2(*pooled)} over {used} "
+                    f"cells), {other_word.split(':')[0]} at P_MIN = {p_min:g} ({pm2(*other)} over {n} cells)")
+            break
+    return pooled, (f"{word}; {decide}" if word.startswith("undecided") else word), used
 
 
 def critical_cells(crows):
@@ -235,7 +251,7 @@ def judge_tau_law(m):
         finite = list(zip(c["x"], c["xe"]))
         word = (asymptotic_verdict(finite, c["limit"][5], 1.5, "longer runs, larger τ_min") if below else
                 f"not below α_c: α_c(drift) - α = {c['gap']:+.4f} ± {c['gap_err']:.4f}")
-        cells[c["key"]] = (c["limit"], word, below, finite if below else [])
+        cells[c["key"]] = (c["limit"][5], below, finite if below else [], None)
         said.append(word)
     pooled, word, used = pooled_limit(cells, 1.5, "longer runs, larger τ_min")
     return dict(word=word, cells=said, pooled=pooled, used=used)
@@ -535,8 +551,9 @@ def judge_mean_law(m):
         said.append("undecided: the drift has no zero among the points" if c["found"] is None else
                     asymptotic_verdict([(e, err) for _, e, err in c["windows"]], c["found"], 1.0, decide,
                                        extra=lambda reading, fit=c["corrected"][0]: fit - reading.value))
-    pooled, word, used = pooled_limit({c["key"]: (c["limit"], v, True, [(e, err) for _, e, err in c["windows"]])
-                                       for c, v in zip(m["cells"], said)}, 1.0, decide)
+    pooled, word, used = pooled_limit({c["key"]: (c["found"], True, [(e, err) for _, e, err in c["windows"]],
+                                                  lambda reading, fit=c["corrected"][0]: fit - reading.value)
+                                       for c in m["cells"]}, 1.0, decide)
     return dict(word=word, cells=said, pooled=pooled, used=used)
 
 

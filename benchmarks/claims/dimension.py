@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from sam_cli.limits import SIGMAS, bound_verdict, total, verdict_over
+from sam_cli.limits import SIGMAS, bound_verdict, bound_verdict_of, total, verdict_over
 from benchmarks.claims.common import Claim, extrapolate, pm, pm2, table, value_of
 from benchmarks.claims.silo import crossing_length, depth
 from sam_cli.lattice import q_model_screening_length, q_model_screening_length_3d
@@ -56,7 +56,7 @@ def measure_dimension(rows, plans=None, quick=False):
         value = parts[0][0] / parts[1][0] / (parts[2][0] / parts[3][0])
         return value, value * math.sqrt(sum((e / v) ** 2 for v, e in parts))
 
-    m = dict(Rcs=Rcs, Ls=Ls, arching=arching, rho={}, limits={}, exact={}, primary={}, per_doubling={},
+    m = dict(Rcs=Rcs, Ls=Ls, arching=arching, rho={}, limits={}, exact={}, primary={}, per_doubling={}, found={},
              A={(dim, r, L): at[(dim, 1.0, L)][0]["lambda"] / at[(dim, r, L)][0]["lambda"]
                           for (dim, r, L) in at if r < 1})
     # the check beside the rule: the q-model's exact slowest mode instead of its R_c = 1 point, which is
@@ -76,6 +76,7 @@ def measure_dimension(rows, plans=None, quick=False):
         if not found.converged:
             syst = np.nan
         m["limits"][r] = (found.value, found.stat, syst, found.converged, found.reason, found.best, definition)
+        m["found"][r] = (found, other)
         # the rule: rho = 2 lambda_3D / lambda_2D at every L, judged point by point against 1
         primary = []
         for L in Ls:
@@ -128,7 +129,7 @@ def judge_dimension(m):
     """P14's words (sam_cli.limits): the rule's bound at every point, combined; the old reading's."""
     arching, Ls = m["arching"], m["Ls"]
     points = {r: [bound_verdict(*v, 1.0, "above") for v in m["primary"][r]] for r in arching}
-    old = {r: _verdict(m["rho"][r], m["limits"][r]) for r in arching}
+    old = {r: _verdict(m["rho"][r], m["limits"][r], *m["found"][r]) for r in arching}
     word = verdict_over({f"R_c = {r:g}, L = {L:g}": points[r][k] for r in arching for k, L in enumerate(Ls)})
     if word == "holds":
         word = (f"holds at L = {Ls[0]:g}–{Ls[-1]:g}, R_c = {', '.join(f'{r:g}' for r in arching)} (ρ above 1 "
@@ -137,9 +138,10 @@ def judge_dimension(m):
     return dict(word=word, points=points, old=old, old_word=verdict_over({f"R_c = {r:g}": old[r] for r in arching}))
 
 
-def _verdict(values, found):
-    """rho > 1 (sam_cli.limits.bound_verdict): in the limit where there is one, and at every L."""
-    value, stat, syst, converged, reason, _, _ = found
+def _verdict(values, limit_, found, other):
+    """rho > 1 (sam_cli.limits.bound_verdict): in the limit where there is one (tested for its threshold,
+    the definition of lambda an added systematic error), and at every L."""
+    value, stat, syst, converged, reason, _, _ = limit_
     each = [bound_verdict(v, e, 0.0, 1.0, "above") for v, e in values]
     if not converged or not math.isfinite(syst):
         finite = (f"; at every L measured ρ is above 1 by more than {SIGMAS:g} σ ({min(v for v, _ in values):.3g}"
@@ -147,7 +149,8 @@ def _verdict(values, found):
                   else f"; at every L measured ρ is below 1 by more than {SIGMAS:g} σ"
                   if all(w == "contradicted" for w in each) else "")
         return f"undecided: no limit in L ({reason}){finite}"
-    word = bound_verdict(value, stat, syst, 1.0, "above")
+    word = bound_verdict_of(found, 1.0, "above",
+                            extra=lambda r: abs(other.value - r.value) if other.converged else math.nan)
     if word == "holds":
         return "holds" if all(w == "holds" for w in each) else "holds asymptotically"
     if word == "contradicted":

@@ -220,8 +220,10 @@ def judge_phases(m):
     P5 = "holds" if all(ok_b.values()) else (
         "holds only where p = " + ", ".join(f"{p:g}" for p in ps if ok_b[p]) if any(ok_b.values()) else "contradicted")
     # P6: the critical curves alpha_c(p) and alpha_c(R_c) at fixed b
+    # the two estimators agree where both have a value and an error (an error not measured tells nothing)
     two = [agrees(alpha_c_of(c)[0], alpha_c_of(c)[1], float(c["alpha_c_dynamics_err"]), float(c["alpha_c_dynamics"]))
-           for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))]
+           for c in list(A.values()) + list(R.values()) if np.isfinite(alpha_c_of(c)[0]) and np.isfinite(float(c["alpha_c_dynamics"]))
+           and np.isfinite(alpha_c_of(c)[1]) and np.isfinite(float(c["alpha_c_dynamics_err"]))]
     # a cell whose pi never crosses p/(1+p) on the grid has its alpha_c outside the measured range
     # (beyond alpha = 1, or below alpha_min): not a failure of the statement, which is about the curves
     every = [alpha_c_of(A[(b0, p)])[0] for p in ps] + [alpha_c_of(R[(p, r)])[0] for p in rps for r in rcs]
@@ -239,8 +241,15 @@ def judge_phases(m):
     ok_p = {b: monotone([alpha_c_of(A[(b, p)]) for p in ps], +1) for b in bs}
     ok_r = {p: monotone([alpha_c_of(R[(p, r)]) for r in rcs], +1) for p in rps}
     return dict(P5=dict(word=P5), P6=dict(word=P6, agree=sum(two), of=len(two)),
-                B4=dict(word="holds" if all(ok_p.values()) else "holds only where b = " + ", ".join(f"{b:g}" for b in bs if ok_p[b])),
-                B5=dict(word="holds" if all(ok_r.values()) else "holds only where p = " + ", ".join(f"{p:g}" for p in rps if ok_r[p])))
+                B4=dict(word=_where(ok_p, "b")), B5=dict(word=_where(ok_r, "p")))
+
+
+def _where(ok, name):
+    """holds at every value, holds only where it does, contradicted at none."""
+    if all(ok.values()):
+        return "holds"
+    held = [v for v, good in ok.items() if good]
+    return f"holds only where {name} = " + ", ".join(f"{v:g}" for v in held) if held else "contradicted"
 
 
 def draw_phases(plt, m):

@@ -8,7 +8,7 @@ import numpy as np
 from sam_cli.estimators import GAMMA_CAP, compare_tails, fit_janssen, jackknife_groups, unit_groups
 from sam_cli.finite_size import local_exponents, scale
 from sam_cli.lattice import mean_field_profile, q_model_screening_length
-from sam_cli.limits import SIGMAS, bound_verdict, total, verdict_over
+from sam_cli.limits import RESOLUTION, SIGMAS, bound_verdict, bound_verdict_of, resolved, total, unknown, verdict_over
 from benchmarks.claims.common import (BAND, TAIL_BOOTSTRAP, Claim, asymptotic_verdict, extrapolate, grid_of, local_text, pm,
                                       pm2, ranges, scaling_by, table, value_of)
 
@@ -48,21 +48,25 @@ def judge_relstd(m):
     that bound is not contradicted (sam_cli.limits.bound_verdict): "as large as 20 %, as found
     experimentally" holds where some arching R_c lies in the band and reaches 20 % at the largest L."""
     rel, drift, big, arching = m["rel"], m["drift"], m["big"], m["arching"]
-    inside = {r: bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], BAND[0], "above") != "contradicted" and
-              bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], BAND[1], "below") != "contradicted"
+    # measured and resolved: errors known, SIGMAS total errors within RESOLUTION of the band's width
+    known = {r: not unknown(rel[(r, big)][0], rel[(r, big)][1], drift[r]) and
+             resolved(rel[(r, big)][1], drift[r], BAND[1] - BAND[0]) for r in arching}
+    inside = {r: known[r] and bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], BAND[0], "above") != "contradicted"
+              and bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], BAND[1], "below") != "contradicted"
               for r in arching}
     # "as large as 20 %, as found experimentally": the spread reaches the experiments' range somewhere in the
     # arching regime; a larger spread at other R_c does not contradict "as large as"
-    reaches = {r: bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], 0.2, "above") != "contradicted"
+    reaches = {r: known[r] and bound_verdict(rel[(r, big)][0], rel[(r, big)][1], drift[r], 0.2, "above") != "contradicted"
                for r in arching}
     where = ranges(arching, [inside[r] for r in arching])
     word = (f"holds (in the experiments' range at R_c = {where}, L = {big:g}; larger elsewhere)"
             if any(inside[r] and reaches[r] for r in arching) else
+            "undecided: the spread is not resolved against the experiments' band at any R_c" if not any(known.values()) else
             "contradicted" if not any(reaches.values()) else
             f"undecided: the spread passes 20 % but never lies in {100 * BAND[0]:g}–{100 * BAND[1]:g} % at L = {big:g}")
     qm = m["scaled"].get(m["Rcs"][-1]) if m["Rcs"][-1] >= 1 else None
-    vanishes = qm is not None and bound_verdict(*qm[3:6], 0.0, "below") == "holds"
-    return dict(word=word, inside=inside, vanishes=vanishes)
+    vanishes = qm is not None and bound_verdict_of(qm[7], 0.0, "below") == "holds"
+    return dict(word=word, inside=inside, known=known, vanishes=vanishes)
 
 
 def draw_relstd(plt, m):
@@ -102,7 +106,8 @@ def write_relstd(m, judged, figure="P1_relstd"):
     inside, qm, qscaled = judged["inside"], scaled.get(Rcs[-1]) if Rcs[-1] >= 1 else None, m["qscaled"]
     limit_rows = [[f"{r:g}", pm(rel[(r, big)][0], rel[(r, big)][1]), f"{drift[r]:.2g}",
                    local_text(scaled[r]), pm2(*scaled[r][3:6]), "in the band" if inside.get(r) else
-                   ("outside" if r < 1 else "no arching")] for r in Rcs]
+                   ("no arching" if r >= 1 else "outside" if judged["known"][r] else
+                    f"not resolved ({SIGMAS:g} σ above {RESOLUTION:g} of the band's width)")] for r in Rcs]
     saturated_text = (
         " At saturation (campaign `janssen_qmodel`, the same walls and q law without arching, H = 15 L², "
         + ", ".join(f"L = {L:g}: {pm(v, e)} ({h:.3g} λ deep)" for L, v, e, h in m["qsat"])
@@ -113,7 +118,8 @@ def write_relstd(m, judged, figure="P1_relstd"):
     details = (
         f"std(W)/<W> over {m['n_silos']} silos per point (campaign `silo_rc_L`, b = 5: H = 10 L, "
         f"uniform q law, L = {Ls[0]:g}–{big:g}). The decisive value is R_c = {ref:g} at L = {big:g}; the systematic "
-        f"error of each value at L = {big:g} is its change since L = {half:g}, the finite-size drift that remains. "
+        f"error of each value at L = {big:g} is its change since L = {half:g}, the finite-size drift that remains; "
+        f"a value is judged against the band where its {SIGMAS:g} total errors are within {RESOLUTION:g} of the band's width. "
         f"`sam scaling` of W_relstd against L gives the local exponents of std/mean ~ L^e and their limit e_∞: "
         + (f"with arching from {min(e_arching):+.2g} to {max(e_arching):+.2g} where the sequence converged "
            f"({len(e_arching)} of {len(arching)} R_c)" if e_arching else "with arching at no R_c (no sequence converged)")
@@ -226,7 +232,7 @@ def judge_tail(m):
     Rcs, Ls, big, tails, span, star, arching = (m[k] for k in ("Rcs", "Ls", "big", "tails", "span", "star", "arching"))
     # favoured over an exponential, and plausible in itself (the bootstrap goodness of fit)
     power = {k: t["status"] == "ok" and t["lr_normalised"] > SIGMAS and t["plausible"] for k, t in tails.items()}
-    heavy = {k: t["lr_normalised"] > SIGMAS and not t["status"].startswith(("no tail", "fewer", "no counts"))
+    heavy = {k: t["lr_normalised"] > SIGMAS and "no tail" not in t["status"] and not t["status"].startswith(("fewer", "no counts"))
              for k, t in tails.items()}
     favoured = [r for r in Rcs if power[(r, big)]]
     best = max(favoured, key=lambda r: sum(power[(r, L)] for L in Ls)) if favoured else None
@@ -240,7 +246,11 @@ def judge_tail(m):
     else:
         series, e_inf, stat, syst, chi2, c = [], np.nan, np.nan, np.nan, np.nan, np.nan
         heavier = [r for r in Rcs if heavy[(r, big)]]
-        if heavier:
+        neither = [r for r in Rcs if not heavy[(r, big)] and not tails[(r, big)]["lr_normalised"] < -SIGMAS]
+        if heavier and neither:
+            word = (f"undecided: heavier than exponential at R_c = {ranges(Rcs, [r in heavier for r in Rcs])}, neither "
+                    f"law (or no tail) at R_c = {ranges(Rcs, [r in neither for r in Rcs])} at L = {big:g}")
+        elif heavier:
             word = (f"holds only where R_c = {ranges(Rcs, [r in heavier for r in Rcs])} as a tail heavier than "
                     f"exponential, not a pure power law (at L = {big:g}: R = "
                     + ", ".join(f"{tails[(r, big)]['lr_normalised']:+.0f}" for r in heavier) + "; goodness of fit p = "
@@ -249,8 +259,8 @@ def judge_tail(m):
         elif all(tails[(r, big)]["lr_normalised"] < -SIGMAS for r in Rcs):
             word = "contradicted: the exponential is favoured at every R_c at the largest L"
         else:
-            word = ("undecided: neither law favoured at the largest L at R_c = "
-                    + ranges(Rcs, [abs(tails[(r, big)]["lr_normalised"]) <= SIGMAS for r in Rcs]) + " (larger L would decide)")
+            word = ("undecided: neither law favoured, or no tail, at the largest L at R_c = "
+                    + ranges(Rcs, [r in neither for r in Rcs]) + " (larger L would decide)")
     laws = {}
     for (r, L), t in tails.items():
         laws[(r, L)] = (f"no tail (γ above {GAMMA_CAP:g})" if "no tail" in t["status"] else
@@ -465,9 +475,10 @@ def judge_janssen(m):
     # an overshoot above 0 by SIGMAS total errors departs from the form; within them, the form holds there
     above = {k: bound_verdict(v[0], v[2], m["B6"]["syst"][k], 0.0, "above") for k, v in peaks.items() if saturated[k]}
     significant = {k: w == "holds" for k, w in above.items()}
-    flat = [k for k, w in above.items() if w.startswith("undecided: within")]
-    unknown = [k for k, w in above.items() if w != "holds" and k not in flat]
-    B6 = (f"undecided: the overshoot's error was not measured at {len(unknown)} cells" if unknown else
+    # within SIGMAS errors of 0, or below it (the profile stays under its plateau): no overshoot there
+    flat = [k for k, w in above.items() if w.startswith("undecided: within") or w == "contradicted"]
+    missing = [k for k, w in above.items() if w != "holds" and k not in flat]
+    B6 = (f"undecided: the overshoot's error was not measured at {len(missing)} cells" if missing else
           "holds" if not any(significant.values()) else "contradicted" if not flat else
           "holds only where " + "; ".join(f"L = {L:g}: R_c = {ranges(arching, [(r, L) in flat for r in arching])}"
                                           for L in Ls if any((r, L) in flat for r in arching)))

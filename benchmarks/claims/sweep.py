@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from sam_cli.estimators import jackknife_groups, rank_correlation, truncated_power_law_mle, unit_groups
-from sam_cli.limits import SIGMAS, agrees, bound_verdict, total
+from sam_cli.limits import SIGMAS, agrees, bound_verdict, bound_verdict_of, total, verdict_over
 from benchmarks.claims.common import Claim, NEGLIGIBLE, SINGLE, asymptotic_verdict, extrapolate, pm, pm2, table, value_of
 
 
@@ -187,10 +187,14 @@ def judge_sometimes(m):
         small = prob <= SINGLE  # P3's "very small changes": decades where at most SINGLE of them rearrange
         k = int(np.flatnonzero(small & inside[L])[0]) if (small & inside[L]).any() else 0
         states[L] = (float(prob[k]), float(err[k]), bool((small & inside[L]).any()), k)
-    good = [L for L in m["Ls"] if states[L][2]]
-    word = ("holds" if len(good) == len(m["Ls"]) else
-            f"holds only where L = {', '.join(f'{L:g}' for L in good)}" if good else "contradicted")
-    return dict(word=word, states=states, inside=inside)
+    # per L: holds with a very small decade strictly inside (0, 1); contradicted where no very small change
+    # ever rearranged (none of the very small decades has a rearrangement: "never"); undecided otherwise
+    per_L = {}
+    for L, prob in zip(m["Ls"], m["probability"]):
+        small = prob <= SINGLE
+        per_L[L] = ("holds" if states[L][2] else "contradicted" if small.any() and not (prob[small] > 0).any() else
+                    "undecided: no very small decade lies strictly between 0 and 1 by 4 σ")
+    return dict(word=verdict_over({f"L = {L:g}": w for L, w in per_L.items()}), states=states, inside=inside)
 
 
 def write_sometimes(m, judged, figure="P3_delta_vs_dRc"):
@@ -237,7 +241,7 @@ def judge_likely(m):
     """P15's rule (measure_likely's docstring), by sam_cli.limits.bound_verdict."""
     Ls, values, (e_inf, stat, syst), found = m["Ls"], m["values"], m["limit"], m["found"]
     words = {L: bound_verdict(v, e, 0.0, 0.5, "above") for L, (v, e) in zip(Ls, values)}
-    limit_word = (bound_verdict(e_inf, stat, syst, 0.5, "above") if found.converged
+    limit_word = (bound_verdict_of(found, 0.5, "above") if found.converged
                   else f"undecided: no limit in L ({found.reason})")
     held = [L for L in Ls if words[L] == "holds"]
     from_on = next((L for L in Ls if all(words[M] == "holds" for M in Ls if M >= L)), None)
@@ -334,18 +338,11 @@ def judge_perturb(m):
     """P3's rule, per L: no correlation where |rho| lies below NEGLIGIBLE by SIGMAS total errors, a
     correlation where above it by as much (sam_cli.limits.bound_verdict); the L combined."""
     per_L = m["per_L"]
-    states = [bound_verdict(abs(t[1]), t[2], t[3], NEGLIGIBLE, "below").split(":")[0] for t in per_L]
-    if all(s == "holds" for s in states):
-        word = "holds"
-    elif all(s == "contradicted" for s in states):
-        word = "contradicted"
-    elif "holds" in states and "contradicted" in states:
-        word = "holds only where L = " + ", ".join(f"{t[0]:g}" for t, w in zip(per_L, states) if w == "holds")
-    else:
-        word = ("undecided: no correlation at L = " + ", ".join(f"{t[0]:g}" for t, w in zip(per_L, states) if w == "holds")
-                + "; ρ's size cannot be told from 0.1 at L = "
-                + ", ".join(f"{t[0]:g}" for t, w in zip(per_L, states) if w == "undecided") + " (more silos there would decide)")
-    return dict(word=word, states=states)
+    said = {t[0]: bound_verdict(abs(t[1]), t[2], t[3], NEGLIGIBLE, "below") for t in per_L}
+    word = verdict_over({f"L = {L:g}": w for L, w in said.items()})
+    if word.startswith("undecided"):
+        word += " (more silos there would decide)"
+    return dict(word=word, states=[w.split(":")[0] for w in said.values()])
 
 
 def draw_perturb(plt, m):
