@@ -125,7 +125,7 @@ def main(argv=None):
             rows[name], seconds = run_campaign(plan)
             computed += seconds
         records = measure(rows, plans, quick, statements)
-        drawn = Report(out / "paper-claims", plt, quick)
+        drawn = Report(out / "paper-claims", plt)
         for old in drawn.figures.glob("*.png"):  # figures of an earlier layout must not linger
             old.unlink()
         if not only:
@@ -133,7 +133,7 @@ def main(argv=None):
         write_measurements(out / MEASUREMENTS, records, plans, quick, computed, api.set_threads(None), drawn.network)
         measured = json.loads((out / MEASUREMENTS).read_text())
         plans = list(plans.values())
-    report = Report(out / "paper-claims", plt, quick)
+    report = Report(out / "paper-claims", plt)
     report.network = tuple(measured["network"]) if measured["network"] else None
     judge_and_write(report, measured, statements)
     provenance = measured["provenance"]

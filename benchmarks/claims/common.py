@@ -346,10 +346,9 @@ TAIL_BOOTSTRAP = (100, 20)  # synthetic histograms of the tails' goodness of fit
 
 
 class Report:
-    def __init__(self, figures, plt, quick=False):
+    def __init__(self, figures, plt):
         self.figures, self.plt, self.claims = figures, plt, []
-        self.tail_bootstrap = TAIL_BOOTSTRAP[quick]
-        self.network = None  # (figure name, L) of the stress-path network
+        self.network = None  # (figure name, L, R_c) of the stress-path network
 
     def add(self, claim):
         self.claims.append(claim)
