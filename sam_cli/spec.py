@@ -7,6 +7,7 @@ so that the resolved spec stored in a results file reruns the same numbers.
 """
 
 import copy
+import difflib
 import hashlib
 import json
 import re
@@ -549,14 +550,33 @@ def validate(data, source, kind=None):
         raise SpecError(source, "kind", f"unknown kind {given!r}; expected one of {', '.join(SPEC_COMMANDS)}")
     if kind is not None and given != kind:
         raise SpecError(source, "kind", f"this is a {given!r} spec: run it with `sam {given}`, not `sam {kind}`")
+    model = SPEC_MODELS[row_for(given, data).name]
     try:
-        return SPEC_MODELS[row_for(given, data).name].model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
-        errors = exc.errors()
+        errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")  # a typo explains a missing key
         first = errors[0]
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
         message = first["msg"].removeprefix("Value error, ")
+        if first["type"] == "extra_forbidden":
+            message = _unknown_key(model, [str(part) for part in first["loc"]])
         raise SpecError(source, _error_key(first), message + more) from None
+
+
+def _unknown_key(model, path):
+    """'unknown key' with the nearest key of its section (`did you mean ...?`), or the section's keys."""
+    for part in path[:-1]:
+        field = model.model_fields.get(part)
+        inner = getattr(field, "annotation", None) if field is not None else None
+        inner = next((a for a in getattr(inner, "__args__", ()) if isinstance(a, type) and issubclass(a, BaseModel)), inner)
+        if not (isinstance(inner, type) and issubclass(inner, BaseModel)):
+            return "unknown key"
+        model = inner
+    known = sorted(model.model_fields)
+    near = difflib.get_close_matches(path[-1], known, n=1, cutoff=0.6)
+    where = ".".join(path[:-1] + near) if near else ""
+    return (f"unknown key; did you mean {where}?" if near else
+            f"unknown key; {'[' + '.'.join(path[:-1]) + ']' if path[:-1] else 'a spec'} has {', '.join(known)}")
 
 
 def read_toml(path):

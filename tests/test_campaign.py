@@ -91,7 +91,7 @@ def test_zip_pairs_the_lists(campaign, tmp_path):
     ('"ensemble.n_silos" = [100, -5]', "grid point 1 (arching.R_c=0.3, lattice.L=4, ensemble.n_silos=-5): ensemble.n_silos",
      "greater than or equal to 1"),
     ('zip = true\n"grains.q_law" = ["uniform"]', "grid.zip", "lists of one length"),
-    ('"lattice.W" = [3]', "grid point 0 (arching.R_c=0.3, lattice.L=4, lattice.W=3): lattice.W", "Extra inputs"),
+    ('"lattice.W" = [3]', "grid point 0 (arching.R_c=0.3, lattice.L=4, lattice.W=3): lattice.W", "unknown key"),
     ('"arching.R_c" = []', "grid.arching.R_c", "non-empty list"),
 ])
 def test_a_bad_point_is_refused_before_anything_runs(campaign, tmp_path, extra, key, reason):

@@ -204,6 +204,16 @@ def test_another_kinds_spec_names_the_command_to_use(tmp_path):
                                      "run it with `sam stickslip`, not `sam silo`")
 
 
+def test_an_unknown_key_names_the_nearest_key_or_its_sections_keys(tmp_path):
+    def line(text):
+        return runner.invoke(app, ["validate", str(write(tmp_path, text))]).stderr.strip()
+    spec = str(tmp_path / "spec.toml")
+    assert line(SILO.replace("n_silos", "n_silo")) == f"error: {spec}: ensemble.n_silo: unknown key; did you mean ensemble.n_silos?"
+    assert line(SILO.replace("[lattice]", "[latice]")).startswith(f"error: {spec}: latice: unknown key; did you mean lattice?")
+    assert line(SILO.replace("n_silos = 10", "n_silos = 10\nzzz = 1")) == (
+        f"error: {spec}: ensemble.zzz: unknown key; [ensemble] has n_silos, target_error, target_statistic, time_budget")
+
+
 def test_the_api_raises_the_command_lines_error_line(tmp_path):
     path = write(tmp_path, SILO.replace("L = 4", 'L = "four"'))
     line = runner.invoke(app, ["silo", "-c", str(path)]).stderr.strip()
